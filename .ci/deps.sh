@@ -1,0 +1,17 @@
+# Sourced by .ci/mission and .ci/test: install the Debian packages rovctl needs when they are missing.
+# Usage: rov_install_deps pkg...   (core packages are always included)
+rov_install_deps() {
+  local core=(build-essential cmake pkg-config libeigen3-dev libgtest-dev libgmock-dev googletest libbenchmark-dev
+              libtomlplusplus-dev libcli11-dev python3-numpy python3-matplotlib)
+  local want=("${core[@]}" "$@") missing=()
+  for p in "${want[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if ((${#missing[@]})); then
+    echo "== installing missing Debian packages: ${missing[*]}"
+    local sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo=sudo
+    $sudo apt-get update -qq || true
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+}

@@ -1,0 +1,89 @@
+cmake_minimum_required(VERSION 3.25)
+project(rovctl VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(ROV_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(ROV_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(ROV_SANITIZE "Build with ASan+UBSan" OFF)
+option(ROV_STATIC "Link executables statically (VM tests, cross targets)" OFF)
+
+# Header-only third-party libraries from Debian (Eigen 3.4, toml++, CLI11). They live in /usr/include, which a
+# cross compiler does not search; expose only these three through a private include folder so host and cross
+# builds see the same headers and nothing else of the host's /usr/include.
+set(ROV_DEPS_INCLUDE "${CMAKE_BINARY_DIR}/deps_include")
+file(MAKE_DIRECTORY "${ROV_DEPS_INCLUDE}")
+foreach(dep IN ITEMS "eigen3/Eigen:Eigen" "eigen3/unsupported:unsupported" "toml++:toml++" "CLI:CLI")
+  string(REPLACE ":" ";" parts "${dep}")
+  list(GET parts 0 src)
+  list(GET parts 1 dst)
+  if(NOT EXISTS "/usr/include/${src}")
+    message(FATAL_ERROR "missing /usr/include/${src}: install libeigen3-dev libtomlplusplus-dev libcli11-dev")
+  endif()
+  if(NOT EXISTS "${ROV_DEPS_INCLUDE}/${dst}")
+    file(CREATE_LINK "/usr/include/${src}" "${ROV_DEPS_INCLUDE}/${dst}" SYMBOLIC)
+  endif()
+endforeach()
+
+add_library(rov_deps INTERFACE)
+target_include_directories(rov_deps SYSTEM INTERFACE "${ROV_DEPS_INCLUDE}")
+target_compile_definitions(rov_deps INTERFACE TOML_HEADER_ONLY=1 TOML_EXCEPTIONS=1 EIGEN_MPL2_ONLY)
+
+# Warnings as errors on project code only.
+add_library(rov_warnings INTERFACE)
+target_compile_options(rov_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+
+if(ROV_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Project-wide include root: #include "control/model/model.hpp" etc.
+add_library(rov_root INTERFACE)
+target_include_directories(rov_root INTERFACE "${CMAKE_SOURCE_DIR}")
+target_link_libraries(rov_root INTERFACE rov_deps rov_warnings)
+
+# Helper: a static library made of every .cpp under a folder (tests and helpers add files without touching
+# this file).
+function(rov_glob_library name)
+  cmake_parse_arguments(ARG "" "" "DIRS;LINK" ${ARGN})
+  set(srcs)
+  foreach(d IN LISTS ARG_DIRS)
+    file(GLOB_RECURSE s CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${d}/*.cpp")
+    list(APPEND srcs ${s})
+  endforeach()
+  if(srcs)
+    add_library(${name} STATIC ${srcs})
+    target_link_libraries(${name} PUBLIC rov_root ${ARG_LINK})
+  else()
+    add_library(${name} INTERFACE)
+    target_link_libraries(${name} INTERFACE rov_root ${ARG_LINK})
+  endif()
+endfunction()
+
+function(rov_executable name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LINK" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LINK})
+  if(ROV_STATIC)
+    target_link_options(${name} PRIVATE -static)
+  endif()
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
+endfunction()
+
+find_package(Threads REQUIRED)
+
+add_subdirectory(control)
+add_subdirectory(hal)
+add_subdirectory(drivers)
+add_subdirectory(platform)
+add_subdirectory(host_sim)
+add_subdirectory(firmware)
+
+if(ROV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

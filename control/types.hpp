@@ -1,0 +1,61 @@
+#pragma once
+/// Shared fixed-size types of rovctl's control code.
+///
+/// Conventions, held everywhere in control/ and beyond:
+/// - World frame: NED (x north, y east, z down). Body frame: x forward, y right (starboard), z down.
+/// - η = [x y z φ θ ψ] (world position, ZYX Euler angles roll/pitch/yaw), ν = [u v w p q r] (body velocity).
+/// - SI units; thruster commands are normalised to [−1, 1] (1 = max_thrust_n forward along the thruster axis).
+/// - Fixed-size Eigen only: nothing in control/ allocates.
+#include <Eigen/Dense>
+#include <array>
+#include <cstdint>
+
+namespace control {
+
+inline constexpr int kDof = 6;
+inline constexpr int kThrusters = 8;
+
+using Vec3 = Eigen::Matrix<double, 3, 1>;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Vec8 = Eigen::Matrix<double, 8, 1>;
+using Vec12 = Eigen::Matrix<double, 12, 1>;
+using Mat3 = Eigen::Matrix<double, 3, 3>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Mat12 = Eigen::Matrix<double, 12, 12>;
+using Mat68 = Eigen::Matrix<double, 6, 8>;
+using Mat86 = Eigen::Matrix<double, 8, 6>;
+
+/// Generalised force τ = [X Y Z K M N] in the body frame (N, N·m).
+using Wrench = Vec6;
+/// Normalised thruster commands u, each in [−1, 1].
+using ThrusterCommands = Vec8;
+
+/// Index names for 6-DoF vectors.
+enum Dof : int { kSurge = 0, kSway = 1, kHeave = 2, kRoll = 3, kPitch = 4, kYaw = 5 };
+
+/// Health bits of a state estimate.
+struct StateHealth {
+  bool attitude_valid = true;
+  bool depth_valid = true;
+  bool xy_valid = true;        ///< horizontal position known (truth, or DVL dead reckoning)
+  bool velocity_valid = true;  ///< horizontal body velocity known
+};
+
+/// The estimator's output and every controller's input.
+struct VehicleState {
+  Vec6 eta = Vec6::Zero();
+  Vec6 nu = Vec6::Zero();
+  StateHealth health{};
+};
+
+/// What the controllers track. ν_d and ν̇_d are body-frame feed-forward terms (zero for a set-point hold).
+struct Setpoint {
+  Vec6 eta_d = Vec6::Zero();
+  Vec6 nu_d = Vec6::Zero();
+  Vec6 nu_dot_d = Vec6::Zero();
+};
+
+/// Wrap an angle to (−π, π].
+[[nodiscard]] double wrap_angle(double a) noexcept;
+
+}  // namespace control

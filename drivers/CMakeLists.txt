@@ -1,0 +1,1 @@
+rov_glob_library(rov_drivers DIRS . LINK rov_hal)

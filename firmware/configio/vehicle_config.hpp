@@ -1,0 +1,19 @@
+#pragma once
+/// Loads and validates a vehicle description (firmware/config/bluerov2_heavy.toml; keys in docs/config.md).
+#include <string>
+
+#include "control/vehicle_params.hpp"
+#include "firmware/configio/toml_doc.hpp"
+
+namespace firmware::config {
+
+/// Parse [vehicle] and the eight [[thruster]] tables. Throws ConfigError naming file, key, value and rule.
+[[nodiscard]] control::VehicleParams load_vehicle(const std::string& path);
+[[nodiscard]] control::VehicleParams parse_vehicle(const TomlDoc& doc);
+/// Physical checks that apply however the parameters were made (also used after scenario overrides).
+void validate_vehicle(const control::VehicleParams& p, const std::string& file);
+
+/// FNV-1a 64 of the file's bytes, hex: ties a gains file to the vehicle file it was designed from.
+[[nodiscard]] std::string file_hash(const std::string& path);
+
+}  // namespace firmware::config

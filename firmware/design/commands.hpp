@@ -1,0 +1,11 @@
+#pragma once
+/// Subcommands of `rov-design`, the home of every offline design tool. Each file cmd_<name>.cpp adds one.
+namespace CLI {
+class App;
+}
+
+namespace firmware::design {
+
+void add_model_command(CLI::App& app);
+
+}  // namespace firmware::design

@@ -1,0 +1,26 @@
+// rov-design: offline design tools (model check, allocation, LQR/LQI, Ziegler–Nichols, bounds). Nothing here runs
+// in the control loop; what it designs is written to files the firmware loads.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "firmware/configio/toml_doc.hpp"
+#include "firmware/design/commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"rov-design: offline design tools for rovctl (model, allocation, lqr, zn, ...)"};
+  app.require_subcommand(1);
+  firmware::design::add_model_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  } catch (const firmware::config::ConfigError& e) {
+    std::cerr << "rov-design: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "rov-design: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

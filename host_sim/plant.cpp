@@ -1,0 +1,61 @@
+#include "host_sim/plant.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace host_sim {
+
+using control::Vec6;
+
+Plant::Plant(const control::VehicleParams& truth, double dt_s) noexcept : model_(truth), dt_s_(dt_s) {
+  set_truth(truth);
+}
+
+void Plant::set_truth(const control::VehicleParams& truth) noexcept {
+  model_ = control::Model(truth);
+  for (int i = 0; i < control::kThrusters; ++i) {
+    const auto& th = truth.thrusters[static_cast<std::size_t>(i)];
+    sign_(i) = th.reversed ? -1.0 : 1.0;
+    max_n_(i) = th.max_thrust_n;
+  }
+  const double tc = truth.thruster_time_constant_s;
+  lag_alpha_ = tc > 0.0 ? 1.0 - std::exp(-dt_s_ / tc) : 1.0;
+}
+
+void Plant::set_state(const Vec6& eta, const Vec6& nu) noexcept {
+  s_.eta = eta;
+  s_.nu = nu;
+}
+
+void Plant::set_commands(const control::ThrusterCommands& u) noexcept {
+  for (int i = 0; i < control::kThrusters; ++i) {
+    const double ui = std::isfinite(u(i)) ? std::clamp(u(i), -1.0, 1.0) : 0.0;
+    thrust_cmd_n_(i) = sign_(i) * ui * max_n_(i);
+  }
+}
+
+void Plant::step() noexcept {
+  // Thrust lag: exact discretisation of ḟ = (f_cmd − f)/T_c, then the wrench is held over the step.
+  s_.thrust_n += lag_alpha_ * (thrust_cmd_n_ - s_.thrust_n);
+  const control::Wrench tau = model_.T() * s_.thrust_n + tau_d_;
+  const auto f = [&](const Vec6& eta, const Vec6& nu, Vec6& eta_dot, Vec6& nu_dot) {
+    const control::StateDerivative d = model_.derivative(eta, nu, tau, current_ned_);
+    eta_dot = d.eta_dot;
+    nu_dot = d.nu_dot;
+  };
+  const double h = dt_s_;
+  Vec6 k1e, k1n, k2e, k2n, k3e, k3n, k4e, k4n;
+  f(s_.eta, s_.nu, k1e, k1n);
+  f(s_.eta + 0.5 * h * k1e, s_.nu + 0.5 * h * k1n, k2e, k2n);
+  f(s_.eta + 0.5 * h * k2e, s_.nu + 0.5 * h * k2n, k3e, k3n);
+  f(s_.eta + h * k3e, s_.nu + h * k3n, k4e, k4n);
+  nu_dot_ = k1n;
+  s_.eta += (h / 6.0) * (k1e + 2.0 * k2e + 2.0 * k3e + k4e);
+  s_.nu += (h / 6.0) * (k1n + 2.0 * k2n + 2.0 * k3n + k4n);
+  // Keep Euler angles φ, ψ in (−π, π]; θ stays in [−π/2, π/2] by the kinematics.
+  s_.eta(3) = control::wrap_angle(s_.eta(3));
+  s_.eta(5) = control::wrap_angle(s_.eta(5));
+  s_.t_s += h;
+}
+
+}  // namespace host_sim

@@ -1,0 +1,53 @@
+#pragma once
+/// The nonlinear 6-DoF plant that replaces the water and the vehicle on the host: a fixed-step RK4 integration of
+/// Fossen's model (control::Model) with "truth" parameters, thrusters that saturate and may lag.
+#include "control/model/model.hpp"
+
+namespace host_sim {
+
+struct PlantState {
+  control::Vec6 eta = control::Vec6::Zero();
+  control::Vec6 nu = control::Vec6::Zero();
+  control::Vec8 thrust_n = control::Vec8::Zero();  ///< actual (lagged, saturated) thrust of each thruster
+  double t_s = 0.0;
+};
+
+class Plant {
+ public:
+  /// dt_s: fixed integration step (1 kHz default in rov-sim).
+  Plant(const control::VehicleParams& truth, double dt_s) noexcept;
+
+  [[nodiscard]] const PlantState& state() const noexcept { return s_; }
+  void set_state(const control::Vec6& eta, const control::Vec6& nu) noexcept;
+  [[nodiscard]] const control::Model& model() const noexcept { return model_; }
+  [[nodiscard]] double dt_s() const noexcept { return dt_s_; }
+
+  /// Normalised ESC commands as they leave the firmware (reversed thrusters are wired reversed: the plant undoes
+  /// the sign flip). Saturated to [−1, 1]; non-finite commands count as 0.
+  void set_commands(const control::ThrusterCommands& u) noexcept;
+  /// Environment: current in NED (m/s) and an extra disturbance wrench in body (N, N·m) held over the next steps.
+  void set_current(const control::Vec3& current_ned_mps) noexcept { current_ned_ = current_ned_mps; }
+  void set_disturbance(const control::Wrench& tau_d) noexcept { tau_d_ = tau_d; }
+  /// Change the truth vehicle (e.g. a buoyancy step) without resetting the state.
+  void set_truth(const control::VehicleParams& truth) noexcept;
+
+  /// One RK4 step of dt_s; thrust lag integrated exactly (first-order, zero-order hold on the command).
+  void step() noexcept;
+  /// Body acceleration of the last step's start state (for the IMU model), ν̇ in body.
+  [[nodiscard]] const control::Vec6& nu_dot() const noexcept { return nu_dot_; }
+  [[nodiscard]] control::Wrench thrust_wrench() const noexcept { return model_.T() * s_.thrust_n; }
+
+ private:
+  control::Model model_;
+  double dt_s_;
+  PlantState s_{};
+  control::Vec8 thrust_cmd_n_ = control::Vec8::Zero();
+  control::Vec8 sign_ = control::Vec8::Ones();
+  control::Vec8 max_n_ = control::Vec8::Ones();
+  control::Vec3 current_ned_ = control::Vec3::Zero();
+  control::Wrench tau_d_ = control::Wrench::Zero();
+  control::Vec6 nu_dot_ = control::Vec6::Zero();
+  double lag_alpha_ = 1.0;
+};
+
+}  // namespace host_sim

@@ -1,0 +1,1 @@
+rov_glob_library(rov_platform DIRS linux LINK rov_hal Threads::Threads)

@@ -1,0 +1,55 @@
+# GoogleTest suites mirroring the tree. Every *_test.cpp in a folder joins that folder's test binary
+# (rov_<folder>_tests), so adding a test never needs an edit here.
+if(CMAKE_CROSSCOMPILING)
+  # Cross builds compile GoogleTest for the target from Debian's sources.
+  set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+  set(BUILD_GMOCK ON CACHE BOOL "" FORCE)
+  add_subdirectory(/usr/src/googletest "${CMAKE_BINARY_DIR}/googletest" EXCLUDE_FROM_ALL)
+  set(ROV_GTEST_MAIN GTest::gtest_main)
+  if(NOT TARGET GTest::gtest_main)
+    add_library(GTest::gtest_main ALIAS gtest_main)
+    add_library(GTest::gtest ALIAS gtest)
+  endif()
+else()
+  find_package(GTest REQUIRED)
+  set(ROV_GTEST_MAIN GTest::gtest_main)
+endif()
+include(GoogleTest)
+
+# Shared test helpers (allocation counter, paths).
+add_library(rov_test_support INTERFACE)
+target_compile_definitions(rov_test_support INTERFACE ROV_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                                      ROV_BINARY_DIR="${CMAKE_BINARY_DIR}")
+target_link_libraries(rov_test_support INTERFACE rov_root)
+
+function(rov_test_folder folder)
+  cmake_parse_arguments(ARG "" "" "LINK" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp")
+  if(NOT srcs)
+    return()
+  endif()
+  set(name rov_${folder}_tests)
+  add_executable(${name} ${srcs})
+  target_link_libraries(${name} PRIVATE rov_test_support ${ARG_LINK} ${ROV_GTEST_MAIN})
+  if(ROV_STATIC)
+    target_link_options(${name} PRIVATE -static)
+  endif()
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY "${CMAKE_SOURCE_DIR}"
+                       PROPERTIES LABELS ${folder} DISCOVERY_TIMEOUT 120)
+endfunction()
+
+rov_test_folder(control LINK rov_control)
+rov_test_folder(host_sim LINK rov_host_sim rov_firmware)
+rov_test_folder(firmware LINK rov_firmware)
+rov_test_folder(drivers LINK rov_drivers rov_firmware)
+rov_test_folder(platform LINK rov_platform rov_firmware)
+rov_test_folder(sim LINK rov_firmware)
+rov_test_folder(timing LINK rov_firmware)
+
+# Further test folders with their own CMakeLists (benchmarks, VM, fuzz, tools) join here when present.
+foreach(sub IN ITEMS bench vm fuzz cli)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt")
+    add_subdirectory(${sub})
+  endif()
+endforeach()
