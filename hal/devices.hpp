@@ -1,0 +1,84 @@
+#pragma once
+/// Devices the firmware loop reads and drives. Backends: drivers/ (real chips) and host_sim/ (the plant).
+/// All calls are non-blocking (a read returns the latest sample; it never waits for a conversion), noexcept and
+/// allocation-free. Units SI; body frame x forward, y right, z down.
+#include <array>
+#include <cstdint>
+
+#include "hal/status.hpp"
+
+namespace hal {
+
+inline constexpr int kThrusterCount = 8;
+
+/// Eight thrusters. Commands are normalised to [−1, 1] (the backend maps them to µs or ESC units and applies the
+/// per-thruster `reversed` flag). While disarmed every output is neutral whatever write() is given. neutral() must
+/// be safe to call from any exit path (destructor, signal handler) and puts every channel to neutral at once.
+class ThrusterOutput {
+ public:
+  virtual ~ThrusterOutput() = default;
+  [[nodiscard]] virtual Status arm() noexcept = 0;
+  virtual void disarm() noexcept = 0;
+  [[nodiscard]] virtual bool armed() const noexcept = 0;
+  [[nodiscard]] virtual Status write(const std::array<double, kThrusterCount>& u) noexcept = 0;
+  virtual void neutral() noexcept = 0;
+  /// Bit i set: thruster i reported failed by the backend (ESC telemetry); 0 when the backend cannot tell.
+  [[nodiscard]] virtual uint8_t failed_mask() const noexcept { return 0; }
+};
+
+/// Inertial measurement unit: body-frame angular rate and specific force (accelerometer: a − g in body,
+/// i.e. about [0, 0, −9.81] m/s² at rest level in NED body axes).
+struct ImuSample {
+  std::array<double, 3> gyro_radps{};
+  std::array<double, 3> accel_mps2{};
+  double temperature_c = 0.0;
+  int64_t timestamp_ns = 0;
+  bool valid = false;  ///< false: stale, saturated, stuck or failed checks
+};
+class Imu {
+ public:
+  virtual ~Imu() = default;
+  /// Latest sample (kNotReady when nothing new since the last call; `out` then keeps the previous values).
+  [[nodiscard]] virtual Status read(ImuSample& out) noexcept = 0;
+};
+
+/// Pressure sensor. depth_m is from the driver's own surface calibration and fluid density (positive down).
+struct DepthSample {
+  double pressure_pa = 0.0;
+  double temperature_c = 0.0;
+  double depth_m = 0.0;
+  int64_t timestamp_ns = 0;
+  bool valid = false;
+};
+class DepthSensor {
+ public:
+  virtual ~DepthSensor() = default;
+  [[nodiscard]] virtual Status read(DepthSample& out) noexcept = 0;
+};
+
+/// Doppler velocity log: body-frame velocity over ground, altitude, and optional dead-reckoning pose (NED, from its
+/// own reset point).
+struct DvlSample {
+  std::array<double, 3> velocity_mps{};
+  double figure_of_merit = 0.0;
+  double altitude_m = 0.0;
+  bool velocity_valid = false;
+  bool pose_valid = false;
+  std::array<double, 3> position_m{};
+  std::array<double, 3> attitude_rad{};  ///< roll, pitch, yaw of the DVL's dead reckoning
+  int64_t timestamp_ns = 0;
+};
+class Dvl {
+ public:
+  virtual ~Dvl() = default;
+  [[nodiscard]] virtual Status read(DvlSample& out) noexcept = 0;
+};
+
+/// Leak probe, debounced by the backend.
+class LeakSensor {
+ public:
+  virtual ~LeakSensor() = default;
+  [[nodiscard]] virtual Status read(bool& leak) noexcept = 0;
+};
+
+}  // namespace hal
