@@ -55,6 +55,20 @@ struct Setpoint {
   Vec6 nu_dot_d = Vec6::Zero();
 };
 
+/// What every controller's step() receives besides the set-point.
+struct ControlInput {
+  VehicleState state{};
+  double dt_s = 0.01;            ///< time since the previous step
+  bool saturated = false;        ///< the previous step's allocation saturated: integrators freeze (anti-windup)
+  Vec3 current_ned_mps = Vec3::Zero();  ///< known/estimated water current (model-based terms); zero if unknown
+};
+
+/// What every controller's step() returns: a body wrench, before allocation.
+struct ControlOutput {
+  Wrench tau = Wrench::Zero();
+  bool valid = true;  ///< false: the controller could not compute (e.g. non-finite input); the loop goes neutral
+};
+
 /// Wrap an angle to (−π, π].
 [[nodiscard]] double wrap_angle(double a) noexcept;
 
