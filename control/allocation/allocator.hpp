@@ -1,5 +1,21 @@
 #pragma once
 /// Control allocation u = K⁻¹T⁺τ (6 → 8), precomputed before the loop; allocate() is allocation-free.
+///
+/// - A_u = K⁻¹T⁺ with T⁺ the Moore–Penrose pseudo-inverse of T (SVD, rank checked), K = diag(max_thrust_n):
+/// the
+///   report's allocation, exact for any wrench when T has full row rank (T K A_u = I₆).
+/// - Saturation by priority groups (heave/roll/pitch, then yaw, then surge/sway): each group's wrench is
+/// scaled by
+///   one factor in [0, 1] so that |uᵢ| ≤ 1; the achieved wrench of every group is parallel to the commanded
+///   one. Per-thruster clipping would rotate the wrench (e.g. trade depth for pitch); uniform scaling of the
+///   whole wrench would give up depth hold to a large surge demand. Staying level and at depth matters most
+///   for an ROV.
+/// - Failure masks: every single and double thruster failure has its own precomputed A_u (the failed columns
+/// of T
+///   removed); switching masks in the loop is a table look-up.
+/// - `reversed` thrusters: the sign of the command sent to that ESC flips; the physics (T, achieved) does
+/// not.
+#include <array>
 #include <cstdint>
 
 #include "control/types.hpp"
@@ -7,28 +23,68 @@
 
 namespace control {
 
+/// Bit i set = thruster i (0-based; BlueROV2 number i+1) has failed and is commanded 0.
+using FailureMask = std::uint8_t;
+
+/// Priority groups of the saturation, highest first.
+enum class AllocGroup : int { kHeaveRollPitch = 0, kYaw = 1, kSurgeSway = 2 };
+inline constexpr int kAllocGroups = 3;
+
 struct AllocationResult {
-  ThrusterCommands u = ThrusterCommands::Zero();  ///< normalised commands, |uᵢ| ≤ 1, signs as sent to the ESCs
-  Wrench achieved = Wrench::Zero();               ///< T K u_physical: what the thrusters produce
-  bool saturated = false;                         ///< the raw allocation exceeded |u| ≤ 1 and was scaled
+  ThrusterCommands u =
+      ThrusterCommands::Zero();      ///< normalised commands, |uᵢ| ≤ 1, signs as sent to the ESCs
+  Wrench achieved = Wrench::Zero();  ///< T K u_physical: what the thrusters produce
+  bool saturated = false;            ///< some group had to be scaled down (scale < 1)
+  std::array<double, kAllocGroups> scale{1.0, 1.0, 1.0};  ///< factor applied to each priority group's wrench
+};
+
+/// One precomputed allocation: the pseudo-inverse for one set of working thrusters.
+struct AllocationEntry {
+  FailureMask mask = 0;
+  int rank = 0;               ///< rank of T with the failed columns removed
+  bool controllable = false;  ///< rank 6: every wrench is reachable
+  Mat86 a_u = Mat86::Zero();  ///< K⁻¹T_m⁺ (rows of failed thrusters are zero)
+  Mat68 tk = Mat68::Zero();   ///< T K with the failed columns zeroed: wrench per unit (physical) command
 };
 
 class Allocator {
  public:
+  /// 1 healthy + 8 single + 28 double failures.
+  static constexpr int kEntries = 1 + 8 + 28;
+
   explicit Allocator(const VehicleParams& p) noexcept;
 
-  /// τ (body wrench) → commands. Non-finite τ gives neutral commands.
+  /// τ (body wrench) → commands, with priority saturation, for the active failure mask.
+  /// Non-finite τ gives neutral commands.
   [[nodiscard]] AllocationResult allocate(const Wrench& tau) const noexcept;
 
+  /// Select the precomputed allocation of `mask`. Returns false (and keeps the previous mask) when the mask
+  /// has more than two failures, i.e. was not precomputed. A rank-deficient mask is selected (best effort:
+  /// least squares) and reported by controllable().
+  [[nodiscard]] bool set_failure_mask(FailureMask mask) noexcept;
+  [[nodiscard]] FailureMask failure_mask() const noexcept { return entries_[active_].mask; }
+  /// The active allocation reaches every wrench.
+  [[nodiscard]] bool controllable() const noexcept { return entries_[active_].controllable; }
+
   /// A_u = K⁻¹T⁺ of the current failure mask (physical sign convention, before `reversed`).
-  [[nodiscard]] const Mat86& matrix() const noexcept { return a_u_; }
+  [[nodiscard]] const Mat86& matrix() const noexcept { return entries_[active_].a_u; }
   [[nodiscard]] const Mat68& T() const noexcept { return t_; }
+  /// Commands as sent to the ESCs → physical commands (and back: the map is its own inverse).
+  [[nodiscard]] const Vec8& sign() const noexcept { return sign_; }
+  /// Every precomputed allocation (for reports); index 0 is the healthy vehicle.
+  [[nodiscard]] const std::array<AllocationEntry, kEntries>& entries() const noexcept { return entries_; }
+  /// The entry of a mask, or nullptr when it was not precomputed.
+  [[nodiscard]] const AllocationEntry* entry(FailureMask mask) const noexcept;
 
  private:
-  Mat68 t_;       ///< thruster configuration matrix
-  Mat68 tk_;      ///< T K: wrench per unit command
-  Mat86 a_u_;     ///< K⁻¹T⁺
-  Vec8 sign_;     ///< −1 for reversed thrusters
+  Mat68 t_;    ///< thruster configuration matrix
+  Vec8 sign_;  ///< −1 for reversed thrusters
+  std::array<AllocationEntry, kEntries> entries_{};
+  std::array<std::int8_t, 256> index_{};  ///< mask → entry, −1 when not precomputed
+  int active_ = 0;
 };
+
+/// Largest α ∈ [0, 1] with |a + α b|∞ ≤ 1, given |a|∞ ≤ 1: how much of a lower-priority command still fits.
+[[nodiscard]] double feasible_scale(const Vec8& a, const Vec8& b) noexcept;
 
 }  // namespace control

@@ -1,0 +1,229 @@
+#include "control/lqr/care.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <complex>
+#include <sstream>
+
+namespace control {
+
+namespace {
+using Eigen::MatrixXcd;
+using Eigen::MatrixXd;
+
+constexpr double kSymTol = 1e-9;  // relative asymmetry accepted in Q and R (rounding of a config file)
+
+double rel_asymmetry(const MatrixXd& m) {
+  const double n = m.norm();
+  return n == 0.0 ? 0.0 : (m - m.transpose()).norm() / n;
+}
+
+// Smallest singular value relative to the largest column scale: the PBH rank test for one λ.
+bool full_row_rank(const MatrixXcd& m, double scale) {
+  Eigen::JacobiSVD<MatrixXcd> svd(m);
+  const auto& s = svd.singularValues();
+  return s(s.size() - 1) > 1e-9 * std::max(1.0, scale);
+}
+
+std::string fmt_lambda(std::complex<double> l) {
+  std::ostringstream o;
+  o.precision(6);
+  o << l.real() << (l.imag() < 0 ? " - " : " + ") << std::abs(l.imag()) << "i";
+  return o.str();
+}
+}  // namespace
+
+double care_residual(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const MatrixXd& r,
+                     const MatrixXd& s) {
+  const MatrixXd g = b * r.llt().solve(b.transpose());
+  const MatrixXd ats = a.transpose() * s, sa = s * a, sgs = s * g * s;
+  const MatrixXd res = ats + sa - sgs + q;
+  const double den = ats.norm() + sa.norm() + sgs.norm() + q.norm();
+  return den == 0.0 ? res.norm() : res.norm() / den;
+}
+
+bool is_stabilizable(const MatrixXd& a, const MatrixXd& b, std::string* why) {
+  const Eigen::Index n = a.rows();
+  Eigen::EigenSolver<MatrixXd> es(a, false);
+  const double scale = a.norm() + b.norm();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const std::complex<double> l = es.eigenvalues()(i);
+    if (l.real() < -1e-9 * std::max(1.0, scale)) continue;
+    MatrixXcd m(n, n + b.cols());
+    m << a.cast<std::complex<double>>() - l * MatrixXcd::Identity(n, n), b.cast<std::complex<double>>();
+    if (!full_row_rank(m, scale)) {
+      if (why) *why = "the mode at lambda = " + fmt_lambda(l) + " is not stabilisable by the inputs";
+      return false;
+    }
+  }
+  return true;
+}
+
+bool is_detectable(const MatrixXd& a, const MatrixXd& c, std::string* why) {
+  const Eigen::Index n = a.rows();
+  Eigen::EigenSolver<MatrixXd> es(a, false);
+  const double scale = a.norm() + c.norm();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const std::complex<double> l = es.eigenvalues()(i);
+    if (l.real() < -1e-9 * std::max(1.0, scale)) continue;
+    MatrixXcd m(n + c.rows(), n);
+    m << a.cast<std::complex<double>>() - l * MatrixXcd::Identity(n, n), c.cast<std::complex<double>>();
+    Eigen::JacobiSVD<MatrixXcd> svd(m);
+    const auto& s = svd.singularValues();
+    if (s(s.size() - 1) <= 1e-9 * std::max(1.0, scale)) {
+      if (why)
+        *why = "the mode at lambda = " + fmt_lambda(l) +
+               " has no weight in q (unstable or marginal and not penalised: (A, Q^1/2) not detectable)";
+      return false;
+    }
+  }
+  return true;
+}
+
+MatrixXd psd_sqrt(const MatrixXd& q) {
+  Eigen::SelfAdjointEigenSolver<MatrixXd> es(0.5 * (q + q.transpose()));
+  const Eigen::VectorXd d = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  return es.eigenvectors() * d.asDiagonal() * es.eigenvectors().transpose();
+}
+
+MatrixXd solve_lyapunov(const MatrixXd& a, const MatrixXd& c) {
+  // vec(AᵀX + XA) = (I ⊗ Aᵀ + Aᵀ ⊗ I) vec(X), column-major vec.
+  const Eigen::Index n = a.rows();
+  MatrixXd big = MatrixXd::Zero(n * n, n * n);
+  const MatrixXd at = a.transpose();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    big.block(j * n, j * n, n, n) += at;  // I ⊗ Aᵀ
+    for (Eigen::Index i = 0; i < n; ++i)
+      big.block(j * n, i * n, n, n).diagonal().array() += at(j, i);  // Aᵀ ⊗ I
+  }
+  const Eigen::VectorXd rhs = -Eigen::Map<const Eigen::VectorXd>(c.data(), n * n);
+  const Eigen::VectorXd x = big.partialPivLu().solve(rhs);
+  MatrixXd out = Eigen::Map<const MatrixXd>(x.data(), n, n);
+  return 0.5 * (out + out.transpose());
+}
+
+CareResult solve_care(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const MatrixXd& r) {
+  CareResult out;
+  const Eigen::Index n = a.rows(), m = b.cols();
+  if (a.cols() != n || b.rows() != n || q.rows() != n || q.cols() != n || r.rows() != m || r.cols() != m ||
+      m == 0) {
+    out.status = CareStatus::kBadDimensions;
+    out.message = "dimensions do not match: A " + std::to_string(a.rows()) + "x" + std::to_string(a.cols()) +
+                  ", B " + std::to_string(b.rows()) + "x" + std::to_string(b.cols()) + ", Q " +
+                  std::to_string(q.rows()) + "x" + std::to_string(q.cols()) + ", R " +
+                  std::to_string(r.rows()) + "x" + std::to_string(r.cols());
+    return out;
+  }
+  if (!a.allFinite() || !b.allFinite() || !q.allFinite() || !r.allFinite()) {
+    out.status = CareStatus::kNonFinite;
+    out.message = "A, B, Q and R must be finite";
+    return out;
+  }
+  if (rel_asymmetry(r) > kSymTol) {
+    out.status = CareStatus::kRNotSymmetric;
+    out.message = "R must be symmetric";
+    return out;
+  }
+  if (rel_asymmetry(q) > kSymTol) {
+    out.status = CareStatus::kQNotSymmetric;
+    out.message = "Q must be symmetric";
+    return out;
+  }
+  const MatrixXd rs = 0.5 * (r + r.transpose()), qs = 0.5 * (q + q.transpose());
+  {
+    Eigen::SelfAdjointEigenSolver<MatrixXd> er(rs, Eigen::EigenvaluesOnly);
+    const double lo = er.eigenvalues().minCoeff(), hi = er.eigenvalues().maxCoeff();
+    if (!(lo > 1e-12 * std::max(1.0, hi))) {
+      out.status = CareStatus::kRNotPositiveDefinite;
+      out.message = "R must be positive definite (smallest eigenvalue " + std::to_string(lo) + ")";
+      return out;
+    }
+    Eigen::SelfAdjointEigenSolver<MatrixXd> eq(qs, Eigen::EigenvaluesOnly);
+    const double qlo = eq.eigenvalues().minCoeff(),
+                 qhi = std::max(1.0, eq.eigenvalues().cwiseAbs().maxCoeff());
+    if (qlo < -1e-12 * qhi) {
+      out.status = CareStatus::kQNotPositiveSemidefinite;
+      out.message = "Q must be positive semidefinite (smallest eigenvalue " + std::to_string(qlo) + ")";
+      return out;
+    }
+  }
+  std::string why;
+  if (!is_stabilizable(a, b, &why)) {
+    out.status = CareStatus::kNotStabilizable;
+    out.message = "(A, B) is not stabilisable: " + why;
+    return out;
+  }
+  if (!is_detectable(a, psd_sqrt(qs), &why)) {
+    out.status = CareStatus::kNotDetectable;
+    out.message = "(A, Q^1/2) is not detectable: " + why;
+    return out;
+  }
+
+  const Eigen::LLT<MatrixXd> rllt(rs);
+  const MatrixXd g = b * rllt.solve(b.transpose());
+  MatrixXd h(2 * n, 2 * n);
+  h << a, -g, -qs, -a.transpose();
+
+  // Newton iteration for sign(H) with determinant scaling.
+  MatrixXd z = h;
+  bool converged = false;
+  for (int it = 0; it < 100; ++it) {
+    const Eigen::PartialPivLU<MatrixXd> lu(z);
+    const MatrixXd zi = lu.inverse();
+    const double logdet = lu.matrixLU().diagonal().array().abs().log().sum();
+    const double c = std::exp(-logdet / static_cast<double>(2 * n));
+    const MatrixXd zn = 0.5 * (c * z + zi / c);
+    const double delta = (zn - z).norm() / zn.norm();
+    z = zn;
+    out.sign_iterations = it + 1;
+    if (!z.allFinite()) break;
+    if (delta < 1e-13) {
+      converged = true;
+      break;
+    }
+  }
+  if (!z.allFinite()) {
+    out.status = CareStatus::kNoConvergence;
+    out.message = "sign-function iteration diverged (Hamiltonian has eigenvalues on the imaginary axis?)";
+    return out;
+  }
+  (void)converged;  // a few more digits are recovered by the Newton–Kleinman steps below either way
+  // Stable subspace [I; S]: W [I; S] = −[I; S] ⇒ [W12; W22 + I] S = −[W11 + I; W21].
+  MatrixXd lhs(2 * n, n), rhs(2 * n, n);
+  lhs << z.topRightCorner(n, n), z.bottomRightCorner(n, n) + MatrixXd::Identity(n, n);
+  rhs << -(z.topLeftCorner(n, n) + MatrixXd::Identity(n, n)), -z.bottomLeftCorner(n, n);
+  MatrixXd s = lhs.colPivHouseholderQr().solve(rhs);
+  s = 0.5 * (s + s.transpose());
+  double res = care_residual(a, b, qs, rs, s);
+
+  // Newton–Kleinman refinement: S ← solution of (A − BK)ᵀS + S(A − BK) = −(Q + KᵀRK), K = R⁻¹BᵀS.
+  for (int step = 0; step < 6 && s.allFinite(); ++step) {
+    const MatrixXd k = rllt.solve(b.transpose() * s);
+    const MatrixXd ac = a - b * k;
+    const MatrixXd sn = solve_lyapunov(ac, qs + k.transpose() * rs * k);
+    const double rn = care_residual(a, b, qs, rs, sn);
+    if (!sn.allFinite() || !(rn < res)) break;
+    s = sn;
+    res = rn;
+    out.newton_steps = step + 1;
+    if (res < 1e-15) break;
+  }
+  out.s = s;
+  out.k = rllt.solve(b.transpose() * s);
+  out.residual_rel = res;
+  // The solution must stabilise: eig(A − BK) strictly in the left half plane.
+  Eigen::EigenSolver<MatrixXd> ec(a - b * out.k, false);
+  const double max_re = ec.eigenvalues().real().maxCoeff();
+  if (!(res < 1e-8) || !(max_re < 0.0)) {
+    out.status = CareStatus::kNoConvergence;
+    std::ostringstream o;
+    o << "no stabilising solution found (relative residual " << res << ", largest closed-loop real part "
+      << max_re << ")";
+    out.message = o.str();
+    return out;
+  }
+  out.status = CareStatus::kOk;
+  return out;
+}
+
+}  // namespace control
