@@ -1,0 +1,140 @@
+#pragma once
+/// DroneCAN (UAVCAN v0) data serialisation: bit streams, CRC, float16 and the three message types rovctl
+/// speaks.
+///
+/// Sources (cited where used):
+///   [DSDL]  DroneCAN specification, ch. 3 "Data structure description language", section "Data
+///   serialization":
+///           https://dronecan.github.io/Specification/3._Data_structure_description_language/
+///   [TL]    DroneCAN specification, ch. 4.1 "CAN bus transport layer":
+///           https://dronecan.github.io/Specification/4.1_CAN_bus_transport_layer/
+///   [TYPES] DSDL definitions uavcan/equipment/esc/1030.RawCommand.uavcan,
+///   uavcan/equipment/esc/1034.Status.uavcan,
+///           uavcan/protocol/341.NodeStatus.uavcan (https://github.com/dronecan/DSDL); signatures as
+///           published with those definitions.
+/// Nothing here allocates or throws; every function is usable on the loop path.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+namespace drivers::dronecan {
+
+// ---- data type identities [TYPES] ----
+inline constexpr uint16_t kRawCommandId = 1030;
+inline constexpr uint64_t kRawCommandSignature = 0x217F5C87D7EC951DULL;
+inline constexpr uint16_t kEscStatusId = 1034;
+inline constexpr uint64_t kEscStatusSignature = 0xA9AF28AEA2FBB254ULL;
+inline constexpr uint16_t kNodeStatusId = 341;
+inline constexpr uint64_t kNodeStatusSignature = 0x0F0868D0C1A7C6F1ULL;
+
+/// RawCommand: `int14[<=20] cmd`, range [−8192, 8191] [TYPES]. Max serialised size 36 bytes (20 × 14 bits).
+inline constexpr int kRawCommandMaxCmds = 20;
+inline constexpr int kRawCommandMax = 8191;
+inline constexpr int kRawCommandMin = -8192;
+inline constexpr size_t kRawCommandMaxBytes = 36;
+/// Status: uint32 + 3 × float16 + int18 + uint7 + uint5 = 110 bits → 14 bytes [TYPES].
+inline constexpr size_t kEscStatusBytes = 14;
+/// NodeStatus: uint32 + uint2 + uint3 + uint3 + uint16 = 56 bits → 7 bytes (single frame) [TYPES].
+inline constexpr size_t kNodeStatusBytes = 7;
+
+// ---- CRC [TL "Transfer CRC"] ----
+/// CRC-16-CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, no final xor), continued from `crc`.
+[[nodiscard]] uint16_t crc16_add(uint16_t crc, std::span<const uint8_t> bytes) noexcept;
+/// The transfer CRC of a multi-frame transfer: seeded 0xFFFF, then the 64-bit data type signature in
+/// little-endian byte order, then the payload [TL].
+[[nodiscard]] uint16_t transfer_crc(uint64_t signature, std::span<const uint8_t> payload) noexcept;
+
+// ---- float16 [DSDL "Floating point"] ----
+/// IEEE 754 binary16 → binary32; exact for every one of the 65 536 patterns (NaN payloads kept in the top
+/// bits).
+[[nodiscard]] float half_to_float(uint16_t h) noexcept;
+/// binary32 → binary16, round to nearest, ties to even; overflow → ±inf, NaN → quiet NaN with the sign kept.
+[[nodiscard]] uint16_t float_to_half(float f) noexcept;
+/// DSDL `saturated float16` cast: finite values beyond ±65504 clamp to ±65504; inf and NaN pass through
+/// [DSDL].
+[[nodiscard]] uint16_t float_to_half_saturated(float f) noexcept;
+
+// ---- bit streams [DSDL "Data serialization"] ----
+/// Fields are packed back to back without padding. A value of n bits is split into little-endian bytes; the
+/// last, partial byte keeps its n mod 8 low bits; each byte's bits then enter the stream most significant bit
+/// first.
+class BitWriter {
+ public:
+  explicit BitWriter(std::span<uint8_t> buffer) noexcept : buf_(buffer) {}
+  /// Writes the low `bits` (1..64) bits of `value`. Returns false (and writes nothing) past the buffer's end.
+  bool write(uint64_t value, unsigned bits) noexcept;
+  [[nodiscard]] size_t bit_length() const noexcept { return bit_; }
+  /// Bytes used, the last one zero-padded.
+  [[nodiscard]] size_t byte_length() const noexcept { return (bit_ + 7) / 8; }
+
+ private:
+  void put_bit(bool b) noexcept;
+  std::span<uint8_t> buf_;
+  size_t bit_ = 0;
+};
+
+class BitReader {
+ public:
+  explicit BitReader(std::span<const uint8_t> buffer) noexcept : buf_(buffer) {}
+  /// Reads `bits` (1..64) bits as an unsigned value. Returns false past the end (value untouched).
+  bool read_unsigned(uint64_t& value, unsigned bits) noexcept;
+  /// Reads `bits` bits and sign-extends them (two's complement).
+  bool read_signed(int64_t& value, unsigned bits) noexcept;
+  [[nodiscard]] size_t remaining_bits() const noexcept { return buf_.size() * 8 - bit_; }
+
+ private:
+  std::span<const uint8_t> buf_;
+  size_t bit_ = 0;
+};
+
+// ---- messages [TYPES] ----
+/// uavcan.equipment.esc.RawCommand. The array is the last field and its elements are ≥ 8 bits, so the
+/// tail-array optimisation applies: no length prefix is serialised; the receiver takes floor(bits / 14) items
+/// [DSDL "Tail array optimization"].
+struct RawCommand {
+  uint8_t count = 0;
+  std::array<int16_t, kRawCommandMaxCmds> cmd{};
+};
+/// Returns the payload length in bytes (2 for 1 command, 7 for 4, 14 for 8), or 0 when count > 20.
+/// Values outside [−8192, 8191] are saturated (the DSDL default cast mode).
+[[nodiscard]] size_t encode_raw_command(const RawCommand& msg,
+                                        std::span<uint8_t, kRawCommandMaxBytes> out) noexcept;
+[[nodiscard]] bool decode_raw_command(std::span<const uint8_t> payload, RawCommand& msg) noexcept;
+
+/// uavcan.equipment.esc.Status. Units as in the DSDL: volts, amperes, kelvin, rpm, percent.
+struct EscStatus {
+  uint32_t error_count = 0;
+  float voltage_v = 0.0f;
+  float current_a = 0.0f;
+  float temperature_k = 0.0f;
+  int32_t rpm = 0;               ///< int18: [−131072, 131071]
+  uint8_t power_rating_pct = 0;  ///< uint7, 0..127
+  uint8_t esc_index = 0;         ///< uint5, 0..31
+};
+[[nodiscard]] size_t encode_esc_status(const EscStatus& msg,
+                                       std::span<uint8_t, kEscStatusBytes> out) noexcept;
+/// False when the payload is shorter than 110 bits.
+[[nodiscard]] bool decode_esc_status(std::span<const uint8_t> payload, EscStatus& msg) noexcept;
+
+/// uavcan.protocol.NodeStatus.
+enum class NodeHealth : uint8_t { kOk = 0, kWarning = 1, kError = 2, kCritical = 3 };
+enum class NodeMode : uint8_t {
+  kOperational = 0,
+  kInitialization = 1,
+  kMaintenance = 2,
+  kSoftwareUpdate = 3,
+  kOffline = 7
+};
+struct NodeStatus {
+  uint32_t uptime_sec = 0;
+  NodeHealth health = NodeHealth::kOk;
+  NodeMode mode = NodeMode::kOperational;
+  uint8_t sub_mode = 0;
+  uint16_t vendor_specific_status_code = 0;
+};
+[[nodiscard]] size_t encode_node_status(const NodeStatus& msg,
+                                        std::span<uint8_t, kNodeStatusBytes> out) noexcept;
+[[nodiscard]] bool decode_node_status(std::span<const uint8_t> payload, NodeStatus& msg) noexcept;
+
+}  // namespace drivers::dronecan

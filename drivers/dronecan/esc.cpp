@@ -1,0 +1,215 @@
+#include "drivers/dronecan/esc.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace drivers::dronecan {
+
+const char* validate(const EscConfig& c) noexcept {
+  if (c.node_id < 1 || c.node_id > 127) return "node_id must be 1..127";
+  if (c.command_priority > 31 || c.node_status_priority > 31) return "priority must be 0..31";
+  for (size_t i = 0; i < c.esc_index.size(); ++i) {
+    if (c.esc_index[i] >= kRawCommandMaxCmds) return "esc_index must be 0..19";
+    for (size_t j = 0; j < i; ++j) {
+      if (c.esc_index[j] == c.esc_index[i]) return "esc_index values must be distinct";
+    }
+  }
+  if (c.status_timeout_ns <= 0) return "status_timeout must be > 0";
+  if (c.node_status_period_ns <= 0 || c.node_status_period_ns > 1'000'000'000) {
+    return "node_status_period must be in (0, 1] s";
+  }
+  if (c.max_rx_frames_per_service < 1) return "max_rx_frames_per_service must be >= 1";
+  return nullptr;
+}
+
+DroneCanEsc::DroneCanEsc(hal::CanBus& bus, hal::Clock& clock, const EscConfig& config) noexcept
+    : bus_(bus), clock_(clock), cfg_(config) {
+  (void)rx_.subscribe(kEscStatusId, kEscStatusSignature);
+  thruster_of_esc_.fill(-1);
+  for (size_t i = 0; i < cfg_.esc_index.size(); ++i) {
+    const uint8_t e = cfg_.esc_index[i];
+    if (e < thruster_of_esc_.size()) thruster_of_esc_[e] = static_cast<int8_t>(i);
+    command_count_ =
+        std::max<uint8_t>(command_count_, static_cast<uint8_t>(std::min<int>(e + 1, kRawCommandMaxCmds)));
+  }
+  start_ns_ = clock_.now_ns();
+  next_node_status_ns_ = start_ns_;
+}
+
+DroneCanEsc::~DroneCanEsc() {
+  neutral();
+}
+
+RawCommand DroneCanEsc::build_command(const EscConfig& c,
+                                      const std::array<double, hal::kThrusterCount>& u) noexcept {
+  RawCommand cmd;
+  for (size_t i = 0; i < u.size(); ++i) {
+    const size_t e = std::min<size_t>(c.esc_index[i], kRawCommandMaxCmds - 1);
+    cmd.count = static_cast<uint8_t>(std::max<size_t>(cmd.count, e + 1));
+    double v = std::isfinite(u[i]) ? std::clamp(u[i], -1.0, 1.0) : 0.0;
+    if (c.reversed[i]) v = -v;
+    if (c.one_way[i]) v = std::max(v, 0.0);
+    cmd.cmd[e] = static_cast<int16_t>(std::lround(v * kRawCommandMax));
+  }
+  return cmd;
+}
+
+hal::Status DroneCanEsc::send_transfer(uint16_t type_id, uint64_t signature, uint8_t priority,
+                                       std::span<const uint8_t> payload, uint8_t& transfer_id) noexcept {
+  std::array<hal::CanFrame, kMaxFramesPerTransfer> frames;
+  const size_t n = split_transfer(message_can_id(priority, type_id, cfg_.node_id), signature, payload,
+                                  transfer_id, frames);
+  transfer_id = next_transfer_id(transfer_id);
+  if (n == 0) return hal::Status::kInvalidArgument;
+  for (size_t i = 0; i < n; ++i) {
+    const hal::Status s = bus_.send(frames[i]);
+    if (s == hal::Status::kWouldBlock) {
+      // The rest of this transfer is stale by the time the queue drains; receivers drop the partial transfer.
+      ++counters_.tx_dropped;
+      return s;
+    }
+    if (s != hal::Status::kOk) {
+      ++counters_.tx_errors;
+      return s;
+    }
+    ++counters_.tx_frames;
+  }
+  ++counters_.tx_transfers;
+  return hal::Status::kOk;
+}
+
+hal::Status DroneCanEsc::send_command(const RawCommand& cmd) noexcept {
+  std::array<uint8_t, kRawCommandMaxBytes> payload;
+  const size_t len = encode_raw_command(cmd, payload);
+  return send_transfer(kRawCommandId, kRawCommandSignature, cfg_.command_priority,
+                       std::span<const uint8_t>(payload.data(), len), command_tid_);
+}
+
+hal::Status DroneCanEsc::arm() noexcept {
+  if (bus_.state() == hal::CanBusState::kBusOff) return hal::Status::kBusError;
+  armed_ = true;
+  arm_ns_ = clock_.now_ns();
+  for (EscHealth& h : health_) {
+    h.failed = false;
+    h.error_growth_latched = false;
+    h.window_start_ns = 0;
+  }
+  return hal::Status::kOk;
+}
+
+void DroneCanEsc::disarm() noexcept {
+  armed_ = false;
+  neutral();
+}
+
+void DroneCanEsc::neutral() noexcept {
+  RawCommand zero;
+  zero.count = command_count_;
+  (void)send_command(zero);
+}
+
+hal::Status DroneCanEsc::write(const std::array<double, hal::kThrusterCount>& u) noexcept {
+  service();
+  if (!armed_) {
+    RawCommand zero;
+    zero.count = command_count_;
+    return send_command(zero);
+  }
+  return send_command(build_command(cfg_, u));
+}
+
+void DroneCanEsc::on_status(const EscStatus& st, int64_t now_ns) noexcept {
+  const int t = st.esc_index < thruster_of_esc_.size() ? thruster_of_esc_[st.esc_index] : -1;
+  if (t < 0) {
+    ++counters_.rx_bad_payload;
+    return;
+  }
+  EscHealth& h = health_[static_cast<size_t>(t)];
+  ++counters_.rx_status;
+  if (h.window_start_ns == 0 || !h.seen) {
+    h.window_start_ns = now_ns;
+    h.window_errors = st.error_count;
+  } else if (now_ns - h.window_start_ns >= 1'000'000'000) {
+    const uint32_t growth = st.error_count - h.window_errors;  // modular: the counter may wrap
+    const double per_s = static_cast<double>(growth) * 1e9 / static_cast<double>(now_ns - h.window_start_ns);
+    if (armed_ && per_s > static_cast<double>(cfg_.max_error_growth_per_s)) h.error_growth_latched = true;
+    h.window_start_ns = now_ns;
+    h.window_errors = st.error_count;
+  }
+  h.seen = true;
+  h.last_status_ns = now_ns;
+  h.last = st;
+}
+
+void DroneCanEsc::update_timeouts(int64_t now_ns) noexcept {
+  for (EscHealth& h : health_) {
+    bool timed_out = false;
+    if (armed_ && cfg_.expect_status) {
+      const int64_t since = std::max(arm_ns_, h.seen ? h.last_status_ns : arm_ns_);
+      timed_out = now_ns - since > cfg_.status_timeout_ns;
+    }
+    h.failed = timed_out || h.error_growth_latched;
+  }
+}
+
+void DroneCanEsc::publish_node_status(int64_t now_ns) noexcept {
+  NodeStatus ns;
+  ns.uptime_sec = static_cast<uint32_t>((now_ns - start_ns_) / 1'000'000'000);
+  const uint8_t failed = failed_mask();
+  const hal::CanBusState bs = bus_.state();
+  ns.health = failed != 0                         ? NodeHealth::kError
+              : (bs == hal::CanBusState::kActive) ? NodeHealth::kOk
+                                                  : NodeHealth::kWarning;
+  ns.mode = NodeMode::kOperational;
+  ns.vendor_specific_status_code = static_cast<uint16_t>(failed | (armed_ ? 0x100 : 0));
+  std::array<uint8_t, kNodeStatusBytes> payload;
+  const size_t len = encode_node_status(ns, payload);
+  if (send_transfer(kNodeStatusId, kNodeStatusSignature, cfg_.node_status_priority,
+                    std::span<const uint8_t>(payload.data(), len), node_status_tid_) == hal::Status::kOk) {
+    ++counters_.node_status_sent;
+  }
+}
+
+void DroneCanEsc::service() noexcept {
+  for (int i = 0; i < cfg_.max_rx_frames_per_service; ++i) {
+    hal::CanFrame f;
+    if (bus_.receive(f, 0) != hal::Status::kOk) break;
+    ++counters_.rx_frames;
+    if (f.error) {
+      ++counters_.rx_error_frames;  // the backend folds these into bus_state()
+      continue;
+    }
+    const int64_t now = clock_.now_ns();
+    const RxResult r = rx_.feed(f, now);
+    if (r == RxResult::kComplete) {
+      ++counters_.rx_transfers;
+      EscStatus st;
+      if (decode_esc_status(std::span<const uint8_t>(rx_.transfer().payload.data(), rx_.transfer().length),
+                            st)) {
+        on_status(st, now);
+      } else {
+        ++counters_.rx_bad_payload;
+      }
+    } else if (r != RxResult::kInProgress && r != RxResult::kIgnored) {
+      ++counters_.rx_rejected;
+      if (r == RxResult::kBadCrc) ++counters_.rx_bad_crc;
+      counters_.last_reject = r;
+    }
+  }
+  const int64_t now = clock_.now_ns();
+  update_timeouts(now);
+  if (now >= next_node_status_ns_) {
+    publish_node_status(now);
+    next_node_status_ns_ = now + cfg_.node_status_period_ns;
+  }
+}
+
+uint8_t DroneCanEsc::failed_mask() const noexcept {
+  uint8_t m = 0;
+  for (size_t i = 0; i < health_.size(); ++i) {
+    if (health_[i].failed) m = static_cast<uint8_t>(m | (1u << i));
+  }
+  return m;
+}
+
+}  // namespace drivers::dronecan

@@ -1,0 +1,123 @@
+#pragma once
+/// DroneCAN ESC driver: eight thrusters as uavcan.equipment.esc.RawCommand over any hal::CanBus, ESC
+/// telemetry from uavcan.equipment.esc.Status, and our own uavcan.protocol.NodeStatus at 1 Hz so DroneCAN
+/// tools list the firmware. Type definitions: DSDL uavcan/equipment/esc/1030.RawCommand.uavcan,
+/// 1034.Status.uavcan, protocol/341.NodeStatus; NodeStatus publication period ≤ 1000 ms
+/// (MAX_BROADCASTING_PERIOD_MS in its DSDL).
+#include <array>
+#include <cstdint>
+
+#include "drivers/dronecan/codec.hpp"
+#include "drivers/dronecan/transport.hpp"
+#include "hal/buses.hpp"
+#include "hal/clock.hpp"
+#include "hal/devices.hpp"
+
+namespace drivers::dronecan {
+
+inline constexpr uint8_t kPriorityHigh = 8;  ///< v0 priorities: 0 highest … 31 lowest
+inline constexpr uint8_t kPriorityLow = 24;
+
+struct EscConfig {
+  uint8_t node_id = 10;  ///< our node ID, 1..127
+  uint8_t command_priority = kPriorityHigh;
+  uint8_t node_status_priority = kPriorityLow;
+  /// Thruster i is element esc_index[i] of the RawCommand array (and answers Status with that esc_index).
+  std::array<uint8_t, hal::kThrusterCount> esc_index{0, 1, 2, 3, 4, 5, 6, 7};
+  std::array<bool, hal::kThrusterCount> reversed{};
+  /// One-way ESCs cannot reverse: their commands clamp to 0…8191.
+  std::array<bool, hal::kThrusterCount> one_way{};
+  /// When true, an armed thruster whose ESC sends no Status for status_timeout_ns is reported failed.
+  bool expect_status = true;
+  int64_t status_timeout_ns = 500'000'000;
+  /// Error-count growth per second above which an ESC is latched failed until the next arm().
+  uint32_t max_error_growth_per_s = 20;
+  int64_t node_status_period_ns = 1'000'000'000;
+  /// Frames read per service() call at most (bounds the time spent per loop step).
+  int max_rx_frames_per_service = 64;
+};
+
+/// Validates a config; returns nullptr or a message naming the field.
+[[nodiscard]] const char* validate(const EscConfig& c) noexcept;
+
+struct EscHealth {
+  bool seen = false;  ///< at least one Status received
+  int64_t last_status_ns = 0;
+  EscStatus last{};
+  bool failed = false;
+  bool error_growth_latched = false;
+  uint32_t window_errors = 0;  ///< error_count at the start of the current 1 s window
+  int64_t window_start_ns = 0;
+};
+
+struct EscCounters {
+  uint32_t tx_transfers = 0;
+  uint32_t tx_frames = 0;
+  uint32_t tx_dropped = 0;  ///< transfers abandoned on a full TX queue (newest command wins)
+  uint32_t tx_errors = 0;
+  uint32_t rx_frames = 0;
+  uint32_t rx_transfers = 0;
+  uint32_t rx_status = 0;
+  uint32_t rx_rejected = 0;  ///< frames rejected by the transport checks (CRC, toggle, transfer ID, ...)
+  uint32_t rx_bad_crc = 0;
+  uint32_t rx_bad_payload =
+      0;  ///< complete transfers whose payload failed to decode, or an unknown esc_index
+  uint32_t rx_error_frames = 0;
+  uint32_t node_status_sent = 0;
+  RxResult last_reject = RxResult::kComplete;
+};
+
+class DroneCanEsc final : public hal::ThrusterOutput {
+ public:
+  DroneCanEsc(hal::CanBus& bus, hal::Clock& clock, const EscConfig& config) noexcept;
+  ~DroneCanEsc() override;
+
+  [[nodiscard]] hal::Status arm() noexcept override;
+  void disarm() noexcept override;
+  [[nodiscard]] bool armed() const noexcept override { return armed_; }
+  /// Services the bus (telemetry, NodeStatus) then sends one RawCommand. kWouldBlock: the TX queue was full
+  /// and this command was dropped (counted); the next write sends the newer one.
+  [[nodiscard]] hal::Status write(const std::array<double, hal::kThrusterCount>& u) noexcept override;
+  void neutral() noexcept override;
+  [[nodiscard]] uint8_t failed_mask() const noexcept override;
+
+  /// Reads pending frames, updates health, publishes NodeStatus when due. write() calls it; call it while
+  /// disarmed too so telemetry and NodeStatus keep flowing.
+  void service() noexcept;
+
+  /// The RawCommand write(u) would send (armed), for tests and the bench tool.
+  [[nodiscard]] static RawCommand build_command(const EscConfig& c,
+                                                const std::array<double, hal::kThrusterCount>& u) noexcept;
+
+  [[nodiscard]] const EscHealth& health(int thruster) const noexcept {
+    return health_[static_cast<size_t>(thruster)];
+  }
+  [[nodiscard]] const EscCounters& counters() const noexcept { return counters_; }
+  [[nodiscard]] hal::CanBusState bus_state() const noexcept { return bus_.state(); }
+  [[nodiscard]] const EscConfig& config() const noexcept { return cfg_; }
+
+ private:
+  hal::Status send_transfer(uint16_t type_id, uint64_t signature, uint8_t priority,
+                            std::span<const uint8_t> payload, uint8_t& transfer_id) noexcept;
+  hal::Status send_command(const RawCommand& cmd) noexcept;
+  void on_status(const EscStatus& st, int64_t now_ns) noexcept;
+  void update_timeouts(int64_t now_ns) noexcept;
+  void publish_node_status(int64_t now_ns) noexcept;
+
+  hal::CanBus& bus_;
+  hal::Clock& clock_;
+  EscConfig cfg_;
+  Reassembler rx_;
+  bool armed_ = false;
+  int64_t start_ns_ = 0;
+  int64_t arm_ns_ = 0;
+  int64_t next_node_status_ns_ = 0;
+  uint8_t command_tid_ = 0;
+  uint8_t node_status_tid_ = 0;
+  uint8_t command_count_ = 0;  ///< RawCommand array length: highest esc_index + 1
+  std::array<int8_t, 32> thruster_of_esc_{};
+  std::array<EscHealth, hal::kThrusterCount> health_{};
+  EscCounters counters_{};
+};
+
+}  // namespace drivers::dronecan

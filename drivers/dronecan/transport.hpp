@@ -1,0 +1,154 @@
+#pragma once
+/// DroneCAN (UAVCAN v0) CAN transport: 29-bit identifiers, the tail byte, splitting a transfer into frames
+/// and reassembling received frames into transfers with every check the specification asks for. [TL] DroneCAN
+/// specification ch. 4.1 "CAN bus transport layer"
+///      (https://dronecan.github.io/Specification/4.1_CAN_bus_transport_layer/).
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "hal/buses.hpp"
+
+namespace drivers::dronecan {
+
+/// Message frame CAN ID [TL "CAN ID field"]: bits 28..24 priority, 23..8 message type ID, bit 7
+/// service-not-message (0 for messages), bits 6..0 source node ID.
+[[nodiscard]] constexpr uint32_t message_can_id(uint8_t priority, uint16_t type_id,
+                                                uint8_t source_node) noexcept {
+  return (static_cast<uint32_t>(priority & 0x1F) << 24) | (static_cast<uint32_t>(type_id) << 8) |
+         (source_node & 0x7Fu);
+}
+struct CanIdFields {
+  uint8_t priority = 0;
+  bool service = false;
+  uint16_t type_id = 0;  ///< message type ID (16 bits) or, for services, the 8-bit service type ID
+  uint8_t source_node = 0;
+  uint8_t destination_node = 0;  ///< services only
+  bool request = false;          ///< services only
+};
+[[nodiscard]] constexpr CanIdFields parse_can_id(uint32_t id) noexcept {
+  CanIdFields f;
+  f.priority = static_cast<uint8_t>((id >> 24) & 0x1F);
+  f.service = (id >> 7) & 1u;
+  f.source_node = static_cast<uint8_t>(id & 0x7F);
+  if (f.service) {
+    f.type_id = static_cast<uint16_t>((id >> 16) & 0xFF);
+    f.request = (id >> 15) & 1u;
+    f.destination_node = static_cast<uint8_t>((id >> 8) & 0x7F);
+  } else {
+    f.type_id = static_cast<uint16_t>((id >> 8) & 0xFFFF);
+  }
+  return f;
+}
+
+/// Tail byte [TL "Tail byte"]: bit 7 start of transfer, bit 6 end of transfer, bit 5 toggle, bits 4..0
+/// transfer ID.
+struct TailByte {
+  bool start = false;
+  bool end = false;
+  bool toggle = false;
+  uint8_t transfer_id = 0;
+};
+[[nodiscard]] constexpr uint8_t make_tail(bool start, bool end, bool toggle, uint8_t transfer_id) noexcept {
+  return static_cast<uint8_t>((start ? 0x80 : 0) | (end ? 0x40 : 0) | (toggle ? 0x20 : 0) |
+                              (transfer_id & 0x1F));
+}
+[[nodiscard]] constexpr TailByte parse_tail(uint8_t t) noexcept {
+  return {(t & 0x80) != 0, (t & 0x40) != 0, (t & 0x20) != 0, static_cast<uint8_t>(t & 0x1F)};
+}
+/// Transfer IDs are 5 bits and wrap from 31 to 0 [TL "Transfer ID"].
+[[nodiscard]] constexpr uint8_t next_transfer_id(uint8_t tid) noexcept {
+  return static_cast<uint8_t>((tid + 1) & 0x1F);
+}
+
+/// Maximum frames one transfer of rovctl's types needs (RawCommand with 20 commands: 36 + 2 CRC bytes over
+/// 7-byte frames = 6 frames).
+inline constexpr size_t kMaxFramesPerTransfer = 8;
+inline constexpr size_t kMaxTransferPayload = kMaxFramesPerTransfer * 7 - 2;
+
+/// Splits one message transfer into frames [TL "Transfer payload"]: payload ≤ 7 bytes → one frame, no CRC;
+/// longer → the transfer CRC (little-endian) then the payload, 7 bytes per frame, each followed by a tail
+/// byte; the first frame has start set and toggle 0, toggles alternate, the last frame has end set. Returns
+/// the number of frames written to `out`, 0 when the payload does not fit.
+[[nodiscard]] size_t split_transfer(uint32_t can_id, uint64_t signature, std::span<const uint8_t> payload,
+                                    uint8_t transfer_id,
+                                    std::span<hal::CanFrame, kMaxFramesPerTransfer> out) noexcept;
+
+/// Why a frame did not complete a transfer.
+enum class RxResult : uint8_t {
+  kComplete,    ///< a transfer was reassembled (see Reassembler::transfer())
+  kInProgress,  ///< frame accepted, transfer not finished
+  kIgnored,  ///< not a DroneCAN message frame of a subscribed type (11-bit, RTR, error, service, other type)
+  kMalformed,        ///< empty frame, or a non-final frame of a multi-frame transfer not 8 bytes long
+  kNoStart,          ///< continuation frame without a transfer in progress
+  kWrongToggle,      ///< toggle bit not the expected one
+  kWrongTransferId,  ///< continuation frame with another transfer ID
+  kStale,            ///< gap between frames of one transfer longer than the transfer timeout
+  kDuplicate,        ///< start frame repeating the transfer ID just completed (within the timeout)
+  kTooLong,          ///< payload beyond the buffer
+  kBadCrc,           ///< transfer CRC mismatch
+  kNoSlot,           ///< reassembly table full
+};
+[[nodiscard]] const char* to_string(RxResult r) noexcept;
+
+struct Transfer {
+  uint16_t type_id = 0;
+  uint8_t source_node = 0;
+  uint8_t priority = 0;
+  uint8_t transfer_id = 0;
+  size_t frame_count = 0;
+  int64_t timestamp_ns = 0;  ///< time of the first frame
+  size_t length = 0;
+  std::array<uint8_t, kMaxTransferPayload> payload{};
+};
+
+/// Data types a Reassembler accepts, with their signatures (needed for the CRC).
+struct Subscription {
+  uint16_t type_id = 0;
+  uint64_t signature = 0;
+};
+
+/// Reassembles message transfers from any source node, one state per (type, source node) [TL "Transfer
+/// reception"]. Fixed-size tables, no allocation; feed() is O(slots).
+class Reassembler {
+ public:
+  static constexpr size_t kMaxSubscriptions = 4;
+  static constexpr size_t kSlots = 32;
+  /// The specification's transfer timeout: 2 s.
+  static constexpr int64_t kTransferTimeoutNs = 2'000'000'000;
+
+  Reassembler() = default;
+  /// Returns false when the subscription table is full.
+  bool subscribe(uint16_t type_id, uint64_t signature) noexcept;
+  /// Feeds one received frame; `now_ns` is its receive time.
+  [[nodiscard]] RxResult feed(const hal::CanFrame& frame, int64_t now_ns) noexcept;
+  /// The transfer completed by the last feed() that returned kComplete.
+  [[nodiscard]] const Transfer& transfer() const noexcept { return done_; }
+  /// Transfers abandoned because a new start frame arrived before their end frame.
+  [[nodiscard]] uint32_t missing_end_count() const noexcept { return missing_end_; }
+
+ private:
+  struct Slot {
+    bool used = false;
+    uint16_t type_id = 0;
+    uint8_t source_node = 0;
+    bool in_progress = false;
+    bool expect_toggle = false;
+    uint8_t transfer_id = 0;
+    uint16_t crc = 0;
+    bool has_completed = false;
+    uint8_t last_completed_tid = 0;
+    int64_t last_completed_ns = 0;
+    int64_t last_frame_ns = 0;
+    Transfer t;
+  };
+  Slot* find_slot(uint16_t type_id, uint8_t node, int64_t now_ns) noexcept;
+  std::array<Subscription, kMaxSubscriptions> subs_{};
+  size_t sub_count_ = 0;
+  std::array<Slot, kSlots> slots_{};
+  Transfer done_{};
+  uint32_t missing_end_ = 0;
+};
+
+}  // namespace drivers::dronecan

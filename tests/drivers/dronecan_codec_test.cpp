@@ -1,0 +1,354 @@
+// DroneCAN codec and transport: vectors computed by an independent bit-by-bit reading of the specification
+// (DSDL ch. 3 serialisation, transport ch. 4.1), float16 checked against two reference conversions.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "drivers/dronecan/codec.hpp"
+#include "drivers/dronecan/transport.hpp"
+
+namespace dc = drivers::dronecan;
+
+namespace {
+
+std::string cansend(const hal::CanFrame& f) {
+  char buf[64];
+  int n = std::snprintf(buf, sizeof buf, "%08X#", f.id);
+  for (int i = 0; i < f.len; ++i)
+    n += std::snprintf(buf + n, sizeof buf - static_cast<size_t>(n), "%02X", f.data[i]);
+  return buf;
+}
+
+std::vector<std::string> raw_command_frames(std::vector<int16_t> cmds, uint8_t tid, uint8_t node = 10,
+                                            uint8_t prio = 8) {
+  dc::RawCommand m;
+  m.count = static_cast<uint8_t>(cmds.size());
+  for (size_t i = 0; i < cmds.size(); ++i) m.cmd[i] = cmds[i];
+  std::array<uint8_t, dc::kRawCommandMaxBytes> p;
+  const size_t len = dc::encode_raw_command(m, p);
+  std::array<hal::CanFrame, dc::kMaxFramesPerTransfer> frames;
+  const size_t n =
+      dc::split_transfer(dc::message_can_id(prio, dc::kRawCommandId, node), dc::kRawCommandSignature,
+                         std::span<const uint8_t>(p.data(), len), tid, frames);
+  std::vector<std::string> out;
+  for (size_t i = 0; i < n; ++i) out.push_back(cansend(frames[i]));
+  return out;
+}
+
+hal::CanFrame frame_of(uint32_t id, std::vector<uint8_t> data) {
+  hal::CanFrame f;
+  f.id = id;
+  f.extended = true;
+  f.len = static_cast<uint8_t>(data.size());
+  for (size_t i = 0; i < data.size(); ++i) f.data[i] = data[i];
+  return f;
+}
+
+// Reference half → float straight from the IEEE 754 definition, with ldexp.
+double half_reference(uint16_t h) {
+  const int s = h >> 15, e = (h >> 10) & 0x1F, m = h & 0x3FF;
+  const double sign = s ? -1.0 : 1.0;
+  if (e == 0) return sign * std::ldexp(m, -24);
+  if (e == 31) return m ? std::nan("") : sign * INFINITY;
+  return sign * std::ldexp(1024 + m, e - 25);
+}
+
+}  // namespace
+
+TEST(DroneCanCrc, CcittFalseCheckValue) {
+  const uint8_t s[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+  EXPECT_EQ(dc::crc16_add(0xFFFF, s), 0x29B1);  // the catalogue check value of CRC-16/CCITT-FALSE
+}
+
+TEST(DroneCanFloat16, DecodeExactForAllPatterns) {
+  for (uint32_t h = 0; h <= 0xFFFF; ++h) {
+    const float f = dc::half_to_float(static_cast<uint16_t>(h));
+    const double ref = half_reference(static_cast<uint16_t>(h));
+    if (std::isnan(ref)) {
+      ASSERT_TRUE(std::isnan(f)) << h;
+      ASSERT_EQ(std::signbit(f), (h & 0x8000) != 0) << h;
+    } else {
+      ASSERT_EQ(static_cast<double>(f), ref) << "pattern " << h;
+      ASSERT_EQ(std::signbit(f), std::signbit(ref)) << h;  // ±0 kept apart
+    }
+#if defined(__FLT16_MAX__)
+    const uint16_t hv = static_cast<uint16_t>(h);
+    _Float16 hf;
+    std::memcpy(&hf, &hv, 2);
+    if (!std::isnan(ref)) {
+      ASSERT_EQ(f, static_cast<float>(hf)) << h;  // the compiler's own conversion
+    }
+#endif
+  }
+}
+
+TEST(DroneCanFloat16, EncodeRoundTripsAllPatterns) {
+  for (uint32_t h = 0; h <= 0xFFFF; ++h) {
+    const float f = dc::half_to_float(static_cast<uint16_t>(h));
+    const uint16_t back = dc::float_to_half(f);
+    if (std::isnan(f)) {
+      ASSERT_EQ(back & 0x7C00, 0x7C00);
+      ASSERT_NE(back & 0x3FF, 0);
+    } else {
+      ASSERT_EQ(back, h) << "pattern " << h;
+    }
+  }
+}
+
+TEST(DroneCanFloat16, EncodeRoundsToNearestEven) {
+  EXPECT_EQ(dc::float_to_half(1.0f), 0x3C00);
+  EXPECT_EQ(dc::float_to_half(65504.0f), 0x7BFF);
+  EXPECT_EQ(dc::float_to_half(65520.0f), 0x7C00);               // halfway above max → inf (even)
+  EXPECT_EQ(dc::float_to_half(1.0f + 1.0f / 2048.0f), 0x3C00);  // tie → even
+  EXPECT_EQ(dc::float_to_half(1.0f + 3.0f / 2048.0f), 0x3C02);  // tie → even (up)
+  EXPECT_EQ(dc::float_to_half(std::ldexp(1.0f, -25)), 0x0000);  // tie with 0 → 0
+  EXPECT_EQ(dc::float_to_half(std::ldexp(1.5f, -25)), 0x0001);
+  EXPECT_EQ(dc::float_to_half(-0.0f), 0x8000);
+  EXPECT_EQ(dc::float_to_half_saturated(1e6f), 0x7BFF);
+  EXPECT_EQ(dc::float_to_half_saturated(-1e6f), 0xFBFF);
+  EXPECT_EQ(dc::float_to_half_saturated(INFINITY), 0x7C00);
+#if defined(__FLT16_MAX__)
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<uint32_t> bits;
+  for (int i = 0; i < 200000; ++i) {
+    uint32_t x = bits(rng);
+    float f;
+    std::memcpy(&f, &x, 4);
+    if (std::isnan(f)) continue;
+    const _Float16 ref = static_cast<_Float16>(f);
+    uint16_t rh;
+    std::memcpy(&rh, &ref, 2);
+    ASSERT_EQ(dc::float_to_half(f), rh) << f;
+  }
+#endif
+}
+
+TEST(DroneCanRawCommand, OneEscSingleFrame) {
+  // 8191 as int14: LE bytes FF 1F → FF then the low 6 bits 011111 MSB first → 7C; tail 0xC0 = start|end, tid
+  // 0.
+  EXPECT_EQ(raw_command_frames({8191}, 0), std::vector<std::string>({"0804060A#FF7CC0"}));
+}
+
+TEST(DroneCanRawCommand, FourEscsFitOneFrameWithoutCrc) {
+  EXPECT_EQ(raw_command_frames({0, 8191, -8192, 100}, 1),
+            std::vector<std::string>({"0804060A#0003FDF0081900C1"}));
+}
+
+TEST(DroneCanRawCommand, EightEscsThreeFramesWithCrcTailsAndToggles) {
+  const auto f = raw_command_frames({1000, -1000, 8191, -8192, 0, 1, -1, 4096}, 31);
+  ASSERT_EQ(f.size(), 3u);
+  EXPECT_EQ(f[0], "0804060A#8E47E80C63CFF79F");  // CRC 0x478E LE first; tail 9F = start, toggle 0, tid 31
+  EXPECT_EQ(f[1], "0804060A#C0200000040FFF3F");  // tail 3F = toggle 1, tid 31
+  EXPECT_EQ(f[2], "0804060A#C0105F");            // tail 5F = end, toggle 0, tid 31
+}
+
+TEST(DroneCanRawCommand, SaturatesAndRoundTrips) {
+  dc::RawCommand m;
+  m.count = 8;
+  const int16_t v[8] = {-8192, 8191, 0, 1, -1, 1234, -4321, 20000};
+  for (int i = 0; i < 8; ++i) m.cmd[static_cast<size_t>(i)] = v[i];
+  std::array<uint8_t, dc::kRawCommandMaxBytes> p;
+  ASSERT_EQ(dc::encode_raw_command(m, p), 14u);
+  dc::RawCommand back;
+  ASSERT_TRUE(dc::decode_raw_command(std::span<const uint8_t>(p.data(), 14), back));
+  ASSERT_EQ(back.count, 8);
+  for (int i = 0; i < 7; ++i) EXPECT_EQ(back.cmd[static_cast<size_t>(i)], v[i]);
+  EXPECT_EQ(back.cmd[7], 8191);  // saturated
+  m.count = 21;
+  EXPECT_EQ(dc::encode_raw_command(m, p), 0u);
+}
+
+TEST(DroneCanStatus, EncodeMatchesVectorAndRoundTrips) {
+  dc::EscStatus s;
+  s.error_count = 123456;
+  s.voltage_v = 16.5f;
+  s.current_a = -2.25f;
+  s.temperature_k = 300.0f;
+  s.rpm = -4321;
+  s.power_rating_pct = 55;
+  s.esc_index = 3;
+  std::array<uint8_t, dc::kEscStatusBytes> p;
+  ASSERT_EQ(dc::encode_esc_status(s, p), 14u);
+  const uint8_t expect[14] = {0x40, 0xE2, 0x01, 0x00, 0x20, 0x4C, 0x80,
+                              0xC0, 0xB0, 0x5C, 0x1F, 0xEF, 0xDB, 0x8C};
+  for (size_t i = 0; i < 14; ++i) EXPECT_EQ(p[i], expect[i]) << i;
+  dc::EscStatus b;
+  ASSERT_TRUE(dc::decode_esc_status(p, b));
+  EXPECT_EQ(b.error_count, s.error_count);
+  EXPECT_EQ(b.voltage_v, s.voltage_v);
+  EXPECT_EQ(b.current_a, s.current_a);
+  EXPECT_EQ(b.temperature_k, s.temperature_k);
+  EXPECT_EQ(b.rpm, s.rpm);
+  EXPECT_EQ(b.power_rating_pct, s.power_rating_pct);
+  EXPECT_EQ(b.esc_index, s.esc_index);
+  EXPECT_FALSE(dc::decode_esc_status(std::span<const uint8_t>(p.data(), 13), b));
+
+  // Through the transport: three frames, then reassembled with the CRC checked.
+  std::array<hal::CanFrame, dc::kMaxFramesPerTransfer> frames;
+  const size_t n =
+      dc::split_transfer(dc::message_can_id(16, dc::kEscStatusId, 42), dc::kEscStatusSignature, p, 7, frames);
+  ASSERT_EQ(n, 3u);
+  EXPECT_EQ(cansend(frames[0]), "10040A2A#252140E201002087");
+  EXPECT_EQ(cansend(frames[1]), "10040A2A#4C80C0B05C1FEF27");
+  EXPECT_EQ(cansend(frames[2]), "10040A2A#DB8C47");
+  dc::Reassembler rx;
+  ASSERT_TRUE(rx.subscribe(dc::kEscStatusId, dc::kEscStatusSignature));
+  EXPECT_EQ(rx.feed(frames[0], 1000), dc::RxResult::kInProgress);
+  EXPECT_EQ(rx.feed(frames[1], 2000), dc::RxResult::kInProgress);
+  ASSERT_EQ(rx.feed(frames[2], 3000), dc::RxResult::kComplete);
+  EXPECT_EQ(rx.transfer().source_node, 42);
+  EXPECT_EQ(rx.transfer().transfer_id, 7);
+  ASSERT_TRUE(
+      dc::decode_esc_status(std::span<const uint8_t>(rx.transfer().payload.data(), rx.transfer().length), b));
+  EXPECT_EQ(b.rpm, -4321);
+  EXPECT_EQ(b.esc_index, 3);
+}
+
+TEST(DroneCanNodeStatus, EncodeMatchesVector) {
+  dc::NodeStatus ns;
+  ns.uptime_sec = 3600;
+  ns.health = dc::NodeHealth::kWarning;
+  ns.mode = dc::NodeMode::kMaintenance;
+  ns.sub_mode = 5;
+  ns.vendor_specific_status_code = 0xBEEF;
+  std::array<uint8_t, dc::kNodeStatusBytes> p;
+  ASSERT_EQ(dc::encode_node_status(ns, p), 7u);
+  std::array<hal::CanFrame, dc::kMaxFramesPerTransfer> frames;
+  ASSERT_EQ(dc::split_transfer(dc::message_can_id(24, dc::kNodeStatusId, 10), dc::kNodeStatusSignature, p, 4,
+                               frames),
+            1u);
+  EXPECT_EQ(cansend(frames[0]), "1801550A#100E000055EFBEC4");
+  dc::NodeStatus b;
+  ASSERT_TRUE(dc::decode_node_status(p, b));
+  EXPECT_EQ(b.uptime_sec, 3600u);
+  EXPECT_EQ(b.health, dc::NodeHealth::kWarning);
+  EXPECT_EQ(b.mode, dc::NodeMode::kMaintenance);
+  EXPECT_EQ(b.sub_mode, 5);
+  EXPECT_EQ(b.vendor_specific_status_code, 0xBEEF);
+}
+
+TEST(DroneCanTransport, CanIdAndTailFields) {
+  const uint32_t id = dc::message_can_id(8, 1030, 10);
+  EXPECT_EQ(id, 0x0804060Au);
+  const auto f = dc::parse_can_id(id);
+  EXPECT_EQ(f.priority, 8);
+  EXPECT_FALSE(f.service);
+  EXPECT_EQ(f.type_id, 1030);
+  EXPECT_EQ(f.source_node, 10);
+  const auto t = dc::parse_tail(0xBF);
+  EXPECT_TRUE(t.start);
+  EXPECT_FALSE(t.end);
+  EXPECT_TRUE(t.toggle);
+  EXPECT_EQ(t.transfer_id, 31);
+}
+
+TEST(DroneCanTransport, TransferIdWrapsAt32) {
+  uint8_t tid = 30;
+  tid = dc::next_transfer_id(tid);
+  EXPECT_EQ(tid, 31);
+  tid = dc::next_transfer_id(tid);
+  EXPECT_EQ(tid, 0);
+  // A receiver accepts the wrapped sequence 30, 31, 0, 1 from one node without calling any a duplicate.
+  dc::Reassembler rx;
+  ASSERT_TRUE(rx.subscribe(dc::kRawCommandId, dc::kRawCommandSignature));
+  int64_t t = 0;
+  for (uint8_t id : {30, 31, 0, 1}) {
+    const auto f = raw_command_frames({100, 200, 300, 400, 500, 600, 700, 800}, id);
+    ASSERT_EQ(f.size(), 3u);
+    std::array<hal::CanFrame, dc::kMaxFramesPerTransfer> frames;
+    dc::RawCommand m;
+    m.count = 8;
+    std::array<uint8_t, dc::kRawCommandMaxBytes> p;
+    const size_t len = dc::encode_raw_command(m, p);
+    const size_t n =
+        dc::split_transfer(dc::message_can_id(8, dc::kRawCommandId, 10), dc::kRawCommandSignature,
+                           std::span<const uint8_t>(p.data(), len), id, frames);
+    for (size_t i = 0; i + 1 < n; ++i) EXPECT_EQ(rx.feed(frames[i], t += 1000), dc::RxResult::kInProgress);
+    EXPECT_EQ(rx.feed(frames[n - 1], t += 1000), dc::RxResult::kComplete) << int(id);
+    EXPECT_EQ(rx.transfer().transfer_id, id);
+  }
+}
+
+class DroneCanRx : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(rx.subscribe(dc::kEscStatusId, dc::kEscStatusSignature));
+    dc::EscStatus s;
+    s.error_count = 5;
+    s.esc_index = 1;
+    std::array<uint8_t, dc::kEscStatusBytes> p;
+    (void)dc::encode_esc_status(s, p);
+    ASSERT_EQ(
+        dc::split_transfer(dc::message_can_id(16, dc::kEscStatusId, 21), dc::kEscStatusSignature, p, 3, f),
+        3u);
+  }
+  dc::Reassembler rx;
+  std::array<hal::CanFrame, dc::kMaxFramesPerTransfer> f;
+};
+
+TEST_F(DroneCanRx, RejectsBadCrc) {
+  f[1].data[2] ^= 0x01;  // one payload bit flipped
+  EXPECT_EQ(rx.feed(f[0], 1), dc::RxResult::kInProgress);
+  EXPECT_EQ(rx.feed(f[1], 2), dc::RxResult::kInProgress);
+  EXPECT_EQ(rx.feed(f[2], 3), dc::RxResult::kBadCrc);
+}
+
+TEST_F(DroneCanRx, RejectsWrongToggle) {
+  f[1].data[7] ^= 0x20;
+  EXPECT_EQ(rx.feed(f[0], 1), dc::RxResult::kInProgress);
+  EXPECT_EQ(rx.feed(f[1], 2), dc::RxResult::kWrongToggle);
+  EXPECT_EQ(rx.feed(f[2], 3), dc::RxResult::kNoStart);  // the transfer was abandoned
+  hal::CanFrame first_toggled = f[0];
+  first_toggled.data[7] |= 0x20;
+  EXPECT_EQ(rx.feed(first_toggled, 4), dc::RxResult::kWrongToggle);
+}
+
+TEST_F(DroneCanRx, RejectsMissingEnd) {
+  EXPECT_EQ(rx.feed(f[0], 1), dc::RxResult::kInProgress);
+  EXPECT_EQ(rx.feed(f[1], 2), dc::RxResult::kInProgress);
+  // End frame lost; the next transfer (tid 4) starts: the unfinished one is dropped, never delivered.
+  std::array<hal::CanFrame, dc::kMaxFramesPerTransfer> g = f;
+  for (size_t i = 0; i < 3; ++i)
+    g[i].data[g[i].len - 1] = static_cast<uint8_t>((g[i].data[g[i].len - 1] & 0xE0) | 4);
+  EXPECT_EQ(rx.feed(g[0], 3), dc::RxResult::kInProgress);
+  EXPECT_EQ(rx.missing_end_count(), 1u);
+  EXPECT_EQ(rx.feed(f[2], 4), dc::RxResult::kWrongTransferId);  // the old end frame arriving late
+  EXPECT_EQ(rx.feed(g[1], 5), dc::RxResult::kNoStart);
+}
+
+TEST_F(DroneCanRx, RejectsStaleTransfer) {
+  EXPECT_EQ(rx.feed(f[0], 0), dc::RxResult::kInProgress);
+  EXPECT_EQ(rx.feed(f[1], 1'000'000'000), dc::RxResult::kInProgress);
+  EXPECT_EQ(rx.feed(f[2], 3'000'000'001), dc::RxResult::kStale);  // > 2 s after the previous frame
+  // The same transfer with tight timing is accepted.
+  EXPECT_EQ(rx.feed(f[0], 4'000'000'000), dc::RxResult::kInProgress);
+  EXPECT_EQ(rx.feed(f[1], 4'000'000'100), dc::RxResult::kInProgress);
+  EXPECT_EQ(rx.feed(f[2], 4'000'000'200), dc::RxResult::kComplete);
+  // Repeated immediately (a duplicate), it is refused; after the timeout the same ID is a new transfer.
+  EXPECT_EQ(rx.feed(f[0], 4'000'000'300), dc::RxResult::kDuplicate);
+  EXPECT_EQ(rx.feed(f[0], 6'500'000'000), dc::RxResult::kInProgress);
+}
+
+TEST_F(DroneCanRx, RejectsMalformedAndIgnoresForeignFrames) {
+  hal::CanFrame empty = f[0];
+  empty.len = 0;
+  EXPECT_EQ(rx.feed(empty, 1), dc::RxResult::kMalformed);
+  hal::CanFrame short_first = f[0];
+  short_first.len = 5;
+  short_first.data[4] = f[0].data[7];
+  EXPECT_EQ(rx.feed(short_first, 2), dc::RxResult::kMalformed);
+  hal::CanFrame sff = f[0];
+  sff.extended = false;
+  EXPECT_EQ(rx.feed(sff, 3), dc::RxResult::kIgnored);
+  hal::CanFrame err = f[0];
+  err.error = true;
+  EXPECT_EQ(rx.feed(err, 4), dc::RxResult::kIgnored);
+  EXPECT_EQ(rx.feed(frame_of(dc::message_can_id(8, 1030, 3), {0xC0}), 5),
+            dc::RxResult::kIgnored);  // other type
+  EXPECT_EQ(rx.feed(f[1], 6), dc::RxResult::kNoStart);
+}

@@ -1,0 +1,216 @@
+// DroneCanEsc over an in-memory CAN segment: command mapping, frames on the wire, telemetry → health → failed
+// mask, back-pressure, NodeStatus.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "drivers/dronecan/esc.hpp"
+#include "drivers/dronecan/memory_bus.hpp"
+
+namespace dc = drivers::dronecan;
+
+namespace {
+
+class FakeClock final : public hal::Clock {
+ public:
+  int64_t now_ns() noexcept override { return t; }
+  void sleep_until_ns(int64_t d) noexcept override { t = std::max(t, d); }
+  int64_t t = 1'000'000'000;
+};
+
+struct Rig {
+  dc::MemoryCanSegment seg;
+  FakeClock clock;
+  dc::MemoryCanEndpoint& fw = seg.endpoint(0);
+  dc::MemoryCanEndpoint& esc = seg.endpoint(1);
+  dc::Reassembler rx;  // decodes what the firmware sent, as an ESC would
+  Rig() {
+    (void)rx.subscribe(dc::kRawCommandId, dc::kRawCommandSignature);
+    (void)rx.subscribe(dc::kNodeStatusId, dc::kNodeStatusSignature);
+  }
+  // Drains the ESC endpoint; returns the last RawCommand seen (count 0 when none) and counts NodeStatus.
+  dc::RawCommand last_command(int* node_status = nullptr) {
+    dc::RawCommand out;
+    hal::CanFrame f;
+    while (esc.receive(f, 0) == hal::Status::kOk) {
+      if (rx.feed(f, clock.t) != dc::RxResult::kComplete) continue;
+      const auto& t = rx.transfer();
+      if (t.type_id == dc::kRawCommandId) {
+        EXPECT_TRUE(dc::decode_raw_command(std::span<const uint8_t>(t.payload.data(), t.length), out));
+      } else if (node_status != nullptr) {
+        ++*node_status;
+      }
+    }
+    return out;
+  }
+  void send_status(uint8_t esc_index, uint32_t errors, uint8_t node, uint8_t tid) {
+    dc::EscStatus s;
+    s.esc_index = esc_index;
+    s.error_count = errors;
+    s.voltage_v = 16.0f;
+    std::array<uint8_t, dc::kEscStatusBytes> p;
+    (void)dc::encode_esc_status(s, p);
+    std::array<hal::CanFrame, dc::kMaxFramesPerTransfer> f;
+    const size_t n = dc::split_transfer(dc::message_can_id(16, dc::kEscStatusId, node),
+                                        dc::kEscStatusSignature, p, tid, f);
+    for (size_t i = 0; i < n; ++i) ASSERT_EQ(esc.send(f[i]), hal::Status::kOk);
+  }
+};
+
+constexpr std::array<double, 8> kU{0.5, -0.5, 1.0, -1.0, 0.0, 2.0, 0.25, -0.25};
+
+}  // namespace
+
+TEST(DroneCanEsc, ValidateNamesTheField) {
+  dc::EscConfig c;
+  EXPECT_EQ(dc::validate(c), nullptr);
+  c.node_id = 0;
+  EXPECT_STREQ(dc::validate(c), "node_id must be 1..127");
+  c = {};
+  c.esc_index[3] = c.esc_index[2];
+  EXPECT_STREQ(dc::validate(c), "esc_index values must be distinct");
+}
+
+TEST(DroneCanEsc, MapsCommandsWithReversedAndOneWay) {
+  dc::EscConfig c;
+  c.reversed[1] = true;
+  c.one_way[3] = true;
+  c.one_way[6] = true;
+  const dc::RawCommand m = dc::DroneCanEsc::build_command(c, kU);
+  ASSERT_EQ(m.count, 8);
+  EXPECT_EQ(m.cmd[0], 4096);  // round(0.5 × 8191) = 4095.5 → 4096
+  EXPECT_EQ(m.cmd[1], 4096);  // reversed
+  EXPECT_EQ(m.cmd[2], 8191);
+  EXPECT_EQ(m.cmd[3], 0);  // one-way clamps negative to 0
+  EXPECT_EQ(m.cmd[4], 0);
+  EXPECT_EQ(m.cmd[5], 8191);  // clamped
+  EXPECT_EQ(m.cmd[6], 2048);
+  EXPECT_EQ(m.cmd[7], -2048);
+  std::array<double, 8> nan_u{};
+  nan_u[0] = std::nan("");
+  EXPECT_EQ(dc::DroneCanEsc::build_command(c, nan_u).cmd[0], 0);
+  c.esc_index = {7, 6, 5, 4, 3, 2, 1, 0};  // wiring permutation
+  EXPECT_EQ(dc::DroneCanEsc::build_command(c, kU).cmd[7], 4096);
+}
+
+TEST(DroneCanEsc, DisarmedSendsZeroArmedSendsCommands) {
+  Rig r;
+  dc::EscConfig c;
+  c.expect_status = false;
+  dc::DroneCanEsc esc(r.fw, r.clock, c);
+  ASSERT_EQ(esc.write(kU), hal::Status::kOk);
+  dc::RawCommand m = r.last_command();
+  ASSERT_EQ(m.count, 8);
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(m.cmd[static_cast<size_t>(i)], 0);
+  ASSERT_EQ(esc.arm(), hal::Status::kOk);
+  ASSERT_EQ(esc.write(kU), hal::Status::kOk);
+  m = r.last_command();
+  EXPECT_EQ(m.cmd[2], 8191);
+  EXPECT_EQ(m.cmd[3], -8191);
+  esc.disarm();  // disarm sends neutral at once
+  m = r.last_command();
+  EXPECT_EQ(m.cmd[2], 0);
+  // Three frames per 8-ESC command; transfer IDs advance by one per transfer.
+  EXPECT_EQ(esc.counters().tx_transfers, 4u);  // NodeStatus + 3 commands
+}
+
+TEST(DroneCanEsc, FullTxQueueDropsTheCommandAndCounts) {
+  Rig r;
+  dc::EscConfig c;
+  c.expect_status = false;
+  dc::DroneCanEsc esc(r.fw, r.clock, c);
+  ASSERT_EQ(esc.arm(), hal::Status::kOk);
+  r.fw.set_tx_full(true);
+  EXPECT_EQ(esc.write(kU), hal::Status::kWouldBlock);
+  EXPECT_GE(esc.counters().tx_dropped, 1u);
+  r.fw.set_tx_full(false);
+  std::array<double, 8> newer{};
+  newer[0] = 1.0;
+  ASSERT_EQ(esc.write(newer), hal::Status::kOk);
+  EXPECT_EQ(r.last_command().cmd[0], 8191);  // the newest command went out
+}
+
+TEST(DroneCanEsc, StatusFeedsHealthAndTimeoutSetsFailedMask) {
+  Rig r;
+  dc::EscConfig c;
+  c.status_timeout_ns = 300'000'000;
+  dc::DroneCanEsc esc(r.fw, r.clock, c);
+  ASSERT_EQ(esc.arm(), hal::Status::kOk);
+  uint8_t tid = 0;
+  for (int step = 0; step < 10; ++step) {  // 1 s at 10 Hz: every ESC but #5 reports
+    r.clock.t += 100'000'000;
+    for (uint8_t e = 0; e < 8; ++e) {
+      if (e != 5) r.send_status(e, 0, static_cast<uint8_t>(20 + e), tid);
+    }
+    tid = dc::next_transfer_id(tid);
+    ASSERT_EQ(esc.write(kU), hal::Status::kOk);
+  }
+  EXPECT_EQ(esc.failed_mask(), 1u << 5);
+  EXPECT_TRUE(esc.health(0).seen);
+  EXPECT_EQ(esc.health(0).last.voltage_v, 16.0f);
+  EXPECT_EQ(esc.counters().rx_status, 70u);
+  EXPECT_EQ(esc.counters().rx_rejected, 0u);
+  esc.disarm();
+  esc.service();
+  EXPECT_EQ(esc.failed_mask(), 0u);  // nothing is failed while disarmed
+}
+
+TEST(DroneCanEsc, ErrorCountGrowthLatchesFailure) {
+  Rig r;
+  dc::EscConfig c;
+  c.max_error_growth_per_s = 10;
+  dc::DroneCanEsc esc(r.fw, r.clock, c);
+  ASSERT_EQ(esc.arm(), hal::Status::kOk);
+  uint8_t tid = 0;
+  for (int step = 0; step < 25; ++step) {
+    r.clock.t += 100'000'000;
+    for (uint8_t e = 0; e < 8; ++e)
+      r.send_status(e, e == 2 ? static_cast<uint32_t>(step * 5) : 3u, 20 + e, tid);
+    tid = dc::next_transfer_id(tid);
+    ASSERT_EQ(esc.write(kU), hal::Status::kOk);
+  }
+  EXPECT_EQ(esc.failed_mask(), 1u << 2);   // 50 errors/s on ESC 2
+  ASSERT_EQ(esc.arm(), hal::Status::kOk);  // re-arming clears the latch
+  esc.service();
+  EXPECT_EQ(esc.failed_mask(), 0u);
+}
+
+TEST(DroneCanEsc, RejectsCorruptedStatusAndSurvivesErrorFrames) {
+  Rig r;
+  dc::EscConfig c;
+  dc::DroneCanEsc esc(r.fw, r.clock, c);
+  dc::EscStatus s;
+  s.esc_index = 0;
+  std::array<uint8_t, dc::kEscStatusBytes> p;
+  (void)dc::encode_esc_status(s, p);
+  std::array<hal::CanFrame, dc::kMaxFramesPerTransfer> f;
+  ASSERT_EQ(
+      dc::split_transfer(dc::message_can_id(16, dc::kEscStatusId, 20), dc::kEscStatusSignature, p, 0, f), 3u);
+  f[1].data[0] ^= 0x80;
+  for (int i = 0; i < 3; ++i) ASSERT_EQ(r.esc.send(f[static_cast<size_t>(i)]), hal::Status::kOk);
+  hal::CanFrame err;
+  err.error = true;
+  err.id = 0x40;  // bus-off class
+  (void)r.fw.inject(err);
+  esc.service();
+  EXPECT_EQ(esc.counters().rx_bad_crc, 1u);
+  EXPECT_EQ(esc.counters().rx_error_frames, 1u);
+  EXPECT_FALSE(esc.health(0).seen);
+  r.fw.set_state(hal::CanBusState::kBusOff);
+  EXPECT_EQ(esc.arm(), hal::Status::kBusError);  // refuses to arm on a dead bus
+}
+
+TEST(DroneCanEsc, PublishesNodeStatusAtOneHertz) {
+  Rig r;
+  dc::EscConfig c;
+  c.expect_status = false;
+  dc::DroneCanEsc esc(r.fw, r.clock, c);
+  int node_status = 0;
+  for (int i = 0; i < 50; ++i) {  // 5 s at 10 Hz
+    esc.service();
+    r.clock.t += 100'000'000;
+    (void)r.last_command(&node_status);
+  }
+  EXPECT_EQ(node_status, 5);
+  EXPECT_EQ(esc.counters().node_status_sent, 5u);
+}
