@@ -15,6 +15,7 @@ namespace control {
 inline constexpr int kDof = 6;
 inline constexpr int kThrusters = 8;
 
+using Vec2 = Eigen::Matrix<double, 2, 1>;
 using Vec3 = Eigen::Matrix<double, 3, 1>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Vec8 = Eigen::Matrix<double, 8, 1>;

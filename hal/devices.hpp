@@ -81,4 +81,18 @@ class LeakSensor {
   [[nodiscard]] virtual Status read(bool& leak) noexcept = 0;
 };
 
+/// Full-state navigation source: the report's assumption of full state feedback. On the host it is the plant's
+/// truth (estimator mode `truth`); on a vehicle it could be an external navigation system (USBL + INS).
+struct NavSample {
+  std::array<double, 6> eta{};  ///< x y z φ θ ψ (NED, ZYX Euler)
+  std::array<double, 6> nu{};   ///< u v w p q r (body)
+  int64_t timestamp_ns = 0;
+  bool valid = false;
+};
+class NavigationSource {
+ public:
+  virtual ~NavigationSource() = default;
+  [[nodiscard]] virtual Status read(NavSample& out) noexcept = 0;
+};
+
 }  // namespace hal

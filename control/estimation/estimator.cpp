@@ -1,0 +1,92 @@
+#include "control/estimation/estimator.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "control/model/kinematics.hpp"
+
+namespace control {
+
+Vec3 euler_from_quaternion(const Eigen::Quaterniond& q) noexcept {
+  const Mat3 r = q.normalized().toRotationMatrix();
+  const double theta = -std::asin(std::clamp(r(2, 0), -1.0, 1.0));
+  const double phi = std::atan2(r(2, 1), r(2, 2));
+  const double psi = std::atan2(r(1, 0), r(0, 0));
+  return Vec3(phi, theta, psi);
+}
+
+Eigen::Quaterniond quaternion_from_euler(double phi, double theta, double psi) noexcept {
+  return Eigen::AngleAxisd(psi, Vec3::UnitZ()) * Eigen::AngleAxisd(theta, Vec3::UnitY()) *
+         Eigen::AngleAxisd(phi, Vec3::UnitX());
+}
+
+void Estimator::reset(EstimatorState& s, const Vec6& eta0) const noexcept {
+  s = EstimatorState{};
+  s.q = quaternion_from_euler(eta0(3), eta0(4), eta0(5));
+  s.xy_m = eta0.head<2>();
+  s.z_m = eta0(2);
+  s.initialised = true;
+}
+
+VehicleState Estimator::update(const ImuMeasurement& imu, const DepthMeasurement& depth, const DvlMeasurement& dvl,
+                               double dt_s, EstimatorState& s) const noexcept {
+  s.imu_age_s += dt_s;
+  s.depth_age_s += dt_s;
+  s.dvl_age_s += dt_s;
+
+  if (imu.fresh && imu.gyro_radps.allFinite() && imu.accel_mps2.allFinite()) {
+    s.imu_age_s = 0.0;
+    Vec3 omega = imu.gyro_radps - s.gyro_bias;
+    const double f = imu.accel_mps2.norm();
+    if (f > 1e-6 && std::abs(f - p_.gravity_mps2) < p_.accel_gate * p_.gravity_mps2) {
+      // Mahony: measured "down" in body is −f/|f|; the estimate is Rᵀe_z. Their cross product is the tilt error.
+      const Vec3 down_meas = -imu.accel_mps2 / f;
+      const Vec3 down_est = s.q.conjugate() * Vec3::UnitZ();
+      const Vec3 e = down_meas.cross(down_est);
+      omega += p_.kp_attitude * e;
+      s.gyro_bias -= p_.ki_bias * e * dt_s;
+    }
+    // q̇ = ½ q ⊗ (0, ω): integrate exactly for constant ω over the step.
+    const double angle = omega.norm() * dt_s;
+    if (angle > 1e-12) s.q = (s.q * Eigen::Quaterniond(Eigen::AngleAxisd(angle, omega.normalized()))).normalized();
+    s.rates_radps = imu.gyro_radps - s.gyro_bias;
+  }
+  const Vec3 euler = euler_from_quaternion(s.q);
+  const Mat3 r = s.q.toRotationMatrix();
+
+  // Depth: α-β filter (prediction with the NED vertical rate, correction with the pressure depth).
+  s.z_m += s.z_rate_mps * dt_s;
+  if (depth.fresh && std::isfinite(depth.depth_m)) {
+    s.depth_age_s = 0.0;
+    const double resid = depth.depth_m - s.z_m;
+    s.z_m += p_.depth_alpha * resid;
+    if (dt_s > 0) s.z_rate_mps += p_.depth_beta * resid / dt_s;
+  }
+
+  if (dvl.fresh && dvl.velocity_mps.allFinite()) {
+    s.dvl_age_s = 0.0;
+    s.velocity_body = dvl.velocity_mps;
+  }
+  const bool dvl_ok = s.dvl_age_s < p_.sensor_timeout_s;
+  if (dvl_ok) {
+    const Vec3 v_ned = r * s.velocity_body;
+    s.xy_m += v_ned.head<2>() * dt_s;
+  }
+
+  VehicleState out;
+  out.eta << s.xy_m(0), s.xy_m(1), s.z_m, euler(0), euler(1), euler(2);
+  if (dvl_ok) {
+    out.nu.head<3>() = s.velocity_body;
+  } else {
+    // Without a DVL only the vertical rate is observed (from depth); map it into body axes.
+    out.nu.head<3>() = r.transpose() * Vec3(0.0, 0.0, s.z_rate_mps);
+  }
+  out.nu.tail<3>() = s.rates_radps;
+  out.health.attitude_valid = s.imu_age_s < p_.sensor_timeout_s;
+  out.health.depth_valid = s.depth_age_s < p_.sensor_timeout_s;
+  out.health.velocity_valid = dvl_ok;
+  out.health.xy_valid = dvl_ok;  // dead reckoning only as long as the DVL speaks
+  return out;
+}
+
+}  // namespace control

@@ -1,0 +1,29 @@
+#include "firmware/loop/events.hpp"
+
+namespace firmware {
+
+const char* to_string(EventCode c) noexcept {
+  switch (c) {
+    case EventCode::kArmed: return "armed";
+    case EventCode::kDisarmed: return "disarmed";
+    case EventCode::kArmRefused: return "arm_refused";
+    case EventCode::kFailsafe: return "failsafe";
+    case EventCode::kFailsafeCleared: return "failsafe_cleared";
+    case EventCode::kNoXyPositionSource: return "no_xy_position_source_xy_hold_disabled";
+    case EventCode::kXyPositionSourceBack: return "xy_position_source_back";
+    case EventCode::kNonFiniteOutput: return "non_finite_controller_output";
+    case EventCode::kOverrunSupervisor: return "overrun_supervisor_neutral";
+    case EventCode::kSensorLost: return "sensor_lost";
+    case EventCode::kSensorBack: return "sensor_back";
+    case EventCode::kSetpoint: return "setpoint";
+    case EventCode::kCalibrated: return "surface_pressure_calibrated";
+    case EventCode::kThrusterFailed: return "thruster_failed";
+    case EventCode::kLeak: return "leak";
+    case EventCode::kLinkLost: return "link_lost";
+    case EventCode::kAttitudeSingular: return "attitude_singular";
+    case EventCode::kModeChange: return "mode_change";
+  }
+  return "unknown";
+}
+
+}  // namespace firmware

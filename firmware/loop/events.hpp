@@ -1,0 +1,63 @@
+#pragma once
+/// Mode changes and failsafes, recorded by the loop into a fixed array (no allocation), reported in summary.json.
+#include <array>
+#include <cstdint>
+
+namespace firmware {
+
+enum class EventCode : uint8_t {
+  kArmed,
+  kDisarmed,
+  kArmRefused,
+  kFailsafe,
+  kFailsafeCleared,
+  kNoXyPositionSource,
+  kXyPositionSourceBack,
+  kNonFiniteOutput,
+  kOverrunSupervisor,
+  kSensorLost,
+  kSensorBack,
+  kSetpoint,
+  kCalibrated,
+  kThrusterFailed,
+  kLeak,
+  kLinkLost,
+  kAttitudeSingular,
+  kModeChange,
+};
+
+[[nodiscard]] const char* to_string(EventCode c) noexcept;
+
+struct Event {
+  double t_s = 0.0;
+  EventCode code{};
+  int32_t detail = 0;   ///< code-specific (sensor id, thruster index, …)
+  double value = 0.0;   ///< code-specific number
+};
+
+template <std::size_t N>
+class EventLog {
+ public:
+  void add(double t_s, EventCode code, int32_t detail = 0, double value = 0.0) noexcept {
+    if (n_ < N) {
+      ev_[n_++] = Event{t_s, code, detail, value};
+    } else {
+      ++dropped_;
+    }
+  }
+  [[nodiscard]] std::size_t size() const noexcept { return n_; }
+  [[nodiscard]] const Event& operator[](std::size_t i) const noexcept { return ev_[i]; }
+  [[nodiscard]] uint32_t dropped() const noexcept { return dropped_; }
+  [[nodiscard]] bool contains(EventCode c) const noexcept {
+    for (std::size_t i = 0; i < n_; ++i)
+      if (ev_[i].code == c) return true;
+    return false;
+  }
+
+ private:
+  std::array<Event, N> ev_{};
+  std::size_t n_ = 0;
+  uint32_t dropped_ = 0;
+};
+
+}  // namespace firmware

@@ -1,0 +1,131 @@
+#pragma once
+/// One step of the firmware loop, as data:
+///   read sensors → estimate state → select set-point → controller → allocation → thruster output → log record.
+/// Everything is built before start(); step() is noexcept and allocation-free (tests count heap calls).
+#include <array>
+#include <cstdint>
+#include <memory>
+
+#include "control/allocation/allocator.hpp"
+#include "control/estimation/estimator.hpp"
+#include "firmware/loop/controller_slot.hpp"
+#include "firmware/loop/events.hpp"
+#include "firmware/loop/log_ring.hpp"
+#include "firmware/loop/setpoint_source.hpp"
+#include "firmware/loop/timing_stats.hpp"
+#include "hal/clock.hpp"
+#include "hal/devices.hpp"
+
+namespace firmware {
+
+enum class Mode : uint8_t { kDisarmed = 0, kArmed = 1, kFailsafe = 2 };
+[[nodiscard]] const char* to_string(Mode m) noexcept;
+
+enum class EstimatorMode : uint8_t { kTruth, kSensors };
+
+/// Tasks of one step, each timed separately (ArduPilot-style {task, budget}).
+enum class Task : uint8_t { kSensors = 0, kEstimate, kSetpoint, kControl, kAllocate, kOutput, kLog, kCount };
+[[nodiscard]] const char* to_string(Task t) noexcept;
+
+struct LoopConfig {
+  double rate_hz = 100.0;
+  EstimatorMode estimator = EstimatorMode::kTruth;
+  control::EstimatorParams estimator_params{};
+  double calibration_s = 0.5;     ///< sensors mode: surface pressure averaged over this long before arming
+  double start_depth_m = 0.0;     ///< depth of the vehicle during calibration (0 = at the surface)
+  double fluid_density_kgm3 = 1000.0;
+  uint32_t overrun_limit = 5;     ///< consecutive deadline misses → failsafe (thrusters neutral)
+  /// Per-task budgets in µs; a task over budget counts an overrun of that task.
+  std::array<double, static_cast<std::size_t>(Task::kCount)> budget_us{20, 10, 5, 20, 5, 20, 5};
+};
+
+struct LoopDevices {
+  hal::ThrusterOutput* thrusters = nullptr;  ///< required
+  hal::NavigationSource* nav = nullptr;      ///< truth mode
+  hal::Imu* imu = nullptr;                   ///< sensors mode
+  hal::DepthSensor* depth = nullptr;
+  hal::Dvl* dvl = nullptr;
+  hal::LeakSensor* leak = nullptr;
+};
+
+class Loop {
+ public:
+  static constexpr std::size_t kLogCapacity = 8192;
+
+  Loop(const LoopConfig& cfg, const LoopDevices& dev, std::unique_ptr<ControllerSlot> controller,
+       const control::Allocator& allocator, SetpointSource& setpoints, hal::Clock& stopwatch);
+
+  /// Arm at the next step (refused, with an event, until the estimator is ready).
+  void request_arm() noexcept { arm_requested_ = true; }
+  void request_disarm() noexcept { disarm_requested_ = true; }
+
+  /// One control step at (deadline) time t_ns. consecutive_misses comes from the scheduler (supervisor input).
+  void step(int64_t t_ns, uint32_t consecutive_misses = 0) noexcept;
+  /// Thrusters neutral and disarmed: for every exit path.
+  void shutdown() noexcept;
+
+  [[nodiscard]] Mode mode() const noexcept { return mode_; }
+  [[nodiscard]] const control::VehicleState& state() const noexcept { return state_; }
+  [[nodiscard]] const control::Setpoint& setpoint() const noexcept { return sp_; }
+  [[nodiscard]] const control::AllocationResult& allocation() const noexcept { return alloc_; }
+  [[nodiscard]] LogRing<kLogCapacity>& log() noexcept { return log_; }
+  [[nodiscard]] const EventLog<256>& events() const noexcept { return events_; }
+  [[nodiscard]] const TimingStats& task_time(Task t) const noexcept {
+    return task_stats_[static_cast<std::size_t>(t)];
+  }
+  [[nodiscard]] uint64_t task_overruns(Task t) const noexcept { return task_overruns_[static_cast<std::size_t>(t)]; }
+  [[nodiscard]] const char* controller_name() const noexcept { return controller_->name(); }
+  [[nodiscard]] bool estimator_ready() const noexcept { return ready_; }
+  [[nodiscard]] double surface_pressure_pa() const noexcept { return surface_pa_; }
+
+ private:
+  void read_sensors() noexcept;
+  void estimate(double dt_s) noexcept;
+  void enter_failsafe(double t_s, EventCode why, int32_t detail) noexcept;
+  void mark(Task t) noexcept;
+
+  LoopConfig cfg_;
+  LoopDevices dev_;
+  std::unique_ptr<ControllerSlot> controller_;
+  const control::Allocator& allocator_;
+  SetpointSource& setpoints_;
+  hal::Clock& stopwatch_;
+  control::Estimator estimator_;
+  control::EstimatorState est_state_{};
+
+  Mode mode_ = Mode::kDisarmed;
+  bool arm_requested_ = false, disarm_requested_ = false;
+  bool ready_ = false;
+  bool xy_hold_disabled_ = false;
+  bool nonfinite_latched_ = false;
+  int64_t last_t_ns_ = -1;
+  double t_s_ = 0.0;
+
+  // Sensor samples of this step.
+  hal::NavSample nav_{};
+  hal::ImuSample imu_{};
+  hal::DepthSample depth_{};
+  hal::DvlSample dvl_{};
+  bool nav_fresh_ = false, imu_fresh_ = false, depth_fresh_ = false, dvl_fresh_ = false;
+  int64_t imu_last_ts_ = -1, depth_last_ts_ = -1;
+
+  // Surface-pressure calibration (sensors mode).
+  double cal_sum_pa_ = 0.0;
+  uint32_t cal_n_ = 0;
+  double cal_elapsed_s_ = 0.0;
+  double surface_pa_ = 101325.0;
+
+  control::VehicleState state_{};
+  control::Setpoint sp_{};
+  control::ControlOutput out_{};
+  control::AllocationResult alloc_{};
+
+  LogRing<kLogCapacity> log_;
+  EventLog<256> events_;
+  std::array<TimingStats, static_cast<std::size_t>(Task::kCount)> task_stats_{};
+  std::array<uint64_t, static_cast<std::size_t>(Task::kCount)> task_overruns_{};
+  int64_t mark_ns_ = 0;
+  std::size_t task_index_ = 0;
+};
+
+}  // namespace firmware

@@ -1,0 +1,47 @@
+#pragma once
+/// Where set-points come from (scenario timeline, pilot modes, MAVLink, UDP). Called once per step; noexcept.
+#include <array>
+#include <cstddef>
+
+#include "control/types.hpp"
+
+namespace firmware {
+
+class SetpointSource {
+ public:
+  virtual ~SetpointSource() = default;
+  /// Fill `out` for time t_s given the current estimate. Returns false when there is no set-point (hold current).
+  virtual bool setpoint_at(double t_s, const control::VehicleState& state, control::Setpoint& out) noexcept = 0;
+};
+
+/// A timed list of set-points (the scenario's): each entry holds from its time until the next one.
+class TimelineSetpoints final : public SetpointSource {
+ public:
+  static constexpr std::size_t kMax = 64;
+  struct Entry {
+    double t_s = 0.0;
+    control::Setpoint sp{};
+  };
+  /// Start-up only. Entries must be sorted by time; returns false when full.
+  bool add(double t_s, const control::Setpoint& sp) noexcept {
+    if (n_ == kMax) return false;
+    e_[n_++] = Entry{t_s, sp};
+    return true;
+  }
+  bool setpoint_at(double t_s, const control::VehicleState&, control::Setpoint& out) noexcept override {
+    const Entry* cur = nullptr;
+    for (std::size_t i = 0; i < n_; ++i)
+      if (e_[i].t_s <= t_s) cur = &e_[i];
+    if (cur == nullptr) return false;
+    out = cur->sp;
+    return true;
+  }
+  [[nodiscard]] std::size_t size() const noexcept { return n_; }
+  [[nodiscard]] const Entry& operator[](std::size_t i) const noexcept { return e_[i]; }
+
+ private:
+  std::array<Entry, kMax> e_{};
+  std::size_t n_ = 0;
+};
+
+}  // namespace firmware

@@ -1,0 +1,130 @@
+#pragma once
+/// Host implementations of the HAL devices, fed by the World's plant. Noise is seeded, so runs are reproducible.
+#include <random>
+
+#include "hal/clock.hpp"
+#include "hal/devices.hpp"
+#include "host_sim/world.hpp"
+
+namespace host_sim {
+
+/// Simulated timebase. Fast mode: sleep_until advances the world to the deadline at once (as fast as the CPU allows).
+/// Real-time mode: the world is advanced to the deadline first, then the thread sleeps on the wall clock until it.
+class SimClock final : public hal::Clock {
+ public:
+  SimClock(World& world, bool realtime) noexcept;
+  [[nodiscard]] int64_t now_ns() noexcept override;
+  void sleep_until_ns(int64_t deadline_ns) noexcept override;
+
+ private:
+  World& world_;
+  bool realtime_;
+  int64_t wall_origin_ns_ = 0;
+};
+
+struct ImuNoise {
+  double gyro_noise_std_radps = 0.002;
+  double gyro_bias_radps[3] = {0.002, -0.001, 0.0015};
+  double accel_noise_std_mps2 = 0.02;
+  double accel_bias_mps2[3] = {0.02, -0.01, 0.015};
+  double gyro_range_radps = 34.9;  ///< ±2000 °/s
+  double accel_range_mps2 = 156.9; ///< ±16 g
+};
+
+class SimImu final : public hal::Imu {
+ public:
+  SimImu(World& w, const ImuNoise& n, uint64_t seed) noexcept : w_(w), n_(n), rng_(seed) {}
+  [[nodiscard]] hal::Status read(hal::ImuSample& out) noexcept override;
+
+ private:
+  World& w_;
+  ImuNoise n_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> n01_{0.0, 1.0};
+  hal::ImuSample last_{};
+};
+
+struct DepthNoise {
+  double noise_std_pa = 20.0;      ///< ≈ 2 mm of water
+  double resolution_pa = 10.0;     ///< 0.1 mbar: MS5837-30BA at OSR 8192 reports 0.1 mbar steps
+  double atmosphere_pa = 101325.0;
+};
+
+class SimDepth final : public hal::DepthSensor {
+ public:
+  SimDepth(World& w, const DepthNoise& n, uint64_t seed) noexcept : w_(w), n_(n), rng_(seed) {}
+  [[nodiscard]] hal::Status read(hal::DepthSample& out) noexcept override;
+
+ private:
+  World& w_;
+  DepthNoise n_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> n01_{0.0, 1.0};
+  hal::DepthSample last_{};
+};
+
+struct DvlNoise {
+  double rate_hz = 8.0;           ///< A50: 4–15 Hz depending on altitude
+  double noise_std_mps = 0.003;
+  double dropout_probability = 0.01;
+  double seafloor_depth_m = 30.0;
+};
+
+class SimDvl final : public hal::Dvl {
+ public:
+  SimDvl(World& w, const DvlNoise& n, uint64_t seed) noexcept : w_(w), n_(n), rng_(seed) {}
+  [[nodiscard]] hal::Status read(hal::DvlSample& out) noexcept override;
+
+ private:
+  World& w_;
+  DvlNoise n_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> n01_{0.0, 1.0};
+  std::uniform_real_distribution<double> u01_{0.0, 1.0};
+  int64_t next_ns_ = 0;
+};
+
+class SimLeak final : public hal::LeakSensor {
+ public:
+  explicit SimLeak(World& w) noexcept : w_(w) {}
+  [[nodiscard]] hal::Status read(bool& leak) noexcept override {
+    leak = w_.faults().leak;
+    return hal::Status::kOk;
+  }
+
+ private:
+  World& w_;
+};
+
+/// The plant's truth as a navigation source (estimator mode `truth`).
+class SimNavigation final : public hal::NavigationSource {
+ public:
+  explicit SimNavigation(World& w) noexcept : w_(w) {}
+  [[nodiscard]] hal::Status read(hal::NavSample& out) noexcept override;
+
+ private:
+  World& w_;
+};
+
+/// Thrusters: commands go to the plant (which saturates and lags them); neutral while disarmed.
+class SimThrusters final : public hal::ThrusterOutput {
+ public:
+  explicit SimThrusters(World& w) noexcept : w_(w) {}
+  [[nodiscard]] hal::Status arm() noexcept override {
+    armed_ = true;
+    return hal::Status::kOk;
+  }
+  void disarm() noexcept override {
+    armed_ = false;
+    neutral();
+  }
+  [[nodiscard]] bool armed() const noexcept override { return armed_; }
+  [[nodiscard]] hal::Status write(const std::array<double, hal::kThrusterCount>& u) noexcept override;
+  void neutral() noexcept override { w_.command_thrusters(control::ThrusterCommands::Zero()); }
+
+ private:
+  World& w_;
+  bool armed_ = false;
+};
+
+}  // namespace host_sim

@@ -1,0 +1,28 @@
+#pragma once
+/// Real-time set-up of the calling process/thread: SCHED_FIFO priority, mlockall, CPU affinity, stack prefault.
+/// Each request is tried and reported; failure is never fatal (the loop still runs, with more jitter).
+#include <string>
+#include <vector>
+
+namespace platform::linux_os {
+
+struct RtRequest {
+  int fifo_priority = 0;     ///< 0 = leave the scheduler alone; 1…99 = SCHED_FIFO at that priority
+  bool lock_memory = false;  ///< mlockall(MCL_CURRENT | MCL_FUTURE)
+  int cpu = -1;              ///< pin to this CPU; −1 = no pinning
+  std::size_t prefault_stack_bytes = 0;  ///< touch this much stack now so the loop takes no page faults later
+};
+
+struct RtReport {
+  struct Item {
+    std::string what;
+    bool granted = false;
+    std::string detail;  ///< errno text when refused
+  };
+  std::vector<Item> items;
+  [[nodiscard]] std::string to_string() const;
+};
+
+[[nodiscard]] RtReport apply_rt(const RtRequest& req);
+
+}  // namespace platform::linux_os
