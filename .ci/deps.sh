@@ -2,7 +2,8 @@
 # Usage: rov_install_deps pkg...   (core packages are always included)
 rov_install_deps() {
   local core=(build-essential cmake pkg-config libeigen3-dev libgtest-dev libgmock-dev googletest libbenchmark-dev
-              libtomlplusplus-dev libcli11-dev python3-numpy python3-matplotlib)
+              libtomlplusplus-dev libcli11-dev python3-numpy python3-matplotlib
+              qemu-system-x86 busybox-static can-utils cpio xz-utils zstd iproute2)  # VM SocketCAN test (tests/vm)
   local want=("${core[@]}" "$@") missing=()
   for p in "${want[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,0 +1,41 @@
+# Real-kernel tests: boots Debian's kernel under qemu with a busybox initramfs (run_vm.sh) and runs them on a real
+# SocketCAN stack (vcan0). ctest runs it as `vm.socketcan` (label vm).
+#
+# Adding to the VM run (no edit of this file needed):
+#   - tests/vm/<name>_vmtest.cpp  → a statically linked executable <name>_vmtest in the VM's /bin
+#                                   (linked with rov_drivers, rov_platform, rov_host_sim);
+#   - tests/vm/cases/NN_<what>.sh → a case script run in name order by busybox sh (pass = exit 0); other files in
+#                                   cases/ (expected outputs) sit next to it in /cases;
+#   - tests/vm/modules.txt        → kernel modules (name [params]) loaded with insmod before the cases.
+# Targets built elsewhere can join with set_property(GLOBAL APPEND PROPERTY ROV_VM_TARGETS <target>).
+if(CMAKE_CROSSCOMPILING)
+  return()
+endif()
+
+file(GLOB vm_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_vmtest.cpp")
+set(vm_targets)
+foreach(src IN LISTS vm_srcs)
+  get_filename_component(name "${src}" NAME_WE)
+  add_executable(${name} "${src}")
+  target_link_libraries(${name} PRIVATE rov_test_support rov_drivers rov_platform rov_host_sim)
+  target_link_options(${name} PRIVATE -static)  # the initramfs has no C++ runtime
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests/vm")
+  list(APPEND vm_targets ${name})
+endforeach()
+get_property(extra GLOBAL PROPERTY ROV_VM_TARGETS)
+list(APPEND vm_targets ${extra})
+if(TARGET rov-can)
+  list(APPEND vm_targets rov-can)  # the bench tool (copied with its shared libraries when not static)
+endif()
+
+set(vm_bin_args)
+foreach(t IN LISTS vm_targets)
+  list(APPEND vm_bin_args --bin "$<TARGET_FILE:${t}>")
+endforeach()
+
+add_test(NAME vm.socketcan
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/run_vm.sh" --work "${CMAKE_BINARY_DIR}/vm"
+                 --cases "${CMAKE_CURRENT_SOURCE_DIR}/cases" --modules "${CMAKE_CURRENT_SOURCE_DIR}/modules.txt"
+                 --timeout 90 ${vm_bin_args})
+# 77: qemu not installed (run_vm.sh says so). The kernel download is cached under build/<preset>/vm.
+set_tests_properties(vm.socketcan PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 150 LABELS vm)

@@ -1,0 +1,192 @@
+// Runs inside the VM (tests/vm/run_vm.sh) on a real SocketCAN stack (vcan0).
+//   dronecan_vmtest tx  — the driver sends a fixed command sequence; the case script captures it with candump
+//   and
+//                         compares it byte for byte with cases/dronecan_tx.expected.
+//   dronecan_vmtest rx  — cansend injects Status frames, corrupted and malformed frames and error frames; the
+//   driver
+//                         must decode, reject or survive each as checked below.
+// Prints "PASS <check>" / "FAIL <check>: detail"; exit status = number of failures.
+#include <spawn.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+
+#include "drivers/dronecan/esc.hpp"
+#include "platform/linux/socketcan.hpp"
+
+extern char** environ;
+
+namespace dc = drivers::dronecan;
+using platform::linux_os::CanFilter;
+using platform::linux_os::SocketCan;
+
+namespace {
+
+int failures = 0;
+
+void check(bool ok, const char* name, const char* detail = "") {
+  std::printf("%s %s%s%s\n", ok ? "PASS" : "FAIL", name, ok ? "" : ": ", ok ? "" : detail);
+  if (!ok) ++failures;
+}
+
+/// Deterministic clock for the tx capture (NodeStatus uptime) — advanced by hand.
+class StepClock final : public hal::Clock {
+ public:
+  int64_t now_ns() noexcept override { return t; }
+  void sleep_until_ns(int64_t d) noexcept override { t = d > t ? d : t; }
+  int64_t t = 0;
+};
+
+class MonoClock final : public hal::Clock {
+ public:
+  int64_t now_ns() noexcept override {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+  }
+  void sleep_until_ns(int64_t d) noexcept override {
+    timespec ts{static_cast<time_t>(d / 1'000'000'000), static_cast<long>(d % 1'000'000'000)};
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+  }
+};
+
+bool cansend(const char* frame) {
+  char iface[] = "vcan0";
+  char prog[] = "cansend";
+  char* argv[] = {prog, iface, const_cast<char*>(frame), nullptr};
+  pid_t pid = 0;
+  if (posix_spawnp(&pid, "cansend", nullptr, nullptr, argv, environ) != 0) return false;
+  int st = 0;
+  waitpid(pid, &st, 0);
+  return WIFEXITED(st) && WEXITSTATUS(st) == 0;
+}
+
+void pump(dc::DroneCanEsc& esc, int ms) {
+  for (int i = 0; i < ms; ++i) {
+    esc.service();
+    usleep(1000);
+  }
+}
+
+int run_tx() {
+  SocketCan can;
+  if (can.open("vcan0") != hal::Status::kOk) {
+    std::printf("FAIL open: %s\n", can.error());
+    return 1;
+  }
+  StepClock clock;
+  dc::EscConfig cfg;
+  cfg.node_id = 10;
+  cfg.expect_status = false;
+  cfg.reversed[1] = true;
+  {
+    dc::DroneCanEsc esc(can, clock, cfg);
+    const std::array<double, 8> u{0.5, -0.5, 1.0, -1.0, 0.0, 0.125, 0.25, -0.25};
+    check(esc.write(u) == hal::Status::kOk, "tx.disarmed_write");  // NodeStatus (uptime 0) + zero command
+    check(esc.arm() == hal::Status::kOk, "tx.arm");
+    clock.t += 10'000'000;
+    check(esc.write(u) == hal::Status::kOk, "tx.armed_write");
+    clock.t = 1'500'000'000;  // next NodeStatus due: uptime 1 s
+    const std::array<double, 8> full{1, 1, 1, 1, -1, -1, -1, -1};
+    check(esc.write(full) == hal::Status::kOk, "tx.armed_write_full");
+    esc.disarm();  // neutral
+  }                // destructor: neutral again
+  check(can.counters().tx_frames == 17, "tx.frame_count");
+  return failures;
+}
+
+int run_rx() {
+  SocketCan can;
+  // Only Status (type 1034) messages pass the kernel filter: type ID bits 23..8.
+  const CanFilter filters[] = {{static_cast<uint32_t>(dc::kEscStatusId) << 8, 0x00FFFF80u}};
+  if (can.open("vcan0", filters) != hal::Status::kOk) {
+    std::printf("FAIL open: %s\n", can.error());
+    return 1;
+  }
+  MonoClock clock;
+  dc::EscConfig cfg;
+  cfg.node_id = 10;
+  cfg.status_timeout_ns = 400'000'000;
+  dc::DroneCanEsc esc(can, clock, cfg);
+
+  // 1. A valid three-frame Status from node 42, esc_index 3 (vector from the unit tests).
+  bool sent = cansend("10040A2A#252140E201002087") && cansend("10040A2A#4C80C0B05C1FEF27") &&
+              cansend("10040A2A#DB8C47");
+  check(sent, "rx.cansend_available");
+  pump(esc, 50);
+  const dc::EscHealth& h3 = esc.health(3);
+  check(h3.seen && h3.last.rpm == -4321 && h3.last.voltage_v == 16.5f && h3.last.error_count == 123456,
+        "rx.status_decoded");
+
+  // 2. The same transfer with transfer ID 8 and one payload byte changed: CRC must fail.
+  const uint32_t crc_before = esc.counters().rx_bad_crc;
+  (void)(cansend("10040A2A#252140E201002088") && cansend("10040A2A#4C80C0B05C1FEE28") &&
+         cansend("10040A2A#DB8C48"));
+  pump(esc, 50);
+  check(esc.counters().rx_bad_crc == crc_before + 1, "rx.bad_crc_rejected");
+  check(esc.health(3).last.error_count == 123456, "rx.bad_crc_not_applied");
+
+  // 3. Wrong toggle on the second frame (tid 9): that frame and the orphaned end frame are rejected.
+  const uint32_t rej_toggle = esc.counters().rx_rejected;
+  (void)(cansend("10040A2A#252140E201002089") && cansend("10040A2A#4C80C0B05C1FEF09") &&
+         cansend("10040A2A#DB8C49"));
+  pump(esc, 50);
+  check(esc.counters().rx_rejected == rej_toggle + 2 && esc.counters().rx_status == 1,
+        "rx.wrong_toggle_rejected");
+
+  // 4. Malformed frames: empty extended frame, a 3-byte start frame of a multi-frame transfer, RTR, 11-bit.
+  const uint32_t rej = esc.counters().rx_rejected;
+  (void)(cansend("10040A2A#") && cansend("10040A2A#AABB8A") && cansend("10040A2A#R") &&
+         cansend("123#DEADBEEF"));
+  pump(esc, 50);
+  check(esc.counters().rx_rejected >= rej + 2, "rx.malformed_rejected");
+
+  // 5. Kernel filter: a RawCommand frame never reaches the socket.
+  const uint64_t frames_before = can.counters().rx_frames;
+  (void)cansend("0804060B#FF7CC0");
+  pump(esc, 30);
+  check(can.counters().rx_frames == frames_before, "rx.can_raw_filter");
+
+  // 6. Error frames: controller error-passive, bus-off, restarted (CAN_ERR_FLAG = 0x20000000).
+  (void)cansend("20000004#0020000000000000");  // CAN_ERR_CRTL, TX passive
+  pump(esc, 30);
+  check(esc.bus_state() == hal::CanBusState::kPassive, "rx.error_passive");
+  (void)cansend("20000040#0000000000000000");  // CAN_ERR_BUSOFF
+  pump(esc, 30);
+  check(esc.bus_state() == hal::CanBusState::kBusOff, "rx.bus_off");
+  check(esc.arm() == hal::Status::kBusError, "rx.refuse_arm_bus_off");
+  (void)cansend("20000100#0000000000000000");  // CAN_ERR_RESTARTED
+  pump(esc, 30);
+  check(esc.bus_state() == hal::CanBusState::kActive, "rx.restarted");
+
+  // 7. Armed with only ESC 3 reporting: every other thruster is failed after the timeout.
+  check(esc.arm() == hal::Status::kOk, "rx.arm");
+  uint8_t tid = 10;
+  char f0[40], f1[40], f2[40];
+  for (int i = 0; i < 6; ++i) {
+    std::snprintf(f0, sizeof f0, "10040A2A#252140E2010020%02X", 0x80 | tid);
+    std::snprintf(f1, sizeof f1, "10040A2A#4C80C0B05C1FEF%02X", 0x20 | tid);
+    std::snprintf(f2, sizeof f2, "10040A2A#DB8C%02X", 0x40 | tid);
+    (void)(cansend(f0) && cansend(f1) && cansend(f2));
+    tid = dc::next_transfer_id(tid);
+    pump(esc, 100);
+  }
+  char detail[64];
+  std::snprintf(detail, sizeof detail, "mask 0x%02X", esc.failed_mask());
+  check(esc.failed_mask() == 0xF7, "rx.failed_mask_from_status_age", detail);
+  check(can.counters().rx_error_frames == 3, "rx.error_frames_counted");
+  return failures;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  setvbuf(stdout, nullptr, _IOLBF, 0);
+  if (argc == 2 && std::strcmp(argv[1], "tx") == 0) return run_tx();
+  if (argc == 2 && std::strcmp(argv[1], "rx") == 0) return run_rx();
+  std::fprintf(stderr, "usage: dronecan_vmtest tx|rx\n");
+  return 2;
+}
