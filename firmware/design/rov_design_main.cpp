@@ -10,6 +10,8 @@ int main(int argc, char** argv) {
   CLI::App app{"rov-design: offline design tools for rovctl (model, allocation, lqr, zn, ...)"};
   app.require_subcommand(1);
   firmware::design::add_model_command(app);
+  firmware::design::add_allocation_command(app);
+  firmware::design::add_lqr_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,258 @@
+#include "firmware/configio/lqr_config.hpp"
+
+#include <toml++/toml.h>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "control/allocation/allocator.hpp"
+#include "control/model/model.hpp"
+#include "firmware/configio/vehicle_config.hpp"
+#include "firmware/util/json.hpp"
+
+namespace firmware::config {
+
+namespace {
+std::string fmt(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+std::string toml_row(const Eigen::Ref<const Eigen::RowVectorXd>& r) {
+  std::string o = "[";
+  for (Eigen::Index i = 0; i < r.size(); ++i) o += (i ? ", " : "") + json::number(r(i));
+  return o + "]";
+}
+
+std::string toml_matrix(const Eigen::MatrixXd& m) {
+  std::string o = "[\n";
+  for (Eigen::Index r = 0; r < m.rows(); ++r) o += "  " + toml_row(m.row(r)) + ",\n";
+  return o + "]";
+}
+}  // namespace
+
+Eigen::MatrixXd parse_weight(const TomlDoc& doc, const std::string& key, int n, bool psd) {
+  const toml::node* node = doc.root().at_path(key).node();
+  if (node == nullptr) doc.fail(key, "required key is missing");
+  const toml::array* arr = node->as_array();
+  if (arr == nullptr)
+    doc.fail(key, "must be " + std::to_string(n) + " numbers (a diagonal) or " + std::to_string(n) +
+                      " rows of " + std::to_string(n) + " (a full matrix)");
+  Eigen::MatrixXd m;
+  if (!arr->empty() && (*arr)[0].is_array()) {
+    m = doc.matrix(key, n, n);
+  } else {
+    const Eigen::VectorXd d = doc.vector(key, n);
+    m = d.asDiagonal();
+  }
+  const double scale = std::max(1.0, m.cwiseAbs().maxCoeff());
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      if (std::abs(m(i, j) - m(j, i)) > 1e-9 * scale)
+        doc.fail(key, "must be symmetric (entry [" + std::to_string(i) + "][" + std::to_string(j) +
+                          "] = " + fmt(m(i, j)) + " but [" + std::to_string(j) + "][" + std::to_string(i) +
+                          "] = " + fmt(m(j, i)) + ")");
+  m = 0.5 * (m + m.transpose());
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(m, Eigen::EigenvaluesOnly);
+  const double lo = es.eigenvalues().minCoeff();
+  if (psd && lo < -1e-12 * scale)
+    doc.fail(key, "must be positive semidefinite (smallest eigenvalue " + fmt(lo) + ")");
+  if (!psd && !(lo > 1e-12 * scale))
+    doc.fail(key, "must be positive definite (smallest eigenvalue " + fmt(lo) + ")");
+  return m;
+}
+
+LqrConfig parse_lqr_config(const TomlDoc& doc) {
+  if (!doc.has("lqr")) doc.fail("lqr", "a controller file for LQR needs an [lqr] table");
+  doc.check_known("lqr", {"q", "r", "design_points_rad"});
+  LqrConfig c;
+  c.weights.q = parse_weight(doc, "lqr.q", 12, true);
+  c.weights.r = parse_weight(doc, "lqr.r", 6, false);
+  if (doc.has("lqr.design_points_rad")) {
+    const std::size_t n = doc.array_size("lqr.design_points_rad");
+    if (n < 1 || n > static_cast<std::size_t>(control::kMaxLqrDesignPoints))
+      doc.fail("lqr.design_points_rad",
+               "need 1 to " + std::to_string(control::kMaxLqrDesignPoints) + " [roll, pitch] pairs");
+    const Eigen::MatrixXd pts = doc.matrix("lqr.design_points_rad", static_cast<int>(n), 2);
+    c.design_points_rad.clear();
+    for (Eigen::Index i = 0; i < pts.rows(); ++i) {
+      const double roll = pts(i, 0), pitch = pts(i, 1);
+      if (std::abs(roll) > std::numbers::pi)
+        doc.fail("lqr.design_points_rad",
+                 "roll " + fmt(roll) + " of point " + std::to_string(i) + " must be in [-pi, pi]");
+      if (std::abs(pitch) > kMaxDesignPitchRad)
+        doc.fail("lqr.design_points_rad", "pitch " + fmt(pitch) + " of point " + std::to_string(i) +
+                                              " must be within +-" + fmt(kMaxDesignPitchRad) +
+                                              " rad (Euler angles are singular at +-pi/2)");
+      c.design_points_rad.push_back({roll, pitch});
+    }
+  }
+  if (doc.has("lqi")) {
+    doc.check_known("lqi", {"q_integral", "integral_limit"});
+    c.lqi = true;
+    c.weights.q_integral = parse_weight(doc, "lqi.q_integral", 6, true);
+    if (doc.has("lqi.integral_limit")) {
+      c.integral_limit = doc.vec<6>("lqi.integral_limit");
+      if (!(c.integral_limit.array() > 0).all()) doc.fail("lqi.integral_limit", "every limit must be > 0");
+    }
+  }
+  return c;
+}
+
+LqrConfig load_lqr_config(const std::string& path) {
+  return parse_lqr_config(TomlDoc::load(path));
+}
+
+std::vector<control::LqrPointDesign> design_lqr(const control::VehicleParams& p, const LqrConfig& cfg,
+                                                const TomlDoc& doc) {
+  const control::Model model(p);
+  const control::Allocator alloc(p);
+  std::vector<control::LqrPointDesign> out;
+  for (std::size_t i = 0; i < cfg.design_points_rad.size(); ++i) {
+    const auto [roll, pitch] = cfg.design_points_rad[i];
+    const std::string where =
+        " (design point " + std::to_string(i) + ": roll " + fmt(roll) + ", pitch " + fmt(pitch) + ")";
+    control::Vec6 eta0 = control::Vec6::Zero();
+    eta0(control::kRoll) = roll;
+    eta0(control::kPitch) = pitch;
+    // The operating point must be one the thrusters can hold: its trim g(η₀) within |u| ≤ 1.
+    const control::AllocationResult trim = alloc.allocate(model.g(eta0));
+    if (trim.saturated)
+      doc.fail("lqr.design_points_rad",
+               "the thrusters cannot hold this attitude: its trim tau0 = g(eta0) needs " +
+                   fmt(trim.u.cwiseAbs().maxCoeff() / trim.scale[0]) + " of full thrust" + where);
+    control::LqrPointDesign d = control::design_lqr_point(model, roll, pitch, cfg.weights);
+    auto refuse = [&](const control::CareResult& r, const std::string& weight_key) {
+      const std::string key = r.status == control::CareStatus::kNotStabilizable
+                                  ? std::string("lqr.design_points_rad")
+                                  : weight_key;
+      doc.fail(key, r.message + where);
+    };
+    if (!d.lqr.ok()) refuse(d.lqr, "lqr.q");
+    if (d.lqi_requested && !d.lqi.ok()) refuse(d.lqi, "lqi.q_integral");
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+std::string lqr_gains_toml(const LqrGainsFile& f) {
+  std::ostringstream o;
+  o << "# LQR/LQI gains written by `rov-design lqr`; do not edit (rerun the design). Loaded by the firmware, "
+       "which\n"
+       "# refuses it when vehicle_hash does not match the vehicle file it runs with. Units: tau = -K dx "
+       "with\n"
+       "# dx = [x y z (m, set-point heading frame) phi theta psi (rad) u v w (m/s) p q r (rad/s)], xi = "
+       "integral.\n";
+  o << "[gains]\nformat = \"rovctl-lqr-gains\"\nversion = " << kLqrGainsVersion << "\n";
+  o << "vehicle_file = " << json::escape(f.vehicle_file) << "\n";
+  o << "vehicle_hash = " << json::escape(f.vehicle_hash) << "\n";
+  o << "controller_file = " << json::escape(f.controller_file) << "\n";
+  o << "weight_n = " << json::number(f.weight_n) << "\nbuoyancy_n = " << json::number(f.buoyancy_n) << "\n";
+  o << "added_mass = " << (f.added_mass ? "true" : "false") << "\n";
+  o << "has_lqi = " << (f.gains.has_lqi ? "true" : "false") << "\n";
+  o << "integral_limit = " << toml_row(f.gains.integral_limit.transpose()) << "\n";
+  for (int i = 0; i < f.gains.count; ++i) {
+    const auto& p = f.gains.points[static_cast<std::size_t>(i)];
+    o << "\n[[design]]\nroll_rad = " << json::number(p.roll_rad)
+      << "\npitch_rad = " << json::number(p.pitch_rad) << "\nk = " << toml_matrix(p.k) << "\n";
+    if (f.gains.has_lqi) o << "k_lqi = " << toml_matrix(p.k_lqi) << "\n";
+  }
+  return o.str();
+}
+
+std::string lqr_gains_header(const LqrGainsFile& f, const std::string& function_name) {
+  std::ostringstream o;
+  o << "#pragma once\n// Generated by `rov-design lqr --header`; do not edit. Vehicle " << f.vehicle_file
+    << " (hash " << f.vehicle_hash << "), controller " << f.controller_file
+    << ", W = " << json::number(f.weight_n) << " N, B = " << json::number(f.buoyancy_n) << " N, added mass "
+    << (f.added_mass ? "on" : "off") << ".\n";
+  o << "#include \"control/lqr/lqr_gains.hpp\"\n\nnamespace control::generated {\n\n";
+  o << "inline constexpr const char* " << function_name << "_vehicle_hash = \"" << f.vehicle_hash
+    << "\";\n\n";
+  o << "inline LqrGains " << function_name << "() {\n  LqrGains g;\n  g.count = " << f.gains.count
+    << ";\n  g.has_lqi = " << (f.gains.has_lqi ? "true" : "false") << ";\n";
+  auto list = [&](const auto& m) {
+    std::string s;
+    for (Eigen::Index r = 0; r < m.rows(); ++r)
+      for (Eigen::Index c = 0; c < m.cols(); ++c) s += (s.empty() ? "" : ", ") + json::number(m(r, c));
+    return s;
+  };
+  o << "  g.integral_limit << " << list(f.gains.integral_limit.transpose()) << ";\n";
+  for (int i = 0; i < f.gains.count; ++i) {
+    const auto& p = f.gains.points[static_cast<std::size_t>(i)];
+    o << "  g.points[" << i << "].roll_rad = " << json::number(p.roll_rad) << ";\n  g.points[" << i
+      << "].pitch_rad = " << json::number(p.pitch_rad) << ";\n  g.points[" << i << "].k << " << list(p.k)
+      << ";\n";
+    if (f.gains.has_lqi) o << "  g.points[" << i << "].k_lqi << " << list(p.k_lqi) << ";\n";
+  }
+  o << "  return g;\n}\n\n}  // namespace control::generated\n";
+  return o.str();
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw ConfigError(path + ": cannot open for writing");
+  out << text;
+  if (!out.good()) throw ConfigError(path + ": write failed");
+}
+
+LqrGainsFile parse_lqr_gains(const TomlDoc& doc, const std::string& vehicle_path) {
+  doc.check_known("", {"gains", "design"});
+  doc.check_known("gains", {"format", "version", "vehicle_file", "vehicle_hash", "controller_file",
+                            "weight_n", "buoyancy_n", "added_mass", "has_lqi", "integral_limit"});
+  if (doc.string("gains.format") != "rovctl-lqr-gains")
+    doc.fail("gains.format", "must be \"rovctl-lqr-gains\"");
+  if (doc.integer("gains.version") != kLqrGainsVersion)
+    doc.fail("gains.version",
+             "this firmware reads version " + std::to_string(kLqrGainsVersion) + "; rerun rov-design lqr");
+  LqrGainsFile f;
+  f.vehicle_file = doc.string("gains.vehicle_file");
+  f.vehicle_hash = doc.string("gains.vehicle_hash");
+  f.controller_file = doc.string_or("gains.controller_file", "");
+  f.weight_n = doc.number("gains.weight_n");
+  f.buoyancy_n = doc.number("gains.buoyancy_n");
+  if (!(f.weight_n > 0)) doc.fail("gains.weight_n", "must be > 0");
+  if (!(f.buoyancy_n >= 0)) doc.fail("gains.buoyancy_n", "must be >= 0");
+  f.added_mass = doc.boolean_or("gains.added_mass", true);
+  f.gains.has_lqi = doc.boolean_or("gains.has_lqi", false);
+  f.gains.integral_limit = doc.vec<6>("gains.integral_limit");
+  if (!(f.gains.integral_limit.array() > 0).all())
+    doc.fail("gains.integral_limit", "every limit must be > 0");
+  if (!vehicle_path.empty()) {
+    const std::string now = file_hash(vehicle_path);
+    if (now != f.vehicle_hash)
+      doc.fail("gains.vehicle_hash", "designed for a different vehicle file (" + vehicle_path +
+                                         " hashes to " + now + "); rerun rov-design lqr");
+  }
+  const std::size_t n = doc.array_size("design");
+  if (n < 1 || n > static_cast<std::size_t>(control::kMaxLqrDesignPoints))
+    doc.fail("design", "need 1 to " + std::to_string(control::kMaxLqrDesignPoints) + " [[design]] tables");
+  f.gains.count = static_cast<int>(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string base = "design[" + std::to_string(i) + "]";
+    doc.check_known(base, {"roll_rad", "pitch_rad", "k", "k_lqi"});
+    auto& p = f.gains.points[i];
+    p.roll_rad = doc.number(base + ".roll_rad");
+    p.pitch_rad = doc.number(base + ".pitch_rad");
+    p.k = doc.matrix(base + ".k", 6, 12);
+    if (f.gains.has_lqi) p.k_lqi = doc.matrix(base + ".k_lqi", 6, 18);
+  }
+  return f;
+}
+
+LqrGainsFile load_lqr_gains(const std::string& path, const std::string& vehicle_path) {
+  return parse_lqr_gains(TomlDoc::load(path), vehicle_path);
+}
+
+control::VehicleParams design_vehicle(control::VehicleParams p, const LqrGainsFile& f) {
+  p.weight_n = f.weight_n;
+  p.buoyancy_n = f.buoyancy_n;
+  if (!f.added_mass) p.added_mass.setZero();
+  return p;
+}
+
+}  // namespace firmware::config

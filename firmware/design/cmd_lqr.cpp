@@ -1,0 +1,162 @@
+// rov-design lqr: linearise the vehicle model, solve the CARE for LQR (and LQI), print the design and write
+// the gains file the firmware loads (optionally a header to compile them in). Nothing of this runs in the
+// loop.
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <iostream>
+#include <optional>
+
+#include "control/lqr/lqr_design.hpp"
+#include "firmware/configio/lqr_config.hpp"
+#include "firmware/configio/vehicle_config.hpp"
+#include "firmware/design/commands.hpp"
+#include "firmware/util/json.hpp"
+
+namespace firmware::design {
+
+namespace {
+struct LqrArgs {
+  std::string vehicle = "firmware/config/bluerov2_heavy.toml";
+  std::string controller;
+  std::optional<double> weight_n, buoyancy_n;
+  bool no_added_mass = false;
+  bool json = false;
+  std::string out = "lqr_gains.toml";
+  std::string header;
+};
+
+std::string poles_json(const Eigen::VectorXcd& p) {
+  std::vector<std::string> items;
+  for (Eigen::Index i = 0; i < p.size(); ++i)
+    items.push_back("[" + json::number(p(i).real()) + "," + json::number(p(i).imag()) + "]");
+  return json::array(items);
+}
+
+void print_poles(std::ostream& os, const char* name, const Eigen::VectorXcd& p) {
+  os << name << ":";
+  for (Eigen::Index i = 0; i < p.size(); ++i)
+    os << " " << p(i).real() << (p(i).imag() < 0 ? "" : "+") << p(i).imag() << "i";
+  os << "\n";
+}
+
+void run_lqr(const LqrArgs& a) {
+  control::VehicleParams p = config::load_vehicle(a.vehicle);
+  if (a.weight_n) {
+    if (!std::isfinite(*a.weight_n) || *a.weight_n <= 0)
+      throw config::ConfigError("--weight-n = " + json::number(*a.weight_n) +
+                                ": must be a finite weight > 0 N");
+    p.weight_n = *a.weight_n;
+  }
+  if (a.buoyancy_n) {
+    if (!std::isfinite(*a.buoyancy_n) || *a.buoyancy_n < 0)
+      throw config::ConfigError("--buoyancy-n = " + json::number(*a.buoyancy_n) +
+                                ": must be a finite buoyancy >= 0 N");
+    p.buoyancy_n = *a.buoyancy_n;
+  }
+  if (a.no_added_mass) p.added_mass.setZero();
+  config::validate_vehicle(p, a.vehicle);
+
+  const config::TomlDoc doc = config::TomlDoc::load(a.controller);
+  const config::LqrConfig cfg = config::parse_lqr_config(doc);
+  const std::vector<control::LqrPointDesign> designs = config::design_lqr(p, cfg, doc);
+
+  config::LqrGainsFile f;
+  f.gains = control::pack_gains(designs, cfg.integral_limit);
+  f.gains.has_lqi = cfg.lqi && f.gains.has_lqi;
+  f.vehicle_file = a.vehicle;
+  f.vehicle_hash = config::file_hash(a.vehicle);
+  f.controller_file = a.controller;
+  f.weight_n = p.weight_n;
+  f.buoyancy_n = p.buoyancy_n;
+  f.added_mass = !a.no_added_mass;
+  if (!a.out.empty()) config::write_text_file(a.out, config::lqr_gains_toml(f));
+  if (!a.header.empty()) config::write_text_file(a.header, config::lqr_gains_header(f, "lqr_gains"));
+
+  const control::LqrPointDesign& d0 = designs.front();
+  if (a.json) {
+    std::vector<std::string> items;
+    for (const auto& d : designs) {
+      json::Object o;
+      o.num("roll_rad", d.roll_rad)
+          .num("pitch_rad", d.pitch_rad)
+          .raw("A", json::matrix(d.lin.a))
+          .raw("B", json::matrix(d.lin.b))
+          .raw("tau0", json::vector(d.lin.tau0))
+          .raw("K", json::matrix(d.lqr.k))
+          .raw("S", json::matrix(d.lqr.s))
+          .num("care_residual_rel", d.lqr.residual_rel)
+          .raw("open_loop_poles", poles_json(d.open_loop_poles))
+          .raw("closed_loop_poles", poles_json(d.closed_loop_poles));
+      if (d.lqi_requested) {
+        json::Object l;
+        l.raw("K", json::matrix(d.lqi.k))
+            .raw("S", json::matrix(d.lqi.s))
+            .num("care_residual_rel", d.lqi.residual_rel)
+            .raw("closed_loop_poles", poles_json(d.lqi_closed_loop_poles));
+        o.raw("lqi", l.str());
+      }
+      items.push_back(o.str());
+    }
+    json::Object o;
+    o.str("vehicle", a.vehicle)
+        .str("vehicle_hash", f.vehicle_hash)
+        .str("controller", a.controller)
+        .num("weight_n", p.weight_n)
+        .num("buoyancy_n", p.buoyancy_n)
+        .boolean("added_mass", !a.no_added_mass)
+        .raw("A", json::matrix(d0.lin.a))
+        .raw("B", json::matrix(d0.lin.b))
+        .raw("K", json::matrix(d0.lqr.k))
+        .raw("S", json::matrix(d0.lqr.s))
+        .num("care_residual_rel", d0.lqr.residual_rel)
+        .raw("open_loop_poles", poles_json(d0.open_loop_poles))
+        .raw("closed_loop_poles", poles_json(d0.closed_loop_poles))
+        .raw("designs", json::array(items))
+        .raw("gains_file", a.out.empty() ? "null" : json::escape(a.out))
+        .raw("header_file", a.header.empty() ? "null" : json::escape(a.header));
+    std::cout << o.str() << "\n";
+    return;
+  }
+  const Eigen::IOFormat fm(5, 0, " ", "\n", "  [", "]");
+  std::cout << "vehicle " << a.vehicle << " (W = " << p.weight_n << " N, B = " << p.buoyancy_n
+            << " N, added mass " << (a.no_added_mass ? "off" : "on") << "), controller " << a.controller
+            << "\n";
+  for (const auto& d : designs) {
+    std::cout << "\ndesign point roll " << d.roll_rad << " rad, pitch " << d.pitch_rad << " rad\nA =\n"
+              << d.lin.a.format(fm) << "\nB =\n"
+              << d.lin.b.format(fm) << "\nK =\n"
+              << d.lqr.k.format(fm) << "\nCARE relative residual " << d.lqr.residual_rel << "\n";
+    print_poles(std::cout, "open-loop poles", d.open_loop_poles);
+    print_poles(std::cout, "closed-loop poles", d.closed_loop_poles);
+    if (d.lqi_requested) {
+      std::cout << "LQI K =\n"
+                << d.lqi.k.format(fm) << "\nLQI CARE relative residual " << d.lqi.residual_rel << "\n";
+      print_poles(std::cout, "LQI closed-loop poles", d.lqi_closed_loop_poles);
+    }
+  }
+  if (!a.out.empty()) std::cout << "\nwrote " << a.out << "\n";
+  if (!a.header.empty()) std::cout << "wrote " << a.header << "\n";
+}
+}  // namespace
+
+void add_lqr_command(CLI::App& app) {
+  auto a = std::make_shared<LqrArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "lqr",
+      "Design LQR/LQI gains: linearise at each [lqr] design point, solve the CARE, write the gains file");
+  sub->add_option("--vehicle", a->vehicle, "vehicle TOML")->check(CLI::ExistingFile)->capture_default_str();
+  sub->add_option("--controller", a->controller, "controller TOML with [lqr] (and optional [lqi])")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--weight-n", a->weight_n, "override the vehicle's weight W (N)");
+  sub->add_option("--buoyancy-n", a->buoyancy_n, "override the vehicle's buoyancy B (N)");
+  sub->add_flag("--no-added-mass", a->no_added_mass, "design with M_A = 0 (as the report did)");
+  sub->add_option("--out", a->out, "gains file to write (TOML; empty string: do not write)")
+      ->capture_default_str();
+  sub->add_option("--header", a->header, "also write the gains as a C++ header (compile-in)");
+  sub->add_flag("--json", a->json,
+                "print JSON (A, B, K, S, open_loop_poles, closed_loop_poles as [re, im], designs[...])");
+  sub->callback([a] { run_lqr(*a); });
+}
+
+}  // namespace firmware::design
