@@ -36,6 +36,11 @@ target_compile_definitions(rov_deps INTERFACE TOML_HEADER_ONLY=1 TOML_EXCEPTIONS
 add_library(rov_warnings INTERFACE)
 target_compile_options(rov_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
 
+if(ROV_STATIC)
+  # Static glibc links malloc as one object; replacing malloc there would clash, so only operator new is counted.
+  add_compile_definitions(ROV_NO_MALLOC_HOOK)
+endif()
+
 if(ROV_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

@@ -13,3 +13,6 @@ target_link_libraries(rov_firmware PUBLIC rov_root rov_control rov_hal rov_drive
 
 rov_executable(rov-design SOURCES design/rov_design_main.cpp LINK rov_firmware)
 rov_executable(rov-plant-demo SOURCES apps/rov_plant_demo_main.cpp LINK rov_firmware)
+rov_executable(rov-can SOURCES apps/rov_can_main.cpp LINK rov_firmware)
+rov_executable(rov-sim SOURCES apps/rov_sim_main.cpp LINK rov_firmware)
+target_compile_definitions(rov-sim PRIVATE ROV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1,0 +1,46 @@
+#pragma once
+/// Host-in-the-loop runs: the firmware loop (the same Loop, Scheduler, estimator, controllers and allocation as on
+/// the vehicle) against the nonlinear plant behind the host HAL backend.
+#include <string>
+#include <vector>
+
+#include "firmware/configio/scenario_config.hpp"
+#include "firmware/loop/events.hpp"
+#include "firmware/loop/log_ring.hpp"
+#include "firmware/loop/timing_stats.hpp"
+
+namespace firmware {
+
+struct SimOptions {
+  bool realtime = false;  ///< pace to the wall clock through the same scheduler as on the vehicle
+  double duration_s = -1.0;  ///< < 0: the scenario's
+};
+
+struct SimRun {
+  std::string scenario, controller_type, controller_file, vehicle_file, estimator;
+  double rate_hz = 100.0, plant_rate_hz = 1000.0, duration_s = 0.0;
+  std::vector<LogRecord> records;  ///< eta_true filled from the plant
+  std::vector<control::Vec6> nu_true;
+  std::vector<Event> events;
+  TimingStats step_time, jitter;
+  std::vector<std::pair<std::string, TimingStats>> task_times;
+  std::vector<uint64_t> task_overruns;
+  uint64_t deadline_misses = 0, steps = 0, log_dropped = 0;
+  uint64_t heap_allocations_after_start = 0;
+  double wall_time_s = 0.0;
+  bool realtime = false;
+};
+
+/// Run one scenario with one controller file. Throws config::ConfigError for bad input.
+[[nodiscard]] SimRun run_scenario(const config::Scenario& sc, const std::string& controller_file,
+                                  const SimOptions& opt);
+
+/// Write log.csv and summary.json into dir (created). Returns the summary JSON text.
+std::string write_outputs(const SimRun& run, const std::string& dir);
+
+/// The summary JSON (dof metrics, thrusters, loop, wall time, events).
+[[nodiscard]] std::string summary_json(const SimRun& run);
+/// A human-readable table of the summary.
+[[nodiscard]] std::string summary_table(const SimRun& run);
+
+}  // namespace firmware

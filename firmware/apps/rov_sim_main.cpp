@@ -1,0 +1,82 @@
+// rov-sim: host-in-the-loop runs of the firmware against the nonlinear plant.
+#include <CLI/CLI.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+#include "firmware/app/sim_runner.hpp"
+#include "firmware/configio/scenario_config.hpp"
+#include "firmware/configio/toml_doc.hpp"
+
+#ifndef ROV_SOURCE_DIR
+#define ROV_SOURCE_DIR "."
+#endif
+
+namespace {
+int plot(const std::string& dir) {
+  std::string script = "host_sim/plot_run.py";
+  if (!std::filesystem::exists(script)) script = std::string(ROV_SOURCE_DIR) + "/host_sim/plot_run.py";
+  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + dir + "'";
+  return std::system(cmd.c_str());
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"rov-sim: run the rovctl firmware host-in-the-loop against the nonlinear 6-DoF plant"};
+  std::string scenario_file, vehicle, controller, out_dir;
+  bool realtime = false, no_plots = false, json = false, quiet = false;
+  double duration = -1.0;
+  app.add_option("--scenario", scenario_file, "scenario TOML (host_sim/scenarios/*.toml)")->required();
+  app.add_option("--vehicle", vehicle, "vehicle TOML (overrides the scenario's)");
+  app.add_option("--controller", controller, "controller TOML (overrides the scenario's)");
+  app.add_option("--out", out_dir, "output folder: log.csv, summary.json, PNG plots")->required();
+  app.add_option("--duration", duration, "simulated seconds (overrides the scenario's)")->check(CLI::Range(0.01, 86400.0));
+  app.add_flag("--realtime", realtime, "pace the loop to the wall clock (same scheduler as on the vehicle)");
+  app.add_flag("--no-plots", no_plots, "do not write PNG plots");
+  app.add_flag("--json", json, "print summary.json to stdout instead of the table");
+  app.add_flag("-q,--quiet", quiet, "print nothing but errors");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  try {
+    firmware::config::Scenario sc = firmware::config::load_scenario(scenario_file);
+    if (!vehicle.empty()) {
+      if (!std::filesystem::exists(vehicle)) throw firmware::config::ConfigError("--vehicle " + vehicle + ": file not found");
+      sc.vehicle_file = vehicle;
+    }
+    if (!controller.empty()) {
+      if (!std::filesystem::exists(controller))
+        throw firmware::config::ConfigError("--controller " + controller + ": file not found");
+      sc.controller_files = {controller};
+    }
+    if (sc.controller_files.empty())
+      throw firmware::config::ConfigError(sc.file + ": scenario.controller = <missing>: name a controller file in the "
+                                          "scenario or pass --controller");
+    firmware::SimOptions opt;
+    opt.realtime = realtime;
+    opt.duration_s = duration;
+    const bool variants = sc.controller_files.size() > 1;
+    int rc = 0;
+    for (const auto& cf : sc.controller_files) {
+      const std::string dir = variants ? out_dir + "/" + std::filesystem::path(cf).stem().string() : out_dir;
+      const firmware::SimRun run = firmware::run_scenario(sc, cf, opt);
+      const std::string summary = firmware::write_outputs(run, dir);
+      if (json) std::cout << summary << "\n";
+      else if (!quiet) std::cout << firmware::summary_table(run) << "outputs: " << dir << "/{log.csv,summary.json}\n";
+      if (!no_plots && plot(dir) != 0) {
+        std::cerr << "rov-sim: plotting failed for " << dir << " (is python3-matplotlib installed?)\n";
+        rc = 1;
+      }
+    }
+    return rc;
+  } catch (const firmware::config::ConfigError& e) {
+    std::cerr << "rov-sim: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "rov-sim: error: " << e.what() << "\n";
+    return 1;
+  }
+}

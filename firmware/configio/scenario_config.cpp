@@ -1,0 +1,194 @@
+#include "firmware/configio/scenario_config.hpp"
+
+#include <filesystem>
+
+#include "firmware/configio/vehicle_config.hpp"
+
+namespace firmware::config {
+
+namespace fs = std::filesystem;
+
+std::string resolve_path(const std::string& path, const std::string& relative_to_file) {
+  if (path.empty()) return path;
+  const fs::path p(path);
+  if (p.is_absolute() || fs::exists(p)) return path;
+  fs::path dir = fs::absolute(fs::path(relative_to_file)).parent_path();
+  for (int i = 0; i < 8 && !dir.empty(); ++i) {
+    if (fs::exists(dir / p)) return (dir / p).lexically_normal().string();
+    if (dir == dir.parent_path()) break;
+    dir = dir.parent_path();
+  }
+  return path;  // the caller's open fails and names it
+}
+
+namespace {
+control::Vec6 vec6_or(const TomlDoc& d, const std::string& key, const control::Vec6& fallback) {
+  return d.has(key) ? control::Vec6(d.vec<6>(key)) : fallback;
+}
+double positive(const TomlDoc& d, const std::string& key, double fallback) {
+  const double v = d.number_or(key, fallback);
+  if (!(v > 0)) d.fail(key, "must be > 0");
+  return v;
+}
+double non_negative(const TomlDoc& d, const std::string& key, double fallback) {
+  const double v = d.number_or(key, fallback);
+  if (!(v >= 0)) d.fail(key, "must be >= 0");
+  return v;
+}
+std::string existing(const TomlDoc& d, const std::string& key, const std::string& path) {
+  const std::string r = resolve_path(path, d.file());
+  if (!fs::exists(r)) d.fail(key, "file not found (paths are relative to the working directory or the repo)");
+  return r;
+}
+}  // namespace
+
+Scenario parse_scenario(const TomlDoc& d) {
+  d.check_known("", {"scenario", "initial", "setpoint", "environment", "truth", "sensors", "fault"});
+  d.check_known("scenario", {"name", "duration_s", "vehicle", "controller", "controllers", "rate_hz", "plant_rate_hz",
+                             "estimator", "arm_at_s", "seed", "description"});
+  Scenario s;
+  s.file = d.file();
+  s.name = d.string_or("scenario.name", fs::path(d.file()).stem().string());
+  s.duration_s = positive(d, "scenario.duration_s", 30.0);
+  if (s.duration_s > 24 * 3600) d.fail("scenario.duration_s", "must be <= 86400 s");
+  s.vehicle_file = existing(d, "scenario.vehicle", d.string_or("scenario.vehicle", "firmware/config/bluerov2_heavy.toml"));
+  if (d.has("scenario.controllers")) {
+    const std::size_t n = d.array_size("scenario.controllers");
+    if (n == 0) d.fail("scenario.controllers", "must list at least one controller file");
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::string key = "scenario.controllers[" + std::to_string(i) + "]";
+      s.controller_files.push_back(existing(d, key, d.string(key)));
+    }
+  } else if (d.has("scenario.controller")) {
+    s.controller_files.push_back(existing(d, "scenario.controller", d.string("scenario.controller")));
+  }
+  s.rate_hz = positive(d, "scenario.rate_hz", 100.0);
+  if (s.rate_hz > 1000.0) d.fail("scenario.rate_hz", "must be <= 1000 Hz");
+  s.plant_rate_hz = positive(d, "scenario.plant_rate_hz", 1000.0);
+  if (s.plant_rate_hz < s.rate_hz || s.plant_rate_hz > 100000.0)
+    d.fail("scenario.plant_rate_hz", "must be between rate_hz and 100000 Hz");
+  s.estimator = d.string_or("scenario.estimator", "truth");
+  if (s.estimator != "truth" && s.estimator != "sensors") d.fail("scenario.estimator", "must be \"truth\" or \"sensors\"");
+  s.arm_at_s = non_negative(d, "scenario.arm_at_s", 0.0);
+  const long long seed = d.integer_or("scenario.seed", 1);
+  if (seed < 0) d.fail("scenario.seed", "must be >= 0");
+  s.seed = static_cast<uint64_t>(seed);
+
+  d.check_known("initial", {"eta", "nu"});
+  s.eta0 = vec6_or(d, "initial.eta", control::Vec6::Zero());
+  s.nu0 = vec6_or(d, "initial.nu", control::Vec6::Zero());
+  if (std::abs(s.eta0(4)) > 1.4) d.fail("initial.eta", "pitch must be within ±1.4 rad (Euler singularity at ±90°)");
+
+  const std::size_t nsp = d.array_size("setpoint");
+  if (nsp > 64) d.fail("setpoint", "at most 64 [[setpoint]] entries");
+  double last_t = -1.0;
+  for (std::size_t i = 0; i < nsp; ++i) {
+    const std::string b = "setpoint[" + std::to_string(i) + "]";
+    d.check_known(b, {"t_s", "eta_d", "nu_d"});
+    TimedSetpoint ts;
+    ts.t_s = non_negative(d, b + ".t_s", 0.0);
+    if (ts.t_s < last_t) d.fail(b + ".t_s", "set-points must be in time order");
+    last_t = ts.t_s;
+    ts.sp.eta_d = d.vec<6>(b + ".eta_d");
+    if (std::abs(ts.sp.eta_d(4)) > 1.4) d.fail(b + ".eta_d", "pitch must be within ±1.4 rad");
+    ts.sp.nu_d = vec6_or(d, b + ".nu_d", control::Vec6::Zero());
+    s.setpoints.push_back(ts);
+  }
+
+  d.check_known("environment", {"current_ned_mps", "current_gm_std_mps", "current_gm_tau_s", "random_current",
+                                "random_current_mean_mps", "random_current_variance", "random_current_sample_s",
+                                "tau_noise_std", "tau_noise_sample_s", "tau_noise_cutoff_hz"});
+  auto& e = s.environment;
+  if (d.has("environment.current_ned_mps")) e.current_ned_mps = d.vec<3>("environment.current_ned_mps");
+  if (e.current_ned_mps.norm() > 5.0) d.fail("environment.current_ned_mps", "a current over 5 m/s is not physical here");
+  e.current_gm_std_mps = non_negative(d, "environment.current_gm_std_mps", 0.0);
+  e.current_gm_tau_s = positive(d, "environment.current_gm_tau_s", 60.0);
+  e.random_current = d.boolean_or("environment.random_current", false);
+  if (d.has("environment.random_current_mean_mps"))
+    e.random_current_mean_mps = d.vec<3>("environment.random_current_mean_mps");
+  e.random_current_variance = non_negative(d, "environment.random_current_variance", 0.01);
+  e.random_current_sample_s = positive(d, "environment.random_current_sample_s", 0.1);
+  if (d.has("environment.tau_noise_std")) {
+    e.tau_noise_std = d.vec<6>("environment.tau_noise_std");
+    if ((e.tau_noise_std.array() < 0).any()) d.fail("environment.tau_noise_std", "must be >= 0");
+  }
+  e.tau_noise_sample_s = positive(d, "environment.tau_noise_sample_s", 0.01);
+  e.tau_noise_cutoff_hz = positive(d, "environment.tau_noise_cutoff_hz", 1.0);
+  e.seed = s.seed * 7919 + 1;
+
+  d.check_known("truth", {"weight_n", "buoyancy_n", "mass_scale", "added_mass_scale", "damping_scale", "inertia_scale",
+                          "thruster_time_constant_s"});
+  auto& t = s.truth;
+  t.weight_n = non_negative(d, "truth.weight_n", 0.0);
+  t.buoyancy_n = non_negative(d, "truth.buoyancy_n", 0.0);
+  t.mass_scale = positive(d, "truth.mass_scale", 1.0);
+  t.added_mass_scale = non_negative(d, "truth.added_mass_scale", 1.0);
+  t.damping_scale = non_negative(d, "truth.damping_scale", 1.0);
+  t.inertia_scale = positive(d, "truth.inertia_scale", 1.0);
+  t.thruster_time_constant_s = d.number_or("truth.thruster_time_constant_s", -1.0);
+
+  d.check_known("sensors", {"dvl", "dvl_rate_hz", "dvl_noise_std_mps", "dvl_dropout_probability", "seafloor_depth_m",
+                            "gyro_noise_std_radps", "gyro_bias_radps", "accel_noise_std_mps2", "depth_noise_std_pa"});
+  s.dvl = d.boolean_or("sensors.dvl", true);
+  s.dvl_noise.rate_hz = positive(d, "sensors.dvl_rate_hz", 8.0);
+  if (s.dvl_noise.rate_hz > 50) d.fail("sensors.dvl_rate_hz", "must be <= 50 Hz");
+  s.dvl_noise.noise_std_mps = non_negative(d, "sensors.dvl_noise_std_mps", s.dvl_noise.noise_std_mps);
+  s.dvl_noise.dropout_probability = non_negative(d, "sensors.dvl_dropout_probability", s.dvl_noise.dropout_probability);
+  if (s.dvl_noise.dropout_probability > 1) d.fail("sensors.dvl_dropout_probability", "must be in [0, 1]");
+  s.dvl_noise.seafloor_depth_m = positive(d, "sensors.seafloor_depth_m", s.dvl_noise.seafloor_depth_m);
+  s.imu_noise.gyro_noise_std_radps = non_negative(d, "sensors.gyro_noise_std_radps", s.imu_noise.gyro_noise_std_radps);
+  if (d.has("sensors.gyro_bias_radps")) {
+    const control::Vec3 b = d.vec<3>("sensors.gyro_bias_radps");
+    for (int i = 0; i < 3; ++i) s.imu_noise.gyro_bias_radps[i] = b(i);
+  }
+  s.imu_noise.accel_noise_std_mps2 = non_negative(d, "sensors.accel_noise_std_mps2", s.imu_noise.accel_noise_std_mps2);
+  s.depth_noise.noise_std_pa = non_negative(d, "sensors.depth_noise_std_pa", s.depth_noise.noise_std_pa);
+
+  const std::size_t nf = d.array_size("fault");
+  for (std::size_t i = 0; i < nf; ++i) {
+    const std::string b = "fault[" + std::to_string(i) + "]";
+    d.check_known(b, {"t_s", "kind", "thruster", "active", "value"});
+    FaultEvent f;
+    f.t_s = non_negative(d, b + ".t_s", 0.0);
+    f.kind = d.string(b + ".kind");
+    static const char* kKinds[] = {"leak",        "imu_dropout",    "depth_dropout", "dvl_dropout",
+                                   "imu_nan",     "depth_nan",      "imu_stuck",     "depth_stuck",
+                                   "thruster_dead", "thruster_stuck", "buoyancy_n",  "current_ned_mps",
+                                   "link_loss",   "nav_dropout"};
+    bool known = false;
+    for (const char* k : kKinds) known = known || f.kind == k;
+    if (!known) d.fail(b + ".kind", "unknown fault kind");
+    f.active = d.boolean_or(b + ".active", true);
+    if (f.kind.rfind("thruster_", 0) == 0) {
+      const long long th = d.integer(b + ".thruster");
+      if (th < 1 || th > 8) d.fail(b + ".thruster", "must be 1…8");
+      f.thruster = static_cast<int>(th);
+    }
+    if (f.kind == "buoyancy_n") {
+      f.value = d.numbers(b + ".value");
+      if (f.value.size() != 1 || f.value[0] <= 0) d.fail(b + ".value", "must be [N] with N > 0");
+    }
+    if (f.kind == "current_ned_mps") {
+      f.value = d.numbers(b + ".value");
+      if (f.value.size() != 3) d.fail(b + ".value", "must be [x, y, z] in m/s");
+    }
+    s.faults.push_back(f);
+  }
+  return s;
+}
+
+Scenario load_scenario(const std::string& path) { return parse_scenario(TomlDoc::load(path)); }
+
+control::VehicleParams apply_truth(control::VehicleParams p, const TruthOverrides& t) {
+  if (t.weight_n > 0) p.weight_n = t.weight_n;
+  if (t.buoyancy_n > 0) p.buoyancy_n = t.buoyancy_n;
+  p.mass_kg *= t.mass_scale;
+  p.added_mass *= t.added_mass_scale;
+  p.linear_damping *= t.damping_scale;
+  p.quadratic_damping *= t.damping_scale;
+  p.inertia_kgm2 *= t.inertia_scale;
+  if (t.thruster_time_constant_s >= 0) p.thruster_time_constant_s = t.thruster_time_constant_s;
+  return p;
+}
+
+}  // namespace firmware::config

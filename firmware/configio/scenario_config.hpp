@@ -1,0 +1,69 @@
+#pragma once
+/// Missions for rov-sim (host_sim/scenarios/*.toml; keys in docs/config.md, "Scenario").
+#include <string>
+#include <vector>
+
+#include "control/types.hpp"
+#include "control/vehicle_params.hpp"
+#include "firmware/configio/toml_doc.hpp"
+#include "host_sim/environment.hpp"
+#include "host_sim/sim_devices.hpp"
+
+namespace firmware::config {
+
+struct TimedSetpoint {
+  double t_s = 0.0;
+  control::Setpoint sp{};
+};
+
+/// Plant ("truth") parameters that differ from the controller's vehicle file.
+struct TruthOverrides {
+  double weight_n = 0.0, buoyancy_n = 0.0;  ///< 0 = same as the vehicle file
+  double mass_scale = 1.0, added_mass_scale = 1.0, damping_scale = 1.0, inertia_scale = 1.0;
+  double thruster_time_constant_s = -1.0;   ///< < 0 = same as the vehicle file
+};
+
+/// A fault injected at t_s (issue "Failsafes, fault injection"). kind names a host_sim::Faults field or an action.
+struct FaultEvent {
+  double t_s = 0.0;
+  std::string kind;   ///< leak, imu_dropout, depth_dropout, dvl_dropout, imu_nan, depth_nan, imu_stuck, depth_stuck,
+                      ///< thruster_dead, thruster_stuck, buoyancy_n, current_ned_mps, link_loss
+  int thruster = -1;  ///< 1…8 for thruster faults
+  bool active = true; ///< false clears a fault
+  std::vector<double> value;  ///< buoyancy_n: [N]; current_ned_mps: [x, y, z]
+};
+
+struct Scenario {
+  std::string file;
+  std::string name;
+  double duration_s = 30.0;
+  std::vector<std::string> controller_files;  ///< resolved paths; >1 = variants, each run into DIR/<stem>/
+  std::string vehicle_file;                   ///< resolved path
+  double rate_hz = 100.0;
+  double plant_rate_hz = 1000.0;
+  std::string estimator = "truth";            ///< truth | sensors
+  double arm_at_s = 0.0;
+  uint64_t seed = 1;
+  control::Vec6 eta0 = control::Vec6::Zero();
+  control::Vec6 nu0 = control::Vec6::Zero();
+  std::vector<TimedSetpoint> setpoints;
+  host_sim::EnvironmentParams environment{};
+  TruthOverrides truth{};
+  bool dvl = true;
+  host_sim::ImuNoise imu_noise{};
+  host_sim::DepthNoise depth_noise{};
+  host_sim::DvlNoise dvl_noise{};
+  std::vector<FaultEvent> faults;
+};
+
+/// Resolve a path written in a scenario: as given (absolute or relative to the working directory), else relative
+/// to the scenario's folder and each of its parents (so "firmware/config/x.toml" works from the repo root).
+[[nodiscard]] std::string resolve_path(const std::string& path, const std::string& relative_to_file);
+
+[[nodiscard]] Scenario parse_scenario(const TomlDoc& doc);
+[[nodiscard]] Scenario load_scenario(const std::string& path);
+
+/// The plant's vehicle: the controller's vehicle with the scenario's truth overrides applied.
+[[nodiscard]] control::VehicleParams apply_truth(control::VehicleParams p, const TruthOverrides& t);
+
+}  // namespace firmware::config
