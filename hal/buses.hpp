@@ -61,4 +61,16 @@ class CanBus {
   [[nodiscard]] virtual CanBusState state() const noexcept = 0;
 };
 
+/// A newline-framed text stream (TCP to a DVL). Non-blocking: read_line() returns one complete line without its
+/// terminator (kNotReady when no full line is buffered, kClosed/kTimeout while the backend reconnects, kBadData
+/// once for a line longer than the buffer, which is dropped up to its newline). write_line() appends '\n' and
+/// either queues the whole line or returns an error; it never sends part of a line.
+class LineStream {
+ public:
+  virtual ~LineStream() = default;
+  [[nodiscard]] virtual Status read_line(std::span<char> buf, std::size_t& len) noexcept = 0;
+  [[nodiscard]] virtual Status write_line(std::span<const char> line) noexcept = 0;
+  [[nodiscard]] virtual bool connected() const noexcept = 0;
+};
+
 }  // namespace hal

@@ -1,0 +1,144 @@
+#include "drivers/esc_pwm/esc_pwm.hpp"
+
+#include <atomic>
+#include <cmath>
+#include <csignal>
+
+namespace drivers {
+
+using hal::Status;
+
+EscPwmConfig default_esc_pwm_config() noexcept {
+  EscPwmConfig c;
+  for (int i = 0; i < hal::kThrusterCount; ++i) c.channels[static_cast<std::size_t>(i)].pwm_channel = i;
+  return c;
+}
+
+EscPwm::EscPwm(Pca9685& pwm, hal::Clock& clock, const EscPwmConfig& config,
+               hal::GpioLine* output_enable) noexcept
+    : pwm_(pwm), clock_(clock), config_(config), oe_(output_enable) {
+  for (std::size_t i = 0; i < pulse_us_.size(); ++i) pulse_us_[i] = config_.channels[i].neutral_us;
+}
+
+EscPwm::~EscPwm() {
+  neutral();
+}
+
+double EscPwm::command_to_us(const EscChannelConfig& c, double u) noexcept {
+  if (!std::isfinite(u)) return c.neutral_us;
+  if (c.reversed) u = -u;
+  if (u > 1.0) u = 1.0;
+  if (u < -1.0) u = -1.0;
+  if (u == 0.0) return c.neutral_us;
+  if (u > 0.0) return c.neutral_us + c.deadband_us + u * (c.max_us - c.neutral_us - c.deadband_us);
+  return c.neutral_us - c.deadband_us + u * (c.neutral_us - c.deadband_us - c.min_us);
+}
+
+Status EscPwm::init() noexcept {
+  uint32_t used = 0;
+  first_channel_ = kPca9685Channels;
+  last_channel_ = -1;
+  const double period_us = 1e6 / pwm_.actual_pwm_hz();
+  for (const auto& c : config_.channels) {
+    if (c.pwm_channel < 0 || c.pwm_channel >= kPca9685Channels) return Status::kInvalidArgument;
+    if (used & (1u << c.pwm_channel)) return Status::kInvalidArgument;
+    used |= 1u << c.pwm_channel;
+    if (!(c.min_us < c.neutral_us && c.neutral_us < c.max_us) || !(c.min_us > 0.0))
+      return Status::kInvalidArgument;
+    if (!(c.deadband_us >= 0.0) || c.deadband_us >= c.max_us - c.neutral_us ||
+        c.deadband_us >= c.neutral_us - c.min_us) {
+      return Status::kInvalidArgument;
+    }
+    if (c.max_us >= period_us) return Status::kInvalidArgument;
+    if (c.pwm_channel < first_channel_) first_channel_ = c.pwm_channel;
+    if (c.pwm_channel > last_channel_) last_channel_ = c.pwm_channel;
+  }
+  if (!(config_.slew_us_per_s >= 0.0)) return Status::kInvalidArgument;
+  const uint16_t neutral_ticks = pwm_.us_to_ticks(config_.channels[0].neutral_us);
+  ticks_.fill(neutral_ticks);
+  for (std::size_t i = 0; i < pulse_us_.size(); ++i) {
+    pulse_us_[i] = config_.channels[i].neutral_us;
+    ticks_[static_cast<std::size_t>(config_.channels[i].pwm_channel)] = pwm_.us_to_ticks(pulse_us_[i]);
+  }
+  Status s = pwm_.init(neutral_ticks);
+  if (s != Status::kOk) return s;
+  s = send();  // per-channel neutral (channels may differ from channel 0's neutral)
+  if (s != Status::kOk) return s;
+  if (oe_ != nullptr) {
+    s = oe_->write(!config_.output_enable_active_low);
+    if (s != Status::kOk) return s;
+  }
+  initialised_ = true;
+  last_write_ns_ = clock_.now_ns();
+  return Status::kOk;
+}
+
+Status EscPwm::arm() noexcept {
+  if (!initialised_) return Status::kNotReady;
+  armed_ = true;
+  last_write_ns_ = clock_.now_ns();
+  return Status::kOk;
+}
+
+void EscPwm::disarm() noexcept {
+  armed_ = false;
+  neutral();
+}
+
+Status EscPwm::send() noexcept {
+  const int n = last_channel_ - first_channel_ + 1;
+  const Status s = pwm_.set_ticks_block(
+      first_channel_, std::span<const uint16_t>(ticks_.data() + first_channel_, static_cast<std::size_t>(n)));
+  if (s != Status::kOk) ++write_errors_;
+  return s;
+}
+
+Status EscPwm::write(const std::array<double, hal::kThrusterCount>& u) noexcept {
+  if (!initialised_) return Status::kNotReady;
+  const int64_t now = clock_.now_ns();
+  const double dt_s = static_cast<double>(now - last_write_ns_) * 1e-9;
+  last_write_ns_ = now;
+  const double max_step_us = config_.slew_us_per_s > 0.0 ? config_.slew_us_per_s * dt_s : 0.0;
+  for (std::size_t i = 0; i < pulse_us_.size(); ++i) {
+    const EscChannelConfig& c = config_.channels[i];
+    double target = armed_ ? command_to_us(c, u[i]) : c.neutral_us;
+    if (config_.slew_us_per_s > 0.0 && armed_) {
+      const double d = target - pulse_us_[i];
+      if (d > max_step_us) target = pulse_us_[i] + max_step_us;
+      if (d < -max_step_us) target = pulse_us_[i] - max_step_us;
+    }
+    pulse_us_[i] = target;
+    ticks_[static_cast<std::size_t>(c.pwm_channel)] = pwm_.us_to_ticks(target);
+  }
+  return send();
+}
+
+void EscPwm::neutral() noexcept {
+  for (std::size_t i = 0; i < pulse_us_.size(); ++i) {
+    pulse_us_[i] = config_.channels[i].neutral_us;
+    ticks_[static_cast<std::size_t>(config_.channels[i].pwm_channel)] = pwm_.us_to_ticks(pulse_us_[i]);
+  }
+  // One ALL_LED write puts every channel (used or not) to neutral in a single transaction; per-channel
+  // neutral trims follow when they differ.
+  if (pwm_.set_all_ticks(pwm_.us_to_ticks(config_.channels[0].neutral_us)) != Status::kOk) ++write_errors_;
+  bool uniform = true;
+  for (const auto& c : config_.channels) uniform = uniform && c.neutral_us == config_.channels[0].neutral_us;
+  if (!uniform && initialised_) (void)send();
+}
+
+namespace {
+std::atomic<hal::ThrusterOutput*> g_exit_output{nullptr};
+
+extern "C" void neutral_signal_handler(int sig) {
+  if (hal::ThrusterOutput* out = g_exit_output.exchange(nullptr)) out->neutral();
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+}  // namespace
+
+void install_neutral_on_signal(hal::ThrusterOutput* output) noexcept {
+  g_exit_output.store(output);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) std::signal(sig, neutral_signal_handler);
+}
+
+}  // namespace drivers

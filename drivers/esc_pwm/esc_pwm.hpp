@@ -1,0 +1,84 @@
+#pragma once
+/// hal::ThrusterOutput on a PCA9685: normalised commands → ESC pulse widths (µs) → PCA9685 counts.
+/// Mapping per thruster (standard RC ESC, Blue Robotics Basic ESC input spec: 1100–1900 µs, 1500 µs stop):
+///   u = 0 → neutral; u > 0 → neutral + deadband + u·(max − neutral − deadband); u < 0 mirrored; `reversed`
+///   flips the sign first. A slew-rate limit (µs/s) bounds how fast each pulse moves; neutral() bypasses it.
+#include <array>
+#include <cstdint>
+
+#include "drivers/pca9685/pca9685.hpp"
+#include "hal/buses.hpp"
+#include "hal/clock.hpp"
+#include "hal/devices.hpp"
+
+namespace drivers {
+
+struct EscChannelConfig {
+  int pwm_channel = 0;  ///< PCA9685 output 0..15
+  bool reversed = false;
+  double min_us = 1100.0;
+  double neutral_us = 1500.0;
+  double max_us = 1900.0;
+  /// ESC dead band around neutral: a non-zero command starts just outside it so small commands are not lost.
+  double deadband_us = 0.0;
+};
+
+struct EscPwmConfig {
+  std::array<EscChannelConfig, hal::kThrusterCount> channels{};
+  /// Largest pulse change per second (µs/s); 0 disables the limit.
+  double slew_us_per_s = 0.0;
+  /// Output-enable line (PCA9685 /OE, active low on the Navigator); outputs enabled after init.
+  bool output_enable_active_low = true;
+};
+
+/// Default: thruster i on channel i, 1100/1500/1900 µs, no dead band, no slew limit.
+[[nodiscard]] EscPwmConfig default_esc_pwm_config() noexcept;
+
+class EscPwm final : public hal::ThrusterOutput {
+ public:
+  /// `output_enable` may be null (OE tied low).
+  EscPwm(Pca9685& pwm, hal::Clock& clock, const EscPwmConfig& config, hal::GpioLine* output_enable) noexcept;
+  ~EscPwm() override;
+  EscPwm(const EscPwm&) = delete;
+  EscPwm& operator=(const EscPwm&) = delete;
+
+  /// Checks the configuration (kInvalidArgument: channel outside 0..15 or used twice, min < neutral < max not
+  /// satisfied, dead band wider than a half range, period shorter than max_us), initialises the PCA9685 with
+  /// every channel at neutral, then enables the outputs.
+  [[nodiscard]] hal::Status init() noexcept;
+
+  [[nodiscard]] hal::Status arm() noexcept override;
+  void disarm() noexcept override;
+  [[nodiscard]] bool armed() const noexcept override { return armed_; }
+  [[nodiscard]] hal::Status write(const std::array<double, hal::kThrusterCount>& u) noexcept override;
+  void neutral() noexcept override;
+
+  /// Pure mapping of one command (no slew), for tests and the docs.
+  [[nodiscard]] static double command_to_us(const EscChannelConfig& c, double u) noexcept;
+  /// Pulse widths last sent (µs), per thruster.
+  [[nodiscard]] const std::array<double, hal::kThrusterCount>& pulse_us() const noexcept { return pulse_us_; }
+  [[nodiscard]] uint32_t write_errors() const noexcept { return write_errors_; }
+
+ private:
+  [[nodiscard]] hal::Status send() noexcept;
+
+  Pca9685& pwm_;
+  hal::Clock& clock_;
+  EscPwmConfig config_;
+  hal::GpioLine* oe_;
+  bool initialised_ = false;
+  bool armed_ = false;
+  int first_channel_ = 0;
+  int last_channel_ = 0;
+  std::array<double, hal::kThrusterCount> pulse_us_{};
+  std::array<uint16_t, kPca9685Channels> ticks_{};
+  int64_t last_write_ns_ = 0;
+  uint32_t write_errors_ = 0;
+};
+
+/// Process-exit safety: SIGINT/SIGTERM/SIGHUP/SIGQUIT handlers that put `output` to neutral and then re-raise
+/// the signal with its default action. One output at a time; pass nullptr to uninstall (handlers stay, do
+/// nothing).
+void install_neutral_on_signal(hal::ThrusterOutput* output) noexcept;
+
+}  // namespace drivers
