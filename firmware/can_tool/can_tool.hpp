@@ -1,0 +1,43 @@
+#pragma once
+/// Library side of `rov-can` (bench tool for DroneCAN ESCs): cansend/candump text formats and a transfer
+/// decoder. Offline code: may allocate. Formats as printed by can-utils: cansend "<id>#<hex data>" (3 hex
+/// digits = 11-bit, 8 = 29-bit, "R" = remote request, an id with CAN_ERR_FLAG 0x20000000 = error frame);
+/// candump default "  can0  0804060A   [8]  8E 47 ..." and candump -L "(1700000000.123456) can0
+/// 0804060A#8E47...".
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "drivers/dronecan/transport.hpp"
+#include "hal/buses.hpp"
+
+namespace firmware::can_tool {
+
+[[nodiscard]] std::string format_cansend(const hal::CanFrame& f);
+/// Parses "<id>#<data>"; on failure returns false and sets `error` (naming the offending text).
+[[nodiscard]] bool parse_cansend(std::string_view text, hal::CanFrame& f, std::string& error);
+/// Parses one candump line (default or -L format). `timestamp_ns` is set from the -L timestamp, else 0.
+[[nodiscard]] bool parse_candump_line(std::string_view line, hal::CanFrame& f, int64_t& timestamp_ns,
+                                      std::string& error);
+
+/// Frames of one RawCommand transfer (validated: node 1..127, priority 0..31, transfer ID 0..31, 1..20
+/// commands in −8192..8191; throws std::invalid_argument naming the bad value).
+[[nodiscard]] std::vector<hal::CanFrame> raw_command_frames(int node, int priority, int transfer_id,
+                                                            const std::vector<int>& cmds);
+
+/// Reassembles RawCommand, ESC Status and NodeStatus transfers from a frame stream and describes each result.
+class Decoder {
+ public:
+  Decoder();
+  /// One line per completed or rejected transfer ("" while a transfer is in progress or the frame is
+  /// ignored). `now_ns` orders frames for the 2 s transfer timeout (candump -L timestamps, or a running
+  /// count).
+  [[nodiscard]] std::string feed(const hal::CanFrame& f, int64_t now_ns);
+
+ private:
+  drivers::dronecan::Reassembler rx_;
+};
+
+}  // namespace firmware::can_tool

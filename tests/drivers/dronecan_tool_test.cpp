@@ -1,0 +1,103 @@
+// rov-can library (cansend/candump formats, decoder) and the simulated CAN ESC node closing the loop with the
+// DroneCanEsc driver over an in-memory CAN segment.
+#include <gtest/gtest.h>
+
+#include "control/vehicle_params.hpp"
+#include "drivers/dronecan/esc.hpp"
+#include "drivers/dronecan/memory_bus.hpp"
+#include "firmware/can_tool/can_tool.hpp"
+#include "host_sim/can_esc_node.hpp"
+#include "host_sim/plant.hpp"
+
+namespace ct = firmware::can_tool;
+namespace dc = drivers::dronecan;
+
+TEST(RovCanTool, RawCommandPrintsCansendLines) {
+  const auto f = ct::raw_command_frames(10, 8, 31, {1000, -1000, 8191, -8192, 0, 1, -1, 4096});
+  ASSERT_EQ(f.size(), 3u);
+  EXPECT_EQ(ct::format_cansend(f[0]), "0804060A#8E47E80C63CFF79F");
+  EXPECT_EQ(ct::format_cansend(f[2]), "0804060A#C0105F");
+  EXPECT_THROW((void)ct::raw_command_frames(0, 8, 0, {1}), std::invalid_argument);
+  EXPECT_THROW((void)ct::raw_command_frames(10, 8, 32, {1}), std::invalid_argument);
+  EXPECT_THROW((void)ct::raw_command_frames(10, 8, 0, {9000}), std::invalid_argument);
+}
+
+TEST(RovCanTool, ParsesBothCandumpFormats) {
+  hal::CanFrame f;
+  int64_t ts = 0;
+  std::string err;
+  ASSERT_TRUE(ct::parse_candump_line("  vcan0  0804060A   [8]  8E 47 E8 0C 63 CF F7 9F", f, ts, err)) << err;
+  EXPECT_EQ(f.id, 0x0804060Au);
+  EXPECT_TRUE(f.extended);
+  EXPECT_EQ(f.len, 8);
+  EXPECT_EQ(f.data[7], 0x9F);
+  ASSERT_TRUE(ct::parse_candump_line("(1700000000.250000) vcan0 0804060A#C0105F", f, ts, err)) << err;
+  EXPECT_EQ(ts, 1700000000250000000LL);
+  EXPECT_EQ(f.len, 3);
+  ASSERT_TRUE(ct::parse_candump_line("  can0  123   [0]  remote request", f, ts, err)) << err;
+  EXPECT_TRUE(f.rtr);
+  EXPECT_FALSE(f.extended);
+  ASSERT_TRUE(ct::parse_cansend("20000040#0000000000000000", f, err));
+  EXPECT_TRUE(f.error);
+  EXPECT_FALSE(ct::parse_candump_line("  vcan0  0804060A   [8]  8E 47", f, ts, err));
+  EXPECT_NE(err.find("fewer data bytes"), std::string::npos);
+  EXPECT_FALSE(ct::parse_cansend("0804060A#ABC", f, err));
+  EXPECT_FALSE(ct::parse_cansend("12345#00", f, err));
+  EXPECT_NE(err.find("12345"), std::string::npos);
+}
+
+TEST(RovCanTool, DecodeRoundTripsItsOwnOutputAndExplainsRejections) {
+  ct::Decoder d;
+  std::string out;
+  int64_t t = 0;
+  for (const auto& f : ct::raw_command_frames(10, 8, 5, {1000, -1000, 8191, -8192, 0, 1, -1, 4096})) {
+    hal::CanFrame g;
+    std::string err;
+    ASSERT_TRUE(ct::parse_cansend(ct::format_cansend(f), g, err));
+    out = d.feed(g, t += 1000);
+  }
+  EXPECT_EQ(out, "node 10 prio 8 tid 5 frames 3 RawCommand cmd=[1000,-1000,8191,-8192,0,1,-1,4096]");
+  auto bad = ct::raw_command_frames(10, 8, 6, {1, 2, 3, 4, 5, 6, 7, 8});
+  bad[1].data[3] ^= 0x10;
+  for (const auto& f : bad) out = d.feed(f, t += 1000);
+  EXPECT_NE(out.find("bad transfer CRC"), std::string::npos) << out;
+}
+
+TEST(CanEscNode, ClosesTheLoopWithTheDriverOverCan) {
+  struct Clock final : hal::Clock {
+    int64_t now_ns() noexcept override { return t; }
+    void sleep_until_ns(int64_t d) noexcept override { t = d; }
+    int64_t t = 1;
+  } clock;
+  dc::MemoryCanSegment seg;
+  dc::EscConfig cfg;
+  cfg.status_timeout_ns = 300'000'000;
+  dc::DroneCanEsc esc(seg.endpoint(0), clock, cfg);
+  host_sim::CanEscNode node(seg.endpoint(1), {});
+  host_sim::Plant plant(control::bluerov2_heavy_defaults(), 0.001);
+  ASSERT_EQ(esc.arm(), hal::Status::kOk);
+  const std::array<double, 8> u{0.5, -0.5, 0.25, -0.25, 0.1, 0.2, 0.3, 0.4};
+  for (int i = 0; i < 200; ++i) {  // 2 s at 100 Hz
+    ASSERT_EQ(esc.write(u), hal::Status::kOk);
+    clock.t += 10'000'000;
+    node.step(clock.t, plant);
+    for (int k = 0; k < 10; ++k) plant.step();
+  }
+  for (int k = 0; k < 8; ++k) EXPECT_NEAR(node.commands()[k], u[static_cast<size_t>(k)], 1.0 / 8191.0) << k;
+  EXPECT_GT(plant.state().thrust_n.norm(), 1.0);
+  EXPECT_EQ(esc.failed_mask(), 0u);
+  EXPECT_NEAR(esc.health(0).last.rpm, 1750, 1);
+  // A silent ESC shows up in the failed mask; an error burst latches its thruster.
+  node.set_fault(6, host_sim::EscFault::kSilent);
+  node.set_fault(2, host_sim::EscFault::kErrorBurst);
+  for (int i = 0; i < 150; ++i) {
+    ASSERT_EQ(esc.write(u), hal::Status::kOk);
+    clock.t += 10'000'000;
+    node.step(clock.t, plant);
+  }
+  EXPECT_EQ(esc.failed_mask(), (1u << 6) | (1u << 2));
+  // Commands stop: the node zeroes the thrusters after its timeout.
+  clock.t += 600'000'000;
+  node.poll(clock.t);
+  EXPECT_EQ(node.commands().norm(), 0.0);
+}
