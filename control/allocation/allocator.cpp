@@ -35,6 +35,9 @@ AllocationEntry make_entry(const Mat68& t, const Vec8& k, FailureMask mask) noex
   e.rank = rank;
   e.controllable = rank == kDof;
   e.a_u = k.cwiseInverse().asDiagonal() * t_pinv;  // K⁻¹T⁺ (the report's u = K⁻¹T⁻¹τ)
+  // A failed thruster's row is zero in exact arithmetic; make it exactly zero so it is never commanded.
+  for (int i = 0; i < kThrusters; ++i)
+    if (mask & (1u << i)) e.a_u.row(i).setZero();
   e.tk = tm * k.asDiagonal();
   return e;
 }

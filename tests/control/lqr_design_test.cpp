@@ -5,6 +5,8 @@
 
 #include "control/lqr/care.hpp"
 #include "control/lqr/linearize.hpp"
+#include "control/lqr/lqr_design.hpp"
+#include "control/model/kinematics.hpp"
 
 namespace control {
 namespace {
@@ -75,6 +77,152 @@ TEST(LqrDesign, ReproducesReportK) {
     for (int j = 0; j < 12; ++j)
       EXPECT_NEAR(c.k(i, j), report_k()(i, j), 1e-4) << "K(" << i << "," << j << ")";
   EXPECT_LT(c.residual_rel, 1e-9);
+}
+
+TEST(LqrDesign, AnalyticAndNumericLinearisationAgree) {
+  const Model m(bluerov2_heavy_defaults());  // added mass on, default W and B
+  for (const Vec6& eta0 :
+       {Vec6::Zero().eval(), (Vec6() << 1, -2, 3, 0.5, 0, 0).finished(),
+        (Vec6() << 0, 0, 0, 0, -0.3, 0).finished(), (Vec6() << 0, 0, 0, 0.4, 0.6, 1.0).finished(),
+        (Vec6() << 0, 0, 0, 1.571, 0, -2.5).finished()}) {
+    const Linearization an = linearize_analytic(m, eta0), nu = linearize_numeric(m, eta0);
+    EXPECT_LT((an.a - nu.a).cwiseAbs().maxCoeff(), 1e-6) << "eta0 " << eta0.transpose();
+    EXPECT_LT((an.b - nu.b).cwiseAbs().maxCoeff(), 1e-6) << "eta0 " << eta0.transpose();
+    // τ₀ holds the operating point: f(x₀, τ₀) = 0.
+    Vec12 x0;
+    x0 << eta0, Vec6::Zero();
+    EXPECT_LT(state_derivative(m, x0, an.tau0).norm(), 1e-12);
+  }
+}
+
+TEST(LqrDesign, HeadingDoesNotChangeTheDesign) {
+  // A(ψ₀) = P A(0) Pᵀ, B(ψ₀) = P B(0) with P = diag(R_z(ψ₀), I): gains designed at ψ = 0 are exact at any
+  // heading once the position error is expressed in the heading frame (what Lqr does).
+  const Model m(bluerov2_heavy_defaults());
+  const double psi = 1.1;
+  Vec6 eta0 = Vec6::Zero();
+  eta0(3) = 0.3;
+  const Linearization l0 = linearize_analytic(m, eta0);
+  eta0(5) = psi;
+  const Linearization l1 = linearize_analytic(m, eta0);
+  Mat12 pm = Mat12::Identity();
+  pm.topLeftCorner<3, 3>() = rotation_zyx(0, 0, psi);
+  EXPECT_LT((l1.a - pm * l0.a * pm.transpose()).norm(), 1e-12);
+  EXPECT_LT((l1.b - pm * l0.b).norm(), 1e-12);
+  const Mat12 q = Mat12::Identity();
+  const CareResult c0 = solve_care(l0.a, l0.b, q, Mat6::Identity()),
+                   c1 = solve_care(l1.a, l1.b, q, Mat6::Identity());
+  ASSERT_TRUE(c0.ok() && c1.ok());
+  EXPECT_LT((c1.k - c0.k * pm.transpose()).norm(), 1e-8);
+}
+
+struct Weights {
+  const char* name;
+  Mat12 q;
+  Mat6 r;
+};
+
+TEST(LqrDesign, EveryReportWeightingSolvesAndStabilises) {
+  const Model m(report_vehicle());
+  const Linearization l = linearize_analytic(m, Vec6::Zero());
+  const std::vector<Weights> all = {{"Q=I R=0.9I+0.1", Mat12::Identity(), report_r(0.9, 0.1)},
+                                    {"Q=I R=1.9I+1.1", Mat12::Identity(), report_r(1.9, 1.1)},
+                                    {"Q=I R=0.1I+0.01", Mat12::Identity(), report_r(0.1, 0.01)},
+                                    {"Q=1000I R=1.2I+0.8", 1000.0 * Mat12::Identity(), report_r(1.2, 0.8)}};
+  for (const auto& w : all) {
+    const CareResult c = solve_care(l.a, l.b, w.q, w.r);
+    ASSERT_TRUE(c.ok()) << w.name << ": " << c.message;
+    EXPECT_LT(c.residual_rel, 1e-9) << w.name;
+    EXPECT_LT(care_residual(l.a, l.b, w.q, w.r, c.s), 1e-9) << w.name;
+    EXPECT_LT((c.s - c.s.transpose()).norm(), 1e-12 * c.s.norm()) << w.name;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(c.s);
+    EXPECT_GT(es.eigenvalues().minCoeff(), 0.0) << w.name;  // Q > 0 ⇒ S > 0
+    EXPECT_LT((c.k - w.r.inverse() * l.b.transpose() * c.s).norm(), 1e-9 * c.k.norm()) << w.name;
+    Eigen::EigenSolver<Eigen::MatrixXd> ec(l.a - l.b * c.k);
+    EXPECT_LT(ec.eigenvalues().real().maxCoeff(), 0.0) << w.name << ": closed loop not Hurwitz";
+  }
+}
+
+TEST(LqrDesign, TheReportsPoleListDoesNotComeFromItsOwnMatrices) {
+  // The report lists open-loop poles −0.2740 ± 4.3867i and closed-loop poles −3.2047 ± 3.1841i; eig(A) and
+  // eig(A − BK) of its own A, B, K (reproduced above) are elsewhere. docs/ records the computed ones.
+  const Model m(report_vehicle());
+  const Linearization l = linearize_analytic(m, Vec6::Zero());
+  const CareResult c = solve_care(l.a, l.b, Mat12::Identity(), report_r(0.9, 0.1));
+  ASSERT_TRUE(c.ok());
+  auto distance = [](const Eigen::VectorXcd& ev, std::complex<double> z) {
+    double d = 1e300;
+    for (Eigen::Index i = 0; i < ev.size(); ++i) d = std::min(d, std::abs(ev(i) - z));
+    return d;
+  };
+  const Eigen::VectorXcd ol = Eigen::EigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(l.a)).eigenvalues();
+  const Eigen::VectorXcd cl = Eigen::EigenSolver<Eigen::MatrixXd>(l.a - l.b * c.k).eigenvalues();
+  EXPECT_GT(distance(ol, {-0.2740, 4.3867}), 0.1);
+  EXPECT_GT(distance(cl, {-3.2047, 3.1841}), 0.1);
+  // What they are: (computed, rounded) −0.2556 ± 3.9203i open loop; −3.2388 ± 2.4765i closed loop.
+  EXPECT_LT(distance(ol, {-0.255606, 3.92029}), 1e-4);
+  EXPECT_LT(distance(cl, {-3.23875, 2.47652}), 1e-4);
+  // Some of the report's closed-loop values do match (−6.3274 is not, −1.0104 and −0.2170 are).
+  EXPECT_LT(distance(cl, {-1.0104, 0.0}), 1e-4);
+  EXPECT_LT(distance(cl, {-0.2170, 0.0}), 1e-3);
+}
+
+TEST(LqrDesign, IllPosedProblemsAreRefused) {
+  const Model m(report_vehicle());
+  const Linearization l = linearize_analytic(m, Vec6::Zero());
+  const Eigen::MatrixXd a = l.a, b = l.b;
+  // No weight on x: the x integrator is a marginal mode the cost never sees.
+  Mat12 q = Mat12::Identity();
+  q(0, 0) = 0.0;
+  EXPECT_EQ(solve_care(a, b, q, Mat6::Identity()).status, CareStatus::kNotDetectable);
+  // No heave input: z is a marginal mode no input reaches.
+  Eigen::MatrixXd b2 = b;
+  b2.col(kHeave).setZero();
+  const CareResult ns = solve_care(a, b2, Mat12::Identity(), Mat6::Identity());
+  EXPECT_EQ(ns.status, CareStatus::kNotStabilizable);
+  EXPECT_NE(ns.message.find("stabilisable"), std::string::npos);
+  Mat6 r = Mat6::Identity();
+  r(2, 2) = 0.0;
+  EXPECT_EQ(solve_care(a, b, Mat12::Identity(), r).status, CareStatus::kRNotPositiveDefinite);
+  r = Mat6::Identity();
+  r(0, 1) = 0.3;
+  EXPECT_EQ(solve_care(a, b, Mat12::Identity(), r).status, CareStatus::kRNotSymmetric);
+  q = Mat12::Identity();
+  q(3, 3) = -1.0;
+  EXPECT_EQ(solve_care(a, b, q, Mat6::Identity()).status, CareStatus::kQNotPositiveSemidefinite);
+  q = Mat12::Identity();
+  q(1, 4) = 0.5;
+  EXPECT_EQ(solve_care(a, b, q, Mat6::Identity()).status, CareStatus::kQNotSymmetric);
+  EXPECT_EQ(solve_care(a, b.leftCols(5), Mat12::Identity(), Mat6::Identity()).status,
+            CareStatus::kBadDimensions);
+}
+
+TEST(LqrDesign, LyapunovSolverSolves) {
+  Eigen::MatrixXd a(3, 3), c(3, 3);
+  a << -1, 2, 0, 0, -3, 1, 0.5, 0, -2;
+  c << 2, 0.1, 0, 0.1, 1, 0.3, 0, 0.3, 4;
+  const Eigen::MatrixXd x = solve_lyapunov(a, c);
+  EXPECT_LT((a.transpose() * x + x * a + c).norm(), 1e-12);
+}
+
+TEST(LqrDesign, LqiAugmentationSolvesAndStabilises) {
+  const Model m(bluerov2_heavy_defaults());
+  LqrWeights w;
+  w.q = Mat12::Identity() * 10.0;
+  w.r = Mat6::Identity() * 0.01;
+  w.q_integral = Mat6::Identity() * 2.0;
+  for (double roll : {0.0, 0.785, 1.571}) {
+    const LqrPointDesign d = design_lqr_point(m, roll, 0.0, w);
+    ASSERT_TRUE(d.ok()) << d.lqr.message << d.lqi.message;
+    EXPECT_LT(d.lqi.residual_rel, 1e-9);
+    EXPECT_EQ(d.lqi.k.rows(), 6);
+    EXPECT_EQ(d.lqi.k.cols(), 18);
+    EXPECT_LT(d.lqi_closed_loop_poles.real().maxCoeff(), 0.0);
+    EXPECT_LT(d.closed_loop_poles.real().maxCoeff(), 0.0);
+  }
+  // Without weight on the integral states they are undetectable marginal modes: refused.
+  w.q_integral = Mat6::Zero();
+  EXPECT_EQ(design_lqr_point(m, 0.0, 0.0, w).lqi.status, CareStatus::kNotDetectable);
 }
 
 }  // namespace
