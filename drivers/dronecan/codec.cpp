@@ -156,12 +156,23 @@ bool BitReader::read_signed(int64_t& value, unsigned bits) noexcept {
 
 size_t encode_raw_command(const RawCommand& msg, std::span<uint8_t, kRawCommandMaxBytes> out) noexcept {
   if (msg.count > kRawCommandMaxCmds) return 0;
-  BitWriter w(out);
+  // Fast path of BitWriter::write(v, 14) (same layout): the 14 stream bits of v are its low byte, then bits
+  // 13..8, each MSB first; pushed through a big-endian bit accumulator.
+  uint64_t acc = 0;
+  unsigned nbits = 0;
+  size_t pos = 0;
   for (size_t i = 0; i < msg.count; ++i) {
-    const int v = std::clamp<int>(msg.cmd[i], kRawCommandMin, kRawCommandMax);
-    (void)w.write(static_cast<uint64_t>(static_cast<int64_t>(v)), 14);  // fits: 20 × 14 bits = 35 bytes
+    const auto v =
+        static_cast<uint32_t>(std::clamp<int>(msg.cmd[i], kRawCommandMin, kRawCommandMax)) & 0x3FFFu;
+    acc = (acc << 14) | ((v & 0xFFu) << 6) | (v >> 8);
+    nbits += 14;
+    while (nbits >= 8) {
+      nbits -= 8;
+      out[pos++] = static_cast<uint8_t>(acc >> nbits);
+    }
   }
-  return w.byte_length();
+  if (nbits > 0) out[pos++] = static_cast<uint8_t>(acc << (8 - nbits));
+  return pos;
 }
 
 bool decode_raw_command(std::span<const uint8_t> payload, RawCommand& msg) noexcept {
