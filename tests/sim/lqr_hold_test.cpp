@@ -1,0 +1,129 @@
+// Closed loop against the nonlinear plant: LQR/LQI + allocation holding set-points, with current, buoyancy
+// error and single thruster failures.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+
+#include "control/allocation/allocator.hpp"
+#include "control/lqr/lqr.hpp"
+#include "firmware/configio/lqr_config.hpp"
+#include "host_sim/plant.hpp"
+
+namespace {
+
+using namespace control;
+
+LqrGains default_gains() {
+  const firmware::config::TomlDoc doc =
+      firmware::config::TomlDoc::load(std::string(ROV_SOURCE_DIR) + "/firmware/config/lqi_default.toml");
+  const auto cfg = firmware::config::parse_lqr_config(doc);
+  return pack_gains(firmware::config::design_lqr(bluerov2_heavy_defaults(), cfg, doc), cfg.integral_limit);
+}
+
+std::string fmt(const Vec6& v) {
+  char b[160];
+  std::snprintf(b, sizeof b, "[%.2e %.2e %.2e %.2e %.2e %.2e]", v(0), v(1), v(2), v(3), v(4), v(5));
+  return b;
+}
+
+struct SimRun {
+  Vec6 final_error = Vec6::Zero();
+  double max_u = 0.0;
+  bool finite = true;
+};
+
+// Controller at 100 Hz on a 100 Hz RK4 plant; `failed` thrusters are dead in the plant and masked in the
+// allocator.
+template <typename Ctl>
+SimRun simulate(Ctl& ctl, const VehicleParams& truth, const Vec6& eta0, const Setpoint& sp, double duration_s,
+                FailureMask failed = 0, const Vec3& current = Vec3::Zero()) {
+  host_sim::Plant plant(truth, 0.01);
+  plant.set_state(eta0, Vec6::Zero());
+  plant.set_current(current);
+  Allocator alloc(bluerov2_heavy_defaults());
+  EXPECT_TRUE(alloc.set_failure_mask(failed));
+  ControlInput in;
+  in.dt_s = 0.01;
+  SimRun run;
+  const int steps = static_cast<int>(duration_s / 0.01);
+  for (int k = 0; k < steps; ++k) {
+    in.state.eta = plant.state().eta;
+    in.state.nu = plant.state().nu;
+    const ControlOutput out = ctl.step(sp, in);
+    if (!out.valid || !out.tau.allFinite()) {
+      run.finite = false;
+      break;
+    }
+    const AllocationResult a = alloc.allocate(out.tau);
+    in.saturated = a.saturated;
+    ThrusterCommands u = a.u;
+    for (int i = 0; i < kThrusters; ++i)
+      if (failed & (1u << i)) u(i) = 0.0;  // the dead thruster produces nothing whatever it is told
+    run.max_u = std::max(run.max_u, u.cwiseAbs().maxCoeff());
+    plant.set_commands(u);
+    plant.step();
+  }
+  run.final_error = plant.state().eta - sp.eta_d;
+  for (int i = 3; i < 6; ++i) run.final_error(i) = wrap_angle(run.final_error(i));
+  return run;
+}
+
+TEST(LqrSim, LqiRemovesTheSteadyStateErrorThatLqrLeaves) {
+  const LqrGains g = default_gains();
+  VehicleParams truth = bluerov2_heavy_defaults();
+  truth.buoyancy_n += 3.0;  // the model believes 2 N net buoyancy, the water says 5 N
+  const Vec3 current(0.2, -0.15, 0.0);
+  Setpoint sp;
+  sp.eta_d << 1.0, -1.0, 2.0, 0.0, 0.0, 0.5;
+  Lqr lqr(g, bluerov2_heavy_defaults());
+  Lqi lqi(g, bluerov2_heavy_defaults());
+  const SimRun a = simulate(lqr, truth, Vec6::Zero(), sp, 120.0, 0, current);
+  const SimRun b = simulate(lqi, truth, Vec6::Zero(), sp, 120.0, 0, current);
+  ASSERT_TRUE(a.finite && b.finite);
+  std::printf("LQR final pose error %s\nLQI final pose error %s\n", fmt(a.final_error).c_str(),
+              fmt(b.final_error).c_str());
+  EXPECT_GT(a.final_error.head<3>().norm(), 0.03) << "LQR error " << a.final_error.transpose();
+  EXPECT_LT(b.final_error.head<3>().norm(), 1e-3) << "LQI error " << b.final_error.transpose();
+  EXPECT_LT(b.final_error.tail<3>().cwiseAbs().maxCoeff(), 1e-3) << "LQI error " << b.final_error.transpose();
+}
+
+TEST(LqrSim, EverySingleFailureStillHoldsAllSixDof) {
+  const LqrGains g = default_gains();
+  Setpoint sp;
+  sp.eta_d << 0.0, 0.0, 1.0, 0.0, 0.0, 0.0;
+  const Vec6 eta0 = (Vec6() << 0.5, -0.5, 0.5, 0.15, -0.15, 0.4).finished();
+  for (int f = 0; f < kThrusters; ++f) {
+    Lqi lqi(g, bluerov2_heavy_defaults());
+    const SimRun r =
+        simulate(lqi, bluerov2_heavy_defaults(), eta0, sp, 60.0, static_cast<FailureMask>(1u << f));
+    ASSERT_TRUE(r.finite) << "thruster " << f + 1;
+    EXPECT_LT(r.final_error.cwiseAbs().maxCoeff(), 0.01)
+        << "thruster " << f + 1 << " failed: error " << r.final_error.transpose();
+    EXPECT_LE(r.max_u, 1.0);
+  }
+}
+
+TEST(LqrSim, LargeStepSaturatesWithoutWindupAndSettles) {
+  const LqrGains g = default_gains();
+  Setpoint sp;
+  sp.eta_d << 8.0, 6.0, 4.0, 0.0, 0.0, 2.5;
+  Lqi lqi(g, bluerov2_heavy_defaults());
+  const SimRun r = simulate(lqi, bluerov2_heavy_defaults(), Vec6::Zero(), sp, 90.0);
+  ASSERT_TRUE(r.finite);
+  EXPECT_NEAR(r.max_u, 1.0, 1e-9);  // it did saturate
+  EXPECT_LT(r.final_error.cwiseAbs().maxCoeff(), 0.01) << r.final_error.transpose();
+}
+
+TEST(LqrSim, RollSetPointFarFromZeroUsesItsOwnDesignPoint) {
+  const LqrGains g = default_gains();
+  Setpoint sp;
+  sp.eta_d << 0.0, 0.0, 1.0, 1.571, 0.0, 0.0;  // the report's φ_d = 1.57
+  Lqi lqi(g, bluerov2_heavy_defaults());
+  const SimRun r = simulate(lqi, bluerov2_heavy_defaults(), Vec6::Zero(), sp, 60.0);
+  ASSERT_TRUE(r.finite);
+  EXPECT_NEAR(g.points[static_cast<std::size_t>(lqi.active_point())].roll_rad, 1.571, 1e-12);
+  EXPECT_LT(r.final_error.cwiseAbs().maxCoeff(), 0.01) << r.final_error.transpose();
+}
+
+}  // namespace
