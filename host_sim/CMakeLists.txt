@@ -1,1 +1,1 @@
-rov_glob_library(rov_host_sim DIRS . LINK rov_control rov_hal)
+rov_glob_library(rov_host_sim DIRS . LINK rov_control rov_hal rov_drivers)
