@@ -56,7 +56,7 @@ Vec6 clamp_integral(const PidGains& g, const Vec6& integral) noexcept {
 }
 
 PidTerms pid_core_step(const PidGains& g, const BodyErrorMap& map, const Vec6& e_world, const Vec6& eta,
-                       double dt_s, bool saturated, PidCoreState& s) noexcept {
+                       const Vec6& nu_d, double dt_s, bool saturated, PidCoreState& s) noexcept {
   PidTerms out;
   out.e_b = to_body(map, e_world);
   if (s.primed) {
@@ -71,7 +71,13 @@ PidTerms pid_core_step(const PidGains& g, const BodyErrorMap& map, const Vec6& e
       e_prev.head<3>() = s.prev_e_world.head<3>();
       for (int i = 3; i < 6; ++i) e_prev(i) = e_world(i) + wrap_angle(s.prev_e_world(i) - e_world(i));
     }
-    const Vec6 raw = (out.e_b - to_body(s.prev_map, e_prev)) / dt_s;
+    Vec6 raw = (out.e_b - to_body(s.prev_map, e_prev)) / dt_s;
+    if (g.derivative_source == DerivativeSource::kMeasurement) {
+      // The set-point's planned motion η̇_d ≈ J(η)ν_d belongs to ė_b (else D brakes a tracked trajectory);
+      // only its jumps are left out.
+      raw.head<3>() += nu_d.head<3>();  // RᵀR = I
+      raw.tail<3>() += map.t.transpose() * (map.t * nu_d.tail<3>());
+    }
     if (dt_s != s.alpha_dt_s) {
       s.alpha = g.derivative_cutoff_hz > 0.0
                     ? 1.0 - std::exp(-2.0 * std::numbers::pi * g.derivative_cutoff_hz * dt_s)
@@ -99,7 +105,8 @@ void pid_core_reset(PidCoreState& s, const BodyErrorMap& map, const Vec6& e_worl
   s.prev_eta = eta;
   s.prev_e_world = e_world;
   s.prev_map = map;
-  s.primed = true;
+  // The next step is usually this same sample: it takes ė_b = 0 (not the feed-forward rate alone) and primes.
+  s.primed = false;
 }
 
 bool input_usable(const ControlInput& in, const Setpoint& sp) noexcept {

@@ -63,9 +63,10 @@ struct PidTerms {
 /// One step of the PID part. `map` and `e_world` belong to in.state.eta and sp.eta_d; dt_s > 0 and finite
 /// (the callers check). Allocation-free.
 [[nodiscard]] PidTerms pid_core_step(const PidGains& g, const BodyErrorMap& map, const Vec6& e_world,
-                                     const Vec6& eta, double dt_s, bool saturated, PidCoreState& s) noexcept;
+                                     const Vec6& eta, const Vec6& nu_d, double dt_s, bool saturated,
+                                     PidCoreState& s) noexcept;
 
-/// Start from the present sample: I = `integral`, filtered derivative 0, previous sample = now.
+/// Start from the present sample: I = `integral`, filtered derivative 0; the next step takes ė_b = 0.
 void pid_core_reset(PidCoreState& s, const BodyErrorMap& map, const Vec6& e_world, const Vec6& eta,
                     const Vec6& integral) noexcept;
 

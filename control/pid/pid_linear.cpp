@@ -22,7 +22,7 @@ ControlOutput PidLinear::step(const ControlInput& in, const Setpoint& sp, State&
   const Vec6& eta = in.state.eta;
   const BodyErrorMap map = body_error_map(eta);
   const PidTerms t =
-      pid_core_step(p_.pid, map, world_error(sp.eta_d, eta), eta, in.dt_s, in.saturated, s.core);
+      pid_core_step(p_.pid, map, world_error(sp.eta_d, eta), eta, sp.nu_d, in.dt_s, in.saturated, s.core);
   s.e_b = t.e_b;
   s.tau = t.tau;
   out.tau = t.tau;
@@ -41,7 +41,7 @@ void PidLinear::reset(State& s, const ControlInput& in, const Setpoint& sp) cons
 void PidLinear::reset_bumpless(State& s, const ControlInput& in, const Setpoint& sp,
                                const Wrench& tau_prev) const noexcept {
   reset(s, in, sp);
-  if (!s.core.primed || !tau_prev.allFinite()) return;
+  if (!input_usable(in, sp) || !tau_prev.allFinite()) return;
   s.core.integral = clamp_integral(p_.pid, tau_prev - p_.pid.kp.cwiseProduct(s.e_b));
 }
 

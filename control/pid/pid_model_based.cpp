@@ -40,7 +40,7 @@ ControlOutput PidModelBased::step(const ControlInput& in, const Setpoint& sp, St
   const Vec6& eta = in.state.eta;
   const BodyErrorMap map = body_error_map(eta);
   const PidTerms t =
-      pid_core_step(p_.pid, map, world_error(sp.eta_d, eta), eta, in.dt_s, in.saturated, s.core);
+      pid_core_step(p_.pid, map, world_error(sp.eta_d, eta), eta, sp.nu_d, in.dt_s, in.saturated, s.core);
   s.e_b = t.e_b;
   s.tau_pid = t.tau;
   s.tau_model = model_force(in, sp, map, t.e_b);
@@ -60,7 +60,7 @@ void PidModelBased::reset(State& s, const ControlInput& in, const Setpoint& sp) 
 void PidModelBased::reset_bumpless(State& s, const ControlInput& in, const Setpoint& sp,
                                    const Wrench& tau_prev) const noexcept {
   reset(s, in, sp);
-  if (!s.core.primed || !tau_prev.allFinite()) return;
+  if (!input_usable(in, sp) || !tau_prev.allFinite()) return;
   const BodyErrorMap map = body_error_map(in.state.eta);
   const Wrench tau_m = model_force(in, sp, map, s.e_b);
   s.core.integral = clamp_integral(p_.pid, tau_prev - tau_m - p_.pid.kp.cwiseProduct(s.e_b));

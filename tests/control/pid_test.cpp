@@ -97,6 +97,7 @@ TEST(PidLinear, DerivativeFilterIsFirstOrderWithTheConfiguredCutoff) {
   ControlInput in = input_at(Vec6::Zero(), dt);
   PidLinear::State s;
   pid.reset(s, in, sp);
+  (void)pid.step(in, sp, s);  // the enable sample itself (ė_b = 0), as the loop does
   for (int k = 1; k <= 50; ++k) {
     in.state.eta(0) = v * dt * k;
     (void)pid.step(in, sp, s);
