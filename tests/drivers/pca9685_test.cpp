@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <csignal>
+#include <cstring>
 
 #include "drivers/esc_pwm/esc_pwm.hpp"
 #include "host_sim/chips/fake_gpio.hpp"
@@ -228,6 +232,46 @@ TEST(EscPwm, WriteErrorsAreCountedAndReturned) {
   std::array<double, 8> u{};
   EXPECT_EQ(esc.write(u), Status::kTimeout);
   EXPECT_EQ(esc.write_errors(), 1u);
+}
+
+/// Delegates to a real EscPwm and, when neutral() runs (from the signal handler), reports on stderr whether
+/// every channel of the fake chip holds the 1500 µs count.
+class CheckingOutput final : public hal::ThrusterOutput {
+ public:
+  CheckingOutput(EscPwm& esc, FakePca9685& chip) : esc_(esc), chip_(chip) {}
+  Status arm() noexcept override { return esc_.arm(); }
+  void disarm() noexcept override { esc_.disarm(); }
+  bool armed() const noexcept override { return esc_.armed(); }
+  Status write(const std::array<double, 8>& u) noexcept override { return esc_.write(u); }
+  void neutral() noexcept override {
+    esc_.neutral();
+    bool ok = true;
+    for (int ch = 0; ch < 16; ++ch) ok = ok && chip_.off_ticks(ch) == 2458;
+    const char* msg = ok ? "ALL-CHANNELS-NEUTRAL\n" : "NOT-NEUTRAL\n";
+    (void)!::write(2, msg, std::strlen(msg));
+  }
+
+ private:
+  EscPwm& esc_;
+  FakePca9685& chip_;
+};
+
+[[noreturn]] void arm_drive_and_signal() {
+  EscRig e;
+  EscPwm esc(e.pca, e.r.clock, drivers::default_esc_pwm_config(), nullptr);
+  if (esc.init() != Status::kOk || esc.arm() != Status::kOk) std::_Exit(3);
+  std::array<double, 8> u{};
+  u.fill(0.9);
+  if (esc.write(u) != Status::kOk || e.r.chip.off_ticks(0) == 2458) std::_Exit(4);
+  CheckingOutput out(esc, e.r.chip);
+  drivers::install_neutral_on_signal(&out);
+  std::raise(SIGTERM);
+  std::_Exit(5);  // not reached: the handler re-raises with the default action
+}
+
+TEST(EscPwmDeathTest, SignalPutsEveryChannelToNeutralThenTerminates) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(arm_drive_and_signal(), ::testing::KilledBySignal(SIGTERM), "ALL-CHANNELS-NEUTRAL");
 }
 
 }  // namespace
