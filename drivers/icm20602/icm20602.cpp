@@ -64,7 +64,8 @@ Status Icm20602::init() noexcept {
   if (config_.dlpf_cfg > 7 || config_.accel_dlpf_cfg > 7) return Status::kInvalidArgument;
   Status s = write_reg(Icm20602Register::kPwrMgmt1, kDeviceReset);
   if (s != Status::kOk) return s;
-  clock_.sleep_until_ns(clock_.now_ns() + 100'000'000);  // reset + start-up time (§3.1: 35 ms gyro start-up)
+  clock_.sleep_until_ns(clock_.now_ns() +
+                        100'000'000);  // reset + start-up time (gyro start-up time is tens of ms)
   uint8_t who = 0;
   s = read_reg(Icm20602Register::kWhoAmI, who);
   if (s != Status::kOk) return s;
@@ -73,7 +74,7 @@ Status Icm20602::init() noexcept {
   s = write_reg(Icm20602Register::kPwrMgmt1, kClkSelAuto);
   if (s != Status::kOk) return s;
   clock_.sleep_until_ns(clock_.now_ns() + 10'000'000);
-  // SPI only: stop the chip from interpreting SPI traffic as I²C (ICM-20602 §10.41 I2C_IF; MPU-6000
+  // SPI only: stop the chip from interpreting SPI traffic as I²C (ICM-20602 I2C_IF register; MPU-6000
   // USER_CTRL).
   if (model_ == ImuModel::kIcm20602) {
     s = write_reg(Icm20602Register::kI2cIf, kIcmI2cIfDis);

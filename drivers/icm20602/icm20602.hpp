@@ -1,8 +1,8 @@
 #pragma once
-/// InvenSense ICM-20602 6-axis IMU (datasheet DS-000176 rev 1.0, register map §§9–10) and siblings told apart
+/// InvenSense ICM-20602 6-axis IMU (ICM-20602 datasheet) and siblings told apart
 /// by WHO_AM_I (ICM-20602 0x12, ICM-20689 0x98, MPU-6000 0x68), over hal::SpiBus (register address with bit 7
-/// set = read, §7.5 SPI interface). Reads one burst INT_STATUS..GYRO_ZOUT_L (0x3A–0x48) per call:
-/// DATA_RDY_INT tells whether the sample is new, then accel, temperature and gyro, big-endian.
+/// set = read, datasheet SPI interface section). Reads one burst INT_STATUS..GYRO_ZOUT_L (0x3A–0x48) per
+/// call: DATA_RDY_INT tells whether the sample is new, then accel, temperature and gyro, big-endian.
 #include <array>
 #include <cstdint>
 
@@ -12,7 +12,7 @@
 
 namespace drivers {
 
-/// Register addresses (ICM-20602 datasheet §9 register map; MPU-6000 and ICM-20689 share these).
+/// Register addresses (ICM-20602 datasheet register map; MPU-6000 and ICM-20689 share these).
 enum class Icm20602Register : uint8_t {
   kSmplrtDiv = 0x19,
   kConfig = 0x1A,
@@ -50,8 +50,10 @@ enum class ImuModel : uint8_t { kUnknown, kIcm20602, kIcm20689, kMpu6000 };
   }
 }
 
-inline constexpr double kGyroLsbPerDps = 16.4;   ///< FS_SEL = 3, ±2000 dps (§3.1 table 1)
-inline constexpr double kAccelLsbPerG = 2048.0;  ///< ACCEL_FS_SEL = 3, ±16 g (§3.2 table 2)
+inline constexpr double kGyroLsbPerDps =
+    16.4;  ///< FS_SEL = 3, ±2000 dps (datasheet gyroscope specifications)
+inline constexpr double kAccelLsbPerG =
+    2048.0;  ///< ACCEL_FS_SEL = 3, ±16 g (datasheet accelerometer specifications)
 inline constexpr double kStandardGravity = 9.80665;
 
 /// Raw burst as it comes off the wire (after the address byte).
@@ -63,7 +65,8 @@ struct ImuRawFrame {
 };
 /// Decodes the 15 bytes INT_STATUS..GYRO_ZOUT_L (big-endian int16 pairs).
 [[nodiscard]] ImuRawFrame decode_imu_burst(const uint8_t* bytes15) noexcept;
-/// Temperature per model: ICM-20602/20689 °C = raw/326.8 + 25 (§3.4), MPU-6000 °C = raw/340 + 36.53.
+/// Temperature per model: ICM-20602/20689 °C = raw/326.8 + 25 (TEMP_OUT description), MPU-6000 °C = raw/340
+/// + 36.53.
 [[nodiscard]] double imu_temperature_c(ImuModel model, int16_t raw) noexcept;
 
 struct Icm20602Config {

@@ -23,8 +23,9 @@ enum class Ms5837Command : uint8_t {
 
 enum class Ms5837Osr : uint8_t { k256 = 0, k512, k1024, k2048, k4096, k8192 };
 
-/// Maximum ADC conversion time per OSR, datasheet "PRESSURE AND TEMPERATURE" electrical characteristics
-/// (max column: 0.6 / 1.17 / 2.28 / 4.54 / 9.04 / 18.08 ms), in ns.
+/// Maximum ADC conversion time per OSR (0.6 / 1.17 / 2.28 / 4.54 / 9.04 / 18.08 ms), in ns: the max column of
+/// the "ADC conversion time" table of this MEAS sensor family. OSR 8192 (0x4A/0x5A) is in the 2015
+/// datasheet's command table only; REV C2 (12/2019) lists OSR 256…4096, so k4096 is the default.
 [[nodiscard]] constexpr int64_t ms5837_conversion_ns(Ms5837Osr osr) noexcept {
   constexpr int64_t kNs[6] = {600'000, 1'170'000, 2'280'000, 4'540'000, 9'040'000, 18'080'000};
   return kNs[static_cast<uint8_t>(osr) % 6];
