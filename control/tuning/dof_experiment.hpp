@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "control/allocation/allocator.hpp"
+#include "control/model/model.hpp"
 #include "control/pid/pid_linear.hpp"
 #include "control/tuning/response.hpp"
 #include "control/vehicle_params.hpp"
@@ -61,6 +62,7 @@ template <class PlantT>
   in.state.nu = plant.state().nu;
   pid.reset(s, in, sp);
   const double y0 = plant.state().eta(o.dof);
+  const double trim = Model(vehicle).g(plant.state().eta)(o.dof);
   for (std::size_t k = 0; k <= steps; ++k) {
     in.state.eta = plant.state().eta;
     in.state.nu = plant.state().nu;
@@ -70,7 +72,8 @@ template <class PlantT>
       r.diverged = true;
       break;
     }
-    const ControlOutput out = pid.step(in, sp, s);
+    ControlOutput out = pid.step(in, sp, s);
+    out.tau(o.dof) += trim;
     const AllocationResult a = alloc.allocate(out.tau);
     in.saturated = a.saturated;
     r.saturated = r.saturated || a.saturated;

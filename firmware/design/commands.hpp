@@ -9,5 +9,6 @@ namespace firmware::design {
 void add_model_command(CLI::App& app);
 void add_allocation_command(CLI::App& app);
 void add_lqr_command(CLI::App& app);
+void add_zn_command(CLI::App& app);
 
 }  // namespace firmware::design

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   firmware::design::add_model_command(app);
   firmware::design::add_allocation_command(app);
   firmware::design::add_lqr_command(app);
+  firmware::design::add_zn_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
