@@ -8,6 +8,7 @@
 #include "control/allocation/allocator.hpp"
 #include "control/lqr/lqr.hpp"
 #include "firmware/configio/lqr_config.hpp"
+#include "firmware/util/alloc_counter.hpp"
 #include "host_sim/plant.hpp"
 
 namespace {
@@ -124,6 +125,30 @@ TEST(LqrSim, RollSetPointFarFromZeroUsesItsOwnDesignPoint) {
   ASSERT_TRUE(r.finite);
   EXPECT_NEAR(g.points[static_cast<std::size_t>(lqi.active_point())].roll_rad, 1.571, 1e-12);
   EXPECT_LT(r.final_error.cwiseAbs().maxCoeff(), 0.01) << r.final_error.transpose();
+}
+
+TEST(LqrSim, StepAllocateAndMaskSwitchAllocateNothing) {
+  const LqrGains g = default_gains();
+  Lqr lqr(g, bluerov2_heavy_defaults());
+  Lqi lqi(g, bluerov2_heavy_defaults());
+  Allocator alloc(bluerov2_heavy_defaults());
+  Setpoint sp;
+  ControlInput in;
+  double sum = 0.0;
+  firmware::alloc::reset();
+  {
+    firmware::alloc::CountingScope scope;
+    for (int k = 0; k < 1000; ++k) {
+      in.state.eta(0) = 0.001 * k;
+      sp.eta_d(kRoll) = (k % 200 < 100) ? 0.0 : 1.5;  // set-point changes: trim and design point recomputed
+      if (!alloc.set_failure_mask(static_cast<FailureMask>(k % 9 == 8 ? 0 : 1u << (k % 9)))) sum += 1e9;
+      const AllocationResult a = alloc.allocate(lqr.step(sp, in).tau + lqi.step(sp, in).tau);
+      in.saturated = a.saturated;
+      sum += a.u.sum();
+    }
+  }
+  EXPECT_EQ(firmware::alloc::count(), 0u);
+  EXPECT_TRUE(std::isfinite(sum));
 }
 
 }  // namespace

@@ -1,0 +1,86 @@
+// rov-design lqr / allocation run in-process: the subcommands are library code (firmware/design/cmd_*.cpp),
+// so the tests parse real argument lists and read what they print.
+#include <gtest/gtest.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "firmware/configio/toml_doc.hpp"
+#include "firmware/design/commands.hpp"
+
+namespace firmware::design {
+namespace {
+
+// Run `rov-design <args>` with stdout captured. Throws what the command throws (main() turns ConfigError into
+// 2).
+std::string run(std::vector<std::string> args) {
+  CLI::App app{"rov-design"};
+  app.require_subcommand(1);
+  add_allocation_command(app);
+  add_lqr_command(app);
+  std::reverse(args.begin(), args.end());  // CLI11 takes a reversed vector
+  std::ostringstream out;
+  std::streambuf* old = std::cout.rdbuf(out.rdbuf());
+  try {
+    app.parse(args);
+  } catch (...) {
+    std::cout.rdbuf(old);
+    throw;
+  }
+  std::cout.rdbuf(old);
+  return out.str();
+}
+
+bool has_key(const std::string& json, const std::string& key) {
+  return json.find("\"" + key + "\":") != std::string::npos;
+}
+
+const std::string kRoot = ROV_SOURCE_DIR;
+
+TEST(DesignCli, LqrJsonHasTheDesign) {
+  const std::string out = run({"lqr", "--vehicle", kRoot + "/firmware/config/bluerov2_heavy.toml",
+                               "--controller", kRoot + "/firmware/config/lqr_report.toml", "--weight-n",
+                               "110", "--buoyancy-n", "120", "--no-added-mass", "--out",
+                               std::string(ROV_BINARY_DIR) + "/design_cli_test_gains.toml", "--json"});
+  for (const char* k : {"A", "B", "K", "S", "open_loop_poles", "closed_loop_poles", "designs", "gains_file"})
+    EXPECT_TRUE(has_key(out, k)) << k << " missing in " << out.substr(0, 200);
+  // The report's K(0,0) = 0.2257 and a pole as an [re, im] pair.
+  EXPECT_NE(out.find("\"K\":[[0.2256"), std::string::npos) << out.substr(0, 400);
+  EXPECT_NE(out.find("\"closed_loop_poles\":[[-"), std::string::npos);
+  // The gains file it wrote loads.
+  EXPECT_NO_THROW((void)config::TomlDoc::load(std::string(ROV_BINARY_DIR) + "/design_cli_test_gains.toml"));
+}
+
+TEST(DesignCli, AllocationJsonHasTheFailureTable) {
+  const std::string out =
+      run({"allocation", "--vehicle", kRoot + "/firmware/config/bluerov2_heavy.toml", "--json"});
+  for (const char* k : {"T", "K", "allocation", "failures", "not_controllable", "command_sign"})
+    EXPECT_TRUE(has_key(out, k)) << k;
+  EXPECT_NE(out.find("\"not_controllable\":[[1,2],[1,3],[1,4],[2,3],[2,4],[3,4],[5,6]"), std::string::npos)
+      << out.substr(out.find("not_controllable"));
+}
+
+TEST(DesignCli, BadInputIsAConfigErrorNamingTheOption) {
+  try {
+    (void)run({"lqr", "--vehicle", kRoot + "/firmware/config/bluerov2_heavy.toml", "--controller",
+               kRoot + "/firmware/config/lqr_report.toml", "--weight-n", "-3", "--out", ""});
+    FAIL() << "accepted --weight-n -3";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("--weight-n"), std::string::npos) << e.what();
+  }
+  try {
+    (void)run({"lqr", "--vehicle", kRoot + "/firmware/config/bluerov2_heavy.toml", "--controller",
+               kRoot + "/firmware/config/bluerov2_heavy.toml", "--out", ""});
+    FAIL() << "accepted a vehicle file as controller";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(": lqr = <missing>"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((void)run({"lqr"}), CLI::ParseError);  // --controller is required
+}
+
+}  // namespace
+}  // namespace firmware::design
