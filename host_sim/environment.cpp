@@ -10,10 +10,11 @@ Environment::Environment(const EnvironmentParams& p) noexcept : p_(p), rng_(p.se
     for (int i = 0; i < 3; ++i)
       random_part_(i) = p_.random_current_mean_mps(i) + std::sqrt(p_.random_current_variance) * n01_(rng_);
   }
-  current_ = p_.current_ned_mps + random_part_;
+  current_ = p_.current_start_s > 0.0 ? control::Vec3::Zero() : control::Vec3(p_.current_ned_mps + random_part_);
 }
 
 void Environment::advance(double dt_s) noexcept {
+  t_s_ += dt_s;
   if (p_.current_gm_std_mps > 0.0 && p_.current_gm_tau_s > 0.0) {
     // Exact discretisation of dx = −x/τ dt + σ√(2/τ) dW: stationary std σ.
     const double a = std::exp(-dt_s / p_.current_gm_tau_s);
@@ -28,7 +29,7 @@ void Environment::advance(double dt_s) noexcept {
         random_part_(i) = p_.random_current_mean_mps(i) + std::sqrt(p_.random_current_variance) * n01_(rng_);
     }
   }
-  current_ = p_.current_ned_mps + gm_ + random_part_;
+  current_ = t_s_ >= p_.current_start_s ? control::Vec3(p_.current_ned_mps + gm_ + random_part_) : control::Vec3::Zero();
   if (p_.tau_noise_std.squaredNorm() > 0.0) {
     tau_timer_s_ += dt_s;
     if (tau_timer_s_ >= p_.tau_noise_sample_s) {

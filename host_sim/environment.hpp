@@ -10,6 +10,8 @@ namespace host_sim {
 
 struct EnvironmentParams {
   control::Vec3 current_ned_mps = control::Vec3::Zero();  ///< constant part of the current (world frame)
+  /// No current before this time (the vehicle calibrates on deck or in still water, then meets the current).
+  double current_start_s = 0.0;
   /// Slowly varying part: first-order Gauss–Markov per axis (std dev, time constant).
   double current_gm_std_mps = 0.0;
   double current_gm_tau_s = 60.0;
@@ -48,6 +50,7 @@ class Environment {
   control::Wrench tau_filtered_ = control::Wrench::Zero();
   double tau_timer_s_ = 0.0;
   control::Vec3 current_ = control::Vec3::Zero();
+  double t_s_ = 0.0;
 };
 
 }  // namespace host_sim

@@ -103,7 +103,8 @@ hal::Status SimDvl::read(hal::DvlSample& out) noexcept {
   out = hal::DvlSample{};
   out.timestamp_ns = now;
   out.altitude_m = n_.seafloor_depth_m - s.eta(2);
-  if (u01_(rng_) < n_.dropout_probability || out.altitude_m < 0.05) {
+  const double tilt = std::acos(std::clamp(std::cos(s.eta(3)) * std::cos(s.eta(4)), -1.0, 1.0));
+  if (u01_(rng_) < n_.dropout_probability || out.altitude_m < 0.05 || tilt > n_.max_tilt_rad) {
     out.velocity_valid = false;  // lost bottom lock for this ping
     return hal::Status::kOk;
   }

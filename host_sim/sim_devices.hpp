@@ -65,9 +65,12 @@ class SimDepth final : public hal::DepthSensor {
 
 struct DvlNoise {
   double rate_hz = 8.0;           ///< A50: 4–15 Hz depending on altitude
-  double noise_std_mps = 0.003;
+  double noise_std_mps = 0.002;  ///< per ping; A50: resolution 0.1 mm/s, noise of a few mm/s at 8 Hz
   double dropout_probability = 0.01;
   double seafloor_depth_m = 30.0;
+  /// Beyond this tilt of the body z axis from vertical the four beams (22.5° off the DVL axis) no longer all reach
+  /// the bottom: no bottom lock, velocity invalid.
+  double max_tilt_rad = 0.5236;
 };
 
 class SimDvl final : public hal::Dvl {

@@ -34,13 +34,29 @@ VehicleState Estimator::update(const ImuMeasurement& imu, const DepthMeasurement
   s.depth_age_s += dt_s;
   s.dvl_age_s += dt_s;
 
+  s.dvl_dt_s += dt_s;
+  if (dvl.fresh && dvl.velocity_mps.allFinite()) {
+    // DVL-aided attitude: the vehicle's own acceleration v̇ (from successive DVL velocities, low-passed) is removed
+    // from the specific force, so manoeuvres do not tilt the gravity reference.
+    if (s.dvl_age_s < p_.sensor_timeout_s && s.dvl_dt_s > 1e-3) {
+      const Vec3 a = (dvl.velocity_mps - s.velocity_body) / s.dvl_dt_s;
+      const double k = s.dvl_dt_s / (p_.accel_comp_tau_s + s.dvl_dt_s);
+      s.accel_body += k * (a - s.accel_body);
+    } else {
+      s.accel_body.setZero();
+    }
+    s.dvl_dt_s = 0.0;
+  }
   if (imu.fresh && imu.gyro_radps.allFinite() && imu.accel_mps2.allFinite()) {
     s.imu_age_s = 0.0;
     Vec3 omega = imu.gyro_radps - s.gyro_bias;
-    const double f = imu.accel_mps2.norm();
+    // Specific force f = v̇ + ω×v − Rᵀg: what remains after removing the motion terms is −Rᵀg.
+    Vec3 f_grav = imu.accel_mps2;
+    if (s.dvl_age_s < p_.sensor_timeout_s) f_grav -= s.accel_body + omega.cross(s.velocity_body);
+    const double f = f_grav.norm();
     if (f > 1e-6 && std::abs(f - p_.gravity_mps2) < p_.accel_gate * p_.gravity_mps2) {
       // Mahony: measured "down" in body is −f/|f|; the estimate is Rᵀe_z. Their cross product is the tilt error.
-      const Vec3 down_meas = -imu.accel_mps2 / f;
+      const Vec3 down_meas = -f_grav / f;
       const Vec3 down_est = s.q.conjugate() * Vec3::UnitZ();
       const Vec3 e = down_meas.cross(down_est);
       omega += p_.kp_attitude * e;

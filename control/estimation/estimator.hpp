@@ -24,12 +24,13 @@ struct DvlMeasurement {
 };
 
 struct EstimatorParams {
-  double kp_attitude = 1.0;       ///< Mahony proportional gain (rad/s per unit error)
-  double ki_bias = 0.05;          ///< Mahony integral gain (gyro bias)
+  double kp_attitude = 0.1;       ///< Mahony proportional gain (1/s): slow, so manoeuvring accelerations barely tilt it
+  double ki_bias = 0.002;         ///< Mahony integral gain (gyro bias)
   double accel_gate = 0.15;       ///< skip the accelerometer correction when | |f| − g | > gate·g
   double depth_alpha = 0.3;       ///< α-β filter gains on depth (per step)
   double depth_beta = 0.02;
   double sensor_timeout_s = 0.5;  ///< a source older than this is invalid
+  double accel_comp_tau_s = 0.3;  ///< low-pass of the DVL-derived acceleration used to clean the accelerometer
   double gravity_mps2 = 9.80665;
 };
 
@@ -42,6 +43,8 @@ struct EstimatorState {
   double imu_age_s = 1e9, depth_age_s = 1e9, dvl_age_s = 1e9;
   bool initialised = false;
   Vec3 rates_radps = Vec3::Zero();
+  Vec3 accel_body = Vec3::Zero();  ///< vehicle acceleration v̇ from DVL differences (removed from the specific force)
+  double dvl_dt_s = 0.0;           ///< time since the previous DVL sample
 };
 
 class Estimator {

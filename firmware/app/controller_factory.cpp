@@ -5,6 +5,7 @@
 #include "control/pid/pid_model_based.hpp"
 #include "firmware/configio/lqr_config.hpp"
 #include "firmware/configio/pid_config.hpp"
+#include "firmware/configio/scenario_config.hpp"
 #include "firmware/configio/toml_doc.hpp"
 
 namespace firmware {
@@ -31,7 +32,15 @@ class StatefulSlot final : public ControllerSlot {
 BuiltController make_controller(const std::string& controller_file, const control::VehicleParams& model,
                                 const std::string& vehicle_file) {
   const config::TomlDoc doc = config::TomlDoc::load(controller_file);
-  const std::string type = doc.string("controller.type");
+  // [controller] type names the law; an LQR file without it is lqr, or lqi when it has an [lqi] table.
+  std::string type;
+  if (doc.has("controller.type")) {
+    type = doc.string("controller.type");
+  } else if (doc.has("lqr")) {
+    type = doc.has("lqi") ? "lqi" : "lqr";
+  } else {
+    doc.fail("controller.type", "required key is missing (pid_linear, pid_model_based, lqr or lqi)");
+  }
   BuiltController b;
   b.type = type;
   b.file = controller_file;
@@ -45,11 +54,14 @@ BuiltController make_controller(const std::string& controller_file, const contro
     return b;
   }
   if (type == "lqr" || type == "lqi") {
+    doc.check_known("", {"controller", "lqr", "lqi"});
+    doc.check_known("controller", {"type", "name", "description", "gains_file"});
     const config::LqrConfig c = config::parse_lqr_config(doc);
     control::LqrGains gains;
-    if (doc.has("lqr.gains_file")) {
-      const std::string gf = doc.string("lqr.gains_file");
-      gains = config::load_lqr_gains(gf, vehicle_file).gains;
+    if (doc.has("controller.gains_file")) {
+      // Precomputed by `rov-design lqr --write`; refused when designed from another vehicle file.
+      const std::string gf = doc.string("controller.gains_file");
+      gains = config::load_lqr_gains(config::resolve_path(gf, controller_file), vehicle_file).gains;
     } else {
       gains = control::pack_gains(config::design_lqr(model, c, doc), c.integral_limit);
     }

@@ -72,6 +72,7 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   cfg.estimator = sc.estimator == "sensors" ? EstimatorMode::kSensors : EstimatorMode::kTruth;
   cfg.fluid_density_kgm3 = vehicle.fluid_density_kgm3;
   cfg.start_depth_m = sc.eta0(2);
+  cfg.initial_eta = sc.eta0;
   LoopDevices dev;
   dev.thrusters = &thrusters;
   dev.nav = &nav;

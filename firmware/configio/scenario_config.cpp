@@ -95,12 +95,13 @@ Scenario parse_scenario(const TomlDoc& d) {
     s.setpoints.push_back(ts);
   }
 
-  d.check_known("environment", {"current_ned_mps", "current_gm_std_mps", "current_gm_tau_s", "random_current",
+  d.check_known("environment", {"current_ned_mps", "current_start_s", "current_gm_std_mps", "current_gm_tau_s", "random_current",
                                 "random_current_mean_mps", "random_current_variance", "random_current_sample_s",
                                 "tau_noise_std", "tau_noise_sample_s", "tau_noise_cutoff_hz"});
   auto& e = s.environment;
   if (d.has("environment.current_ned_mps")) e.current_ned_mps = d.vec<3>("environment.current_ned_mps");
   if (e.current_ned_mps.norm() > 5.0) d.fail("environment.current_ned_mps", "a current over 5 m/s is not physical here");
+  e.current_start_s = non_negative(d, "environment.current_start_s", 0.0);
   e.current_gm_std_mps = non_negative(d, "environment.current_gm_std_mps", 0.0);
   e.current_gm_tau_s = positive(d, "environment.current_gm_tau_s", 60.0);
   e.random_current = d.boolean_or("environment.random_current", false);
@@ -127,7 +128,7 @@ Scenario parse_scenario(const TomlDoc& d) {
   t.inertia_scale = positive(d, "truth.inertia_scale", 1.0);
   t.thruster_time_constant_s = d.number_or("truth.thruster_time_constant_s", -1.0);
 
-  d.check_known("sensors", {"dvl", "dvl_rate_hz", "dvl_noise_std_mps", "dvl_dropout_probability", "seafloor_depth_m",
+  d.check_known("sensors", {"dvl", "dvl_rate_hz", "dvl_noise_std_mps", "dvl_dropout_probability", "seafloor_depth_m", "dvl_max_tilt_deg",
                             "gyro_noise_std_radps", "gyro_bias_radps", "accel_noise_std_mps2", "depth_noise_std_pa"});
   s.dvl = d.boolean_or("sensors.dvl", true);
   s.dvl_noise.rate_hz = positive(d, "sensors.dvl_rate_hz", 8.0);
@@ -136,6 +137,9 @@ Scenario parse_scenario(const TomlDoc& d) {
   s.dvl_noise.dropout_probability = non_negative(d, "sensors.dvl_dropout_probability", s.dvl_noise.dropout_probability);
   if (s.dvl_noise.dropout_probability > 1) d.fail("sensors.dvl_dropout_probability", "must be in [0, 1]");
   s.dvl_noise.seafloor_depth_m = positive(d, "sensors.seafloor_depth_m", s.dvl_noise.seafloor_depth_m);
+  const double tilt_deg = positive(d, "sensors.dvl_max_tilt_deg", 30.0);
+  if (tilt_deg > 90) d.fail("sensors.dvl_max_tilt_deg", "must be <= 90");
+  s.dvl_noise.max_tilt_rad = tilt_deg * 3.14159265358979323846 / 180.0;
   s.imu_noise.gyro_noise_std_radps = non_negative(d, "sensors.gyro_noise_std_radps", s.imu_noise.gyro_noise_std_radps);
   if (d.has("sensors.gyro_bias_radps")) {
     const control::Vec3 b = d.vec<3>("sensors.gyro_bias_radps");

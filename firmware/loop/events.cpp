@@ -22,6 +22,7 @@ const char* to_string(EventCode c) noexcept {
     case EventCode::kLinkLost: return "link_lost";
     case EventCode::kAttitudeSingular: return "attitude_singular";
     case EventCode::kModeChange: return "mode_change";
+    case EventCode::kGyroCalibrationRefused: return "gyro_calibration_refused_vehicle_moving";
   }
   return "unknown";
 }

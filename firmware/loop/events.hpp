@@ -24,6 +24,7 @@ enum class EventCode : uint8_t {
   kLinkLost,
   kAttitudeSingular,
   kModeChange,
+  kGyroCalibrationRefused,
 };
 
 [[nodiscard]] const char* to_string(EventCode c) noexcept;

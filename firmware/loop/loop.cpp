@@ -41,7 +41,7 @@ Loop::Loop(const LoopConfig& cfg, const LoopDevices& dev, std::unique_ptr<Contro
       setpoints_(setpoints),
       stopwatch_(stopwatch),
       estimator_(cfg.estimator_params) {
-  estimator_.reset(est_state_, control::Vec6::Zero());
+  estimator_.reset(est_state_, cfg_.initial_eta);
   ready_ = cfg_.estimator == EstimatorMode::kTruth;
 }
 
@@ -93,8 +93,18 @@ void Loop::estimate(double dt_s) noexcept {
       cal_sum_pa_ += depth_.pressure_pa;
       ++cal_n_;
     }
-    if (cal_elapsed_s_ >= cfg_.calibration_s && cal_n_ > 0) {
+    if (imu_fresh_ && std::isfinite(imu_.gyro_radps[0] + imu_.gyro_radps[1] + imu_.gyro_radps[2])) {
+      for (int i = 0; i < 3; ++i) cal_gyro_sum_(i) += imu_.gyro_radps[static_cast<std::size_t>(i)];
+      ++cal_gyro_n_;
+    }
+    if (cal_elapsed_s_ >= cfg_.calibration_s && cal_n_ > 0 && cal_gyro_n_ > 0) {
       surface_pa_ = cal_sum_pa_ / cal_n_ - cfg_.fluid_density_kgm3 * kGravity * cfg_.start_depth_m;
+      const control::Vec3 bias = cal_gyro_sum_ / static_cast<double>(cal_gyro_n_);
+      if (bias.cwiseAbs().maxCoeff() <= cfg_.max_gyro_bias_radps) {
+        est_state_.gyro_bias = bias;
+      } else {
+        events_.add(t_s_, EventCode::kGyroCalibrationRefused, 0, bias.cwiseAbs().maxCoeff());
+      }
       ready_ = true;
       events_.add(t_s_, EventCode::kCalibrated, static_cast<int32_t>(cal_n_), surface_pa_);
     }

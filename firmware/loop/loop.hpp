@@ -31,8 +31,15 @@ struct LoopConfig {
   double rate_hz = 100.0;
   EstimatorMode estimator = EstimatorMode::kTruth;
   control::EstimatorParams estimator_params{};
-  double calibration_s = 0.5;     ///< sensors mode: surface pressure averaged over this long before arming
+  /// Sensors mode, before arming (vehicle still, at start_depth_m): surface pressure and gyro bias are averaged over
+  /// this long (ArduSub also calibrates the gyro at boot). Yaw has no absolute reference until a magnetometer is
+  /// fused, so the residual gyro-z bias sets the heading drift: 2 s keeps it near 1e-4 rad/s with the sim IMU.
+  double calibration_s = 2.0;
+  /// A gyro mean above this during calibration means the vehicle was turning: the bias is not taken (event).
+  double max_gyro_bias_radps = 0.02;
   double start_depth_m = 0.0;     ///< depth of the vehicle during calibration (0 = at the surface)
+  /// Sensors mode: the start pose (the dead-reckoning origin and, with no magnetometer, the initial heading).
+  control::Vec6 initial_eta = control::Vec6::Zero();
   double fluid_density_kgm3 = 1000.0;
   uint32_t overrun_limit = 5;     ///< consecutive deadline misses → failsafe (thrusters neutral)
   /// Per-task budgets in µs; a task over budget counts an overrun of that task.
@@ -112,6 +119,8 @@ class Loop {
   // Surface-pressure calibration (sensors mode).
   double cal_sum_pa_ = 0.0;
   uint32_t cal_n_ = 0;
+  control::Vec3 cal_gyro_sum_ = control::Vec3::Zero();
+  uint32_t cal_gyro_n_ = 0;
   double cal_elapsed_s_ = 0.0;
   double surface_pa_ = 101325.0;
 
