@@ -151,7 +151,7 @@ void add_lqr_command(CLI::App& app) {
   sub->add_option("--weight-n", a->weight_n, "override the vehicle's weight W (N)");
   sub->add_option("--buoyancy-n", a->buoyancy_n, "override the vehicle's buoyancy B (N)");
   sub->add_flag("--no-added-mass", a->no_added_mass, "design with M_A = 0 (as the report did)");
-  sub->add_option("--out", a->out, "gains file to write (TOML; empty string: do not write)")
+  sub->add_option("--out,--write", a->out, "gains file to write (TOML; empty string: do not write)")
       ->capture_default_str();
   sub->add_option("--header", a->header, "also write the gains as a C++ header (compile-in)");
   sub->add_flag("--json", a->json,
