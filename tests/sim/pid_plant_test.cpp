@@ -11,6 +11,8 @@
 #include "control/model/kinematics.hpp"
 #include "control/pid/pid_linear.hpp"
 #include "control/pid/pid_model_based.hpp"
+#include "control/tuning/dof_experiment.hpp"
+#include "control/tuning/zn.hpp"
 #include "control/vehicle_params.hpp"
 #include "firmware/configio/pid_config.hpp"
 #include "host_sim/plant.hpp"
@@ -258,6 +260,40 @@ TEST(PidPlant, ModelBasedWithAKnownCurrentHoldsPosition) {
       c, plant, alloc, 90.0, [&](double) { return hold(eta_d); }, [](const StepLog&, const auto&) {},
       current);
   EXPECT_LT((eta_d - plant.state().eta).cwiseAbs().maxCoeff(), 0.01);
+}
+
+TEST(PidPlant, ZieglerNicholsOnOneRovDofFindsAFiniteUltimateGainThatLagLowers) {
+  const control::VehicleParams vp = control::bluerov2_heavy_defaults();
+  control::tuning::DofExperimentOptions o;
+  o.dof = control::kYaw;
+  o.hold = control::report_pid_linear_params().pid;
+  control::tuning::ZnSearchOptions so;
+  so.kp_min = 0.1;
+  so.rel_tol = 1e-3;
+  auto search = [&] {
+    return control::tuning::find_ultimate_gain(
+        [&](double k) { return control::tuning::run_dof_experiment<host_sim::Plant>(vp, o, k); }, so);
+  };
+  const control::tuning::ZnResult no_lag = search();
+  ASSERT_TRUE(no_lag.found) << no_lag.reason;
+  EXPECT_FALSE(no_lag.saturated);
+  o.thruster_lag_s = 0.05;
+  const control::tuning::ZnResult lag = search();
+  ASSERT_TRUE(lag.found) << lag.reason;
+  std::printf("yaw: K_U %.4g T_U %.4g s (no lag), K_U %.4g T_U %.4g s (50 ms lag)\n", no_lag.ku, no_lag.tu_s,
+              lag.ku, lag.tu_s);
+  // Sample-and-hold alone: the yaw inertia 0.28 kg m² with a 10 ms hold reaches −180° near 7–8 rad/s.
+  EXPECT_GT(no_lag.ku, 5.0);
+  EXPECT_LT(no_lag.ku, 50.0);
+  EXPECT_LT(lag.ku, 0.7 * no_lag.ku);  // more phase lag, lower K_U, longer T_U
+  EXPECT_GT(lag.tu_s, no_lag.tu_s);
+  // Just below K_U the loop is stable, just above it is not: the bracket is real.
+  const auto below = control::tuning::analyse_oscillation(
+      control::tuning::run_dof_experiment<host_sim::Plant>(vp, o, 0.95 * lag.ku));
+  const auto above = control::tuning::analyse_oscillation(
+      control::tuning::run_dof_experiment<host_sim::Plant>(vp, o, 1.05 * lag.ku));
+  EXPECT_NE(below.kind, control::tuning::OscillationKind::kGrowing);
+  EXPECT_EQ(above.kind, control::tuning::OscillationKind::kGrowing);
 }
 
 }  // namespace
