@@ -30,7 +30,8 @@ endforeach()
 
 add_library(rov_deps INTERFACE)
 target_include_directories(rov_deps SYSTEM INTERFACE "${ROV_DEPS_INCLUDE}")
-target_compile_definitions(rov_deps INTERFACE TOML_HEADER_ONLY=1 TOML_EXCEPTIONS=1 EIGEN_MPL2_ONLY)
+# EIGEN_RUNTIME_NO_MALLOC: the loop switches Eigen heap use off around each step (asserts in debug builds).
+target_compile_definitions(rov_deps INTERFACE TOML_HEADER_ONLY=1 TOML_EXCEPTIONS=1 EIGEN_MPL2_ONLY EIGEN_RUNTIME_NO_MALLOC)
 
 # Warnings as errors on project code only.
 add_library(rov_warnings INTERFACE)

@@ -135,6 +135,13 @@ void Loop::enter_failsafe(double t_s, EventCode why, int32_t detail) noexcept {
 }
 
 void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
+#ifdef EIGEN_RUNTIME_NO_MALLOC
+  // No Eigen heap use on the loop path: any dynamic-size temporary asserts (debug) — the tests also count heap calls.
+  struct NoEigenMalloc {
+    NoEigenMalloc() { Eigen::internal::set_is_malloc_allowed(false); }
+    ~NoEigenMalloc() { Eigen::internal::set_is_malloc_allowed(true); }
+  } no_eigen_malloc;
+#endif
   mark_ns_ = stopwatch_.now_ns();
   const int64_t step_start_ns = mark_ns_;
   const double dt_s = last_t_ns_ < 0 ? 1.0 / cfg_.rate_hz : static_cast<double>(t_ns - last_t_ns_) * 1e-9;

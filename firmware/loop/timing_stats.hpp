@@ -36,6 +36,7 @@ class TimingStats {
     for (int b = 0; b <= kBins; ++b) {
       seen += bins_[static_cast<std::size_t>(b)];
       if (seen >= rank) {
+        if (b == kBins) return max_us_;  // overflow bin: only the exact max is known
         const double edge = (b + 1) * kBinUs;
         return edge < max_us_ ? edge : max_us_;
       }
