@@ -1,0 +1,63 @@
+// Allocator construction: every pseudo-inverse is computed here, before the loop (start-up code).
+#include <Eigen/SVD>
+
+#include "control/allocation/allocator.hpp"
+#include "control/model/model.hpp"
+
+namespace control {
+
+namespace {
+// Singular values below this fraction of the largest count as zero (T is O(1); its smallest healthy singular
+// value is ~0.2 for the BlueROV2 Heavy, a lost DoF gives ~1e-17).
+constexpr double kRankTol = 1e-9;
+
+AllocationEntry make_entry(const Mat68& t, const Vec8& k, FailureMask mask) noexcept {
+  AllocationEntry e;
+  e.mask = mask;
+  Mat68 tm = t;
+  for (int i = 0; i < kThrusters; ++i)
+    if (mask & (1u << i)) tm.col(i).setZero();
+  // Moore–Penrose pseudo-inverse by SVD; a rank-deficient T_m keeps only its non-zero singular values
+  // (least-squares allocation of what is still reachable).
+  Eigen::JacobiSVD<Mat68> svd(tm, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Vec6 s = svd.singularValues();
+  Eigen::Matrix<double, 8, 6> sinv = Eigen::Matrix<double, 8, 6>::Zero();
+  int rank = 0;
+  for (int i = 0; i < kDof; ++i) {
+    if (s(i) > kRankTol * s(0)) {
+      sinv(i, i) = 1.0 / s(i);
+      ++rank;
+    }
+  }
+  const Mat86 t_pinv = svd.matrixV() * sinv * svd.matrixU().transpose();
+  e.rank = rank;
+  e.controllable = rank == kDof;
+  e.a_u = k.cwiseInverse().asDiagonal() * t_pinv;  // K⁻¹T⁺ (the report's u = K⁻¹T⁻¹τ)
+  // A failed thruster's row is zero in exact arithmetic; make it exactly zero so it is never commanded.
+  for (int i = 0; i < kThrusters; ++i)
+    if (mask & (1u << i)) e.a_u.row(i).setZero();
+  e.tk = tm * k.asDiagonal();
+  return e;
+}
+}  // namespace
+
+Allocator::Allocator(const VehicleParams& p) noexcept : t_(thruster_matrix(p)) {
+  Vec8 k;
+  for (int i = 0; i < kThrusters; ++i) {
+    k(i) = p.thrusters[static_cast<std::size_t>(i)].max_thrust_n;
+    sign_(i) = p.thrusters[static_cast<std::size_t>(i)].reversed ? -1.0 : 1.0;
+  }
+  index_.fill(-1);
+  int n = 0;
+  auto add = [&](FailureMask m) {
+    entries_[static_cast<std::size_t>(n)] = make_entry(t_, k, m);
+    index_[m] = static_cast<std::int8_t>(n);
+    ++n;
+  };
+  add(0);
+  for (int i = 0; i < kThrusters; ++i) add(static_cast<FailureMask>(1u << i));
+  for (int i = 0; i < kThrusters; ++i)
+    for (int j = i + 1; j < kThrusters; ++j) add(static_cast<FailureMask>((1u << i) | (1u << j)));
+}
+
+}  // namespace control
