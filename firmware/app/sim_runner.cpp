@@ -82,6 +82,8 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   dev.leak = &leak;
 
   host_sim::SimClock clock(world, opt.realtime);
+  DeviceBackend backend(opt.devices, sc, world, clock, truth);  // ideal: the Sim* devices above stay
+  backend.wire(dev);
   platform::linux_os::LinuxClock stopwatch;
   const auto period_ns = static_cast<int64_t>(std::llround(1e9 / sc.rate_hz));
   Scheduler sched(clock, stopwatch, period_ns);

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "firmware/app/device_backends.hpp"
 #include "firmware/configio/scenario_config.hpp"
 #include "firmware/loop/events.hpp"
 #include "firmware/loop/log_ring.hpp"
@@ -14,6 +15,7 @@ namespace firmware {
 struct SimOptions {
   bool realtime = false;  ///< pace to the wall clock through the same scheduler as on the vehicle
   double duration_s = -1.0;  ///< < 0: the scenario's
+  SimDevices devices = SimDevices::kIdeal;  ///< device implementations behind the loop (device_backends.hpp)
 };
 
 struct SimRun {

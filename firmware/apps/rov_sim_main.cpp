@@ -26,11 +26,14 @@ int main(int argc, char** argv) {
   std::string scenario_file, vehicle, controller, out_dir;
   bool realtime = false, no_plots = false, json = false, quiet = false;
   double duration = -1.0;
+  std::string devices = "ideal";
   app.add_option("--scenario", scenario_file, "scenario TOML (host_sim/scenarios/*.toml)")->required();
   app.add_option("--vehicle", vehicle, "vehicle TOML (overrides the scenario's)");
   app.add_option("--controller", controller, "controller TOML (overrides the scenario's)");
   app.add_option("--out", out_dir, "output folder: log.csv, summary.json, PNG plots")->required();
   app.add_option("--duration", duration, "simulated seconds (overrides the scenario's)")->check(CLI::Range(0.01, 86400.0));
+  app.add_option("--devices", devices, "device implementations: ideal (sim devices), chips (real drivers on "
+                 "register-level fakes), can (DroneCAN ESC driver over an in-memory CAN bus)");
   app.add_flag("--realtime", realtime, "pace the loop to the wall clock (same scheduler as on the vehicle)");
   app.add_flag("--no-plots", no_plots, "do not write PNG plots");
   app.add_flag("--json", json, "print summary.json to stdout instead of the table");
@@ -58,6 +61,7 @@ int main(int argc, char** argv) {
     firmware::SimOptions opt;
     opt.realtime = realtime;
     opt.duration_s = duration;
+    opt.devices = firmware::parse_sim_devices(devices);
     const bool variants = sc.controller_files.size() > 1;
     int rc = 0;
     for (const auto& cf : sc.controller_files) {

@@ -1,0 +1,221 @@
+#include "firmware/app/device_backends.hpp"
+
+#include <stdexcept>
+
+#include "firmware/configio/toml_doc.hpp"
+
+namespace firmware {
+
+const char* to_string(SimDevices d) noexcept {
+  switch (d) {
+    case SimDevices::kIdeal:
+      return "ideal";
+    case SimDevices::kChips:
+      return "chips";
+    case SimDevices::kCan:
+      return "can";
+  }
+  return "?";
+}
+
+SimDevices parse_sim_devices(const std::string& value, const std::string& what) {
+  if (value == "ideal") return SimDevices::kIdeal;
+  if (value == "chips") return SimDevices::kChips;
+  if (value == "can") return SimDevices::kCan;
+  throw config::ConfigError(what + " = \"" + value + "\": must be \"ideal\", \"chips\" or \"can\"");
+}
+
+namespace {
+
+constexpr double kGravity = 9.80665;  // the loop's and SimDepth's value: depth from pressure must agree
+
+/// The allocator already applies the vehicle's `reversed` flags (its commands are wire commands), so the
+/// drivers under the loop must not flip them again.
+control::VehicleParams without_reversed(control::VehicleParams v) {
+  for (auto& t : v.thrusters) t.reversed = false;
+  return v;
+}
+
+host_sim::chips::ChipBackedConfig chip_config(const control::VehicleParams& truth) {
+  host_sim::chips::ChipBackedConfig c;
+  c.water_density_kgpm3 = truth.fluid_density_kgm3;
+  c.gravity_mps2 = kGravity;
+  return c;
+}
+
+}  // namespace
+
+/// Plant → noisy state copy → fake chips, each time the loop reads a sensor.
+struct DeviceBackend::Chips {
+  Chips(const config::Scenario& sc, host_sim::World& w, hal::Clock& clock,
+        const control::VehicleParams& truth)
+      : world(w),
+        devices(clock, without_reversed(truth), chip_config(truth)),
+        imu_noise(sc.imu_noise),
+        depth_noise(sc.depth_noise),
+        rho_g(truth.fluid_density_kgm3 * kGravity),
+        rng(sc.seed * 31 + 5),
+        imu(*this),
+        depth(*this),
+        leak(*this),
+        thrusters(*this) {}
+
+  void feed() noexcept {
+    host_sim::PlantState s = world.plant().state();
+    control::Vec6 nu_dot = world.plant().nu_dot();
+    for (int i = 0; i < 3; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      // The gyro reads ω; noise on ω's copy, and on v̇'s copy for the specific force (the ω×v term sees the
+      // gyro noise too: < 1e-3 m/s² at these speeds, well below the accelerometer noise).
+      s.nu(3 + i) += imu_noise.gyro_bias_radps[k] + imu_noise.gyro_noise_std_radps * n01(rng);
+      nu_dot(i) += imu_noise.accel_bias_mps2[k] + imu_noise.accel_noise_std_mps2 * n01(rng);
+    }
+    s.eta(2) += depth_noise.noise_std_pa * n01(rng) / rho_g;
+    devices.feed(s, nu_dot);
+  }
+
+  struct Imu final : hal::Imu {
+    explicit Imu(Chips& c) noexcept : c_(c) {}
+    [[nodiscard]] hal::Status read(hal::ImuSample& out) noexcept override {
+      c_.feed();
+      return c_.devices.imu().read(out);
+    }
+    Chips& c_;
+  };
+  struct Depth final : hal::DepthSensor {
+    explicit Depth(Chips& c) noexcept : c_(c) {}
+    [[nodiscard]] hal::Status read(hal::DepthSample& out) noexcept override {
+      c_.feed();
+      return c_.devices.depth().read(out);
+    }
+    Chips& c_;
+  };
+  /// The scenario's leak fault drives the probe's GPIO line (active level from the probe config).
+  struct Leak final : hal::LeakSensor {
+    explicit Leak(Chips& c) noexcept : c_(c) {}
+    [[nodiscard]] hal::Status read(bool& leak) noexcept override {
+      const bool active_high = host_sim::chips::ChipBackedConfig{}.leak.active_high;
+      c_.devices.leak_line().set_level(c_.world.faults().leak == active_high);
+      return c_.devices.leak().read(leak);
+    }
+    Chips& c_;
+  };
+  /// EscPwm → fake PCA9685 → decoded pulse widths → plant (through the world's thruster faults).
+  struct Thrusters final : hal::ThrusterOutput {
+    explicit Thrusters(Chips& c) noexcept : c_(c) {}
+    [[nodiscard]] hal::Status arm() noexcept override { return out().arm(); }
+    void disarm() noexcept override {
+      out().disarm();
+      push();
+    }
+    [[nodiscard]] bool armed() const noexcept override { return c_.devices.thrusters().armed(); }
+    [[nodiscard]] hal::Status write(const std::array<double, hal::kThrusterCount>& u) noexcept override {
+      const hal::Status s = out().write(u);
+      push();
+      return s;
+    }
+    void neutral() noexcept override {
+      out().neutral();
+      push();
+    }
+    [[nodiscard]] uint8_t failed_mask() const noexcept override {
+      return c_.devices.thrusters().failed_mask();
+    }
+    hal::ThrusterOutput& out() noexcept { return c_.devices.thrusters(); }
+    void push() noexcept { c_.world.command_thrusters(c_.devices.commands()); }
+    Chips& c_;
+  };
+
+  host_sim::World& world;
+  host_sim::chips::ChipBackedDevices devices;
+  host_sim::ImuNoise imu_noise;
+  host_sim::DepthNoise depth_noise;
+  double rho_g;
+  std::mt19937_64 rng;
+  std::normal_distribution<double> n01{0.0, 1.0};
+  Imu imu;
+  Depth depth;
+  Leak leak;
+  Thrusters thrusters;
+};
+
+/// DroneCanEsc (endpoint 0) ↔ in-memory segment ↔ CanEscNode (endpoint 1) → plant. The node is polled right
+/// after each command the firmware sends, so its Status replies are read by the driver's next service().
+struct DeviceBackend::Can final : hal::ThrusterOutput {
+  Can(host_sim::World& w, hal::Clock& c, const control::VehicleParams& truth)
+      : world(w), clock(c), esc(segment.endpoint(0), c, esc_config(truth)), node(segment.endpoint(1), {}) {}
+
+  static drivers::dronecan::EscConfig esc_config(const control::VehicleParams& /*truth*/) {
+    drivers::dronecan::EscConfig e;
+    e.reversed = {};  // see without_reversed()
+    return e;
+  }
+
+  [[nodiscard]] hal::Status arm() noexcept override { return esc.arm(); }
+  void disarm() noexcept override {
+    esc.disarm();
+    push();
+  }
+  [[nodiscard]] bool armed() const noexcept override { return esc.armed(); }
+  [[nodiscard]] hal::Status write(const std::array<double, hal::kThrusterCount>& u) noexcept override {
+    const hal::Status s = esc.write(u);
+    push();
+    return s;
+  }
+  void neutral() noexcept override {
+    esc.service();  // telemetry and NodeStatus keep flowing while disarmed
+    esc.neutral();
+    push();
+  }
+  [[nodiscard]] uint8_t failed_mask() const noexcept override { return esc.failed_mask(); }
+  void push() noexcept {
+    node.poll(clock.now_ns());
+    world.command_thrusters(node.commands());
+  }
+
+  host_sim::World& world;
+  hal::Clock& clock;
+  drivers::dronecan::MemoryCanSegment segment;
+  drivers::dronecan::DroneCanEsc esc;
+  host_sim::CanEscNode node;
+};
+
+DeviceBackend::DeviceBackend(SimDevices kind, const config::Scenario& sc, host_sim::World& world,
+                             hal::Clock& clock, const control::VehicleParams& truth)
+    : kind_(kind) {
+  if (kind == SimDevices::kChips) {
+    chips_ = std::make_unique<Chips>(sc, world, clock, truth);
+    const char* failed = "?";
+    if (chips_->devices.init(&failed) != hal::Status::kOk)
+      throw std::runtime_error(std::string("--devices chips: start-up of ") + failed + " failed");
+  } else if (kind == SimDevices::kCan) {
+    can_ = std::make_unique<Can>(world, clock, truth);
+    if (const char* why = drivers::dronecan::validate(can_->esc.config()))
+      throw std::runtime_error(std::string("--devices can: ") + why);
+  }
+}
+
+DeviceBackend::~DeviceBackend() = default;
+
+void DeviceBackend::wire(LoopDevices& dev) noexcept {
+  if (chips_) {
+    dev.thrusters = &chips_->thrusters;
+    dev.imu = &chips_->imu;
+    dev.depth = &chips_->depth;
+    dev.leak = &chips_->leak;
+  } else if (can_) {
+    dev.thrusters = can_.get();
+  }
+}
+
+host_sim::chips::ChipBackedDevices* DeviceBackend::chips() noexcept {
+  return chips_ ? &chips_->devices : nullptr;
+}
+drivers::dronecan::DroneCanEsc* DeviceBackend::can_esc() noexcept {
+  return can_ ? &can_->esc : nullptr;
+}
+host_sim::CanEscNode* DeviceBackend::can_node() noexcept {
+  return can_ ? &can_->node : nullptr;
+}
+
+}  // namespace firmware

@@ -1,0 +1,40 @@
+// rov-fw: the on-vehicle firmware executable (devices from a [hardware] file, Loop + Scheduler on the Linux
+// clock).
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "firmware/vehicle/fw_app.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "rov-fw: run the rovctl firmware on the vehicle's hardware (thrusters neutral on every exit path)"};
+  firmware::vehicle::FwOptions opt;
+  app.add_option("--config", opt.hardware_file, "hardware TOML ([hardware]: firmware/config/hardware_*.toml)")
+      ->required();
+  app.add_option("--vehicle", opt.vehicle_file, "vehicle TOML (required unless --check-rt)");
+  app.add_option("--controller", opt.controller_file, "controller TOML (required unless --check-rt)");
+  app.add_flag(
+      "--check-rt", opt.check_rt,
+      "apply the [hardware.rt] settings, print what was granted and a jitter histogram of the scheduler "
+      "alone (no devices)");
+  app.add_option("--check-rt-seconds", opt.check_rt_s, "length of the --check-rt measurement (default 10 s)");
+  app.add_flag("--json", opt.json, "--check-rt: print JSON");
+  app.add_flag("--arm", opt.arm, "bench use: arm once the estimator is calibrated (disarms on exit)");
+  app.add_option("--duration", opt.duration_s,
+                 "stop after this many seconds (default: until SIGINT/SIGTERM)");
+  app.add_option("--rate-hz", opt.rate_hz, "control rate (default 100 Hz)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  try {
+    return firmware::vehicle::run_fw(opt, std::cout, std::cerr);
+  } catch (const std::exception& e) {
+    // Device and loop objects are destroyed during unwinding: the ESC drivers' destructors send neutral.
+    std::cerr << "rov-fw: error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,63 @@
+#pragma once
+/// The `[hardware]` section: which buses and devices the on-vehicle executable (rov-fw) opens, and how.
+/// Keys are documented one by one in docs/hardware.md. Start-up code: allocates, throws ConfigError naming
+/// file, key and value.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "drivers/dronecan/esc.hpp"
+#include "drivers/esc_pwm/esc_pwm.hpp"
+#include "drivers/icm20602/icm20602.hpp"
+#include "drivers/leak/leak_probe.hpp"
+#include "drivers/ms5837/ms5837.hpp"
+#include "drivers/pca9685/pca9685.hpp"
+#include "firmware/configio/toml_doc.hpp"
+#include "platform/linux/rt_setup.hpp"
+
+namespace firmware::config {
+
+enum class ThrusterBackend : uint8_t { kPwm, kDroneCan };
+[[nodiscard]] const char* to_string(ThrusterBackend b) noexcept;
+
+/// Device names as used in `required`, in the start-up report and in docs/hardware.md.
+inline constexpr std::array<const char*, 5> kDeviceNames{"thrusters", "imu", "depth", "leak", "dvl"};
+
+struct HardwareConfig {
+  std::string file;
+  std::string name;
+  // Buses.
+  std::string i2c_device = "/dev/i2c-4";
+  int i2c_retries = 2;
+  int i2c_timeout_ms = 20;
+  std::string spi_device = "/dev/spidev1.2";
+  uint8_t spi_mode = 0;
+  uint32_t spi_speed_hz = 1'000'000;
+  std::string gpio_chip = "/dev/gpiochip0";
+  // Thrusters.
+  ThrusterBackend backend = ThrusterBackend::kPwm;
+  drivers::Pca9685Config pca9685{0x40, 24.576e6, true, 400.0, true};
+  drivers::EscPwmConfig esc = drivers::default_esc_pwm_config();
+  std::optional<uint32_t> output_enable_line;  ///< PCA9685 /OE; absent: not driven (tied low on the board)
+  std::string can_iface = "can0";
+  drivers::dronecan::EscConfig dronecan{};
+  // Sensors.
+  drivers::Icm20602Config imu{};
+  drivers::Ms5837Config ms5837{};
+  uint32_t leak_line = 27;
+  drivers::LeakProbeConfig leak{};
+  std::optional<std::string> dvl_host;  ///< numeric IPv4; absent: no DVL
+  uint16_t dvl_port = 16171;
+  /// Devices without which the firmware refuses to arm (subset of kDeviceNames); others are optional.
+  std::vector<std::string> required{"thrusters", "imu", "depth"};
+  platform::linux_os::RtRequest rt{};
+
+  [[nodiscard]] bool is_required(const std::string& device) const;
+};
+
+[[nodiscard]] HardwareConfig parse_hardware_config(const TomlDoc& doc);
+[[nodiscard]] HardwareConfig load_hardware_config(const std::string& path);
+
+}  // namespace firmware::config

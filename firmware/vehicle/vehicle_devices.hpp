@@ -1,0 +1,75 @@
+#pragma once
+/// The vehicle's devices as the `[hardware]` section names them: Linux buses (i2c-dev, spidev, GPIO chardev,
+/// SocketCAN, TCP) and the real drivers on them. open() tries every device, never throws for a missing one,
+/// and reports each by name; the caller decides (required vs optional) whether the firmware may arm.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "drivers/dronecan/esc.hpp"
+#include "drivers/dvl_a50/dvl_a50.hpp"
+#include "drivers/esc_pwm/esc_pwm.hpp"
+#include "drivers/icm20602/icm20602.hpp"
+#include "drivers/leak/leak_probe.hpp"
+#include "drivers/ms5837/ms5837.hpp"
+#include "drivers/pca9685/pca9685.hpp"
+#include "firmware/configio/hardware_config.hpp"
+#include "firmware/loop/loop.hpp"
+#include "hal/clock.hpp"
+#include "platform/linux/gpio_chardev.hpp"
+#include "platform/linux/i2c_dev.hpp"
+#include "platform/linux/socketcan.hpp"
+#include "platform/linux/spidev.hpp"
+#include "platform/linux/tcp_client.hpp"
+
+namespace firmware::vehicle {
+
+struct DeviceReport {
+  std::string name;  ///< one of config::kDeviceNames
+  bool ok = false;
+  bool required = false;
+  std::string detail;  ///< what was opened, or what failed (path, status)
+};
+
+class VehicleDevices {
+ public:
+  VehicleDevices(const config::HardwareConfig& hw, hal::Clock& clock);
+  ~VehicleDevices();
+  VehicleDevices(const VehicleDevices&) = delete;
+  VehicleDevices& operator=(const VehicleDevices&) = delete;
+
+  /// Opens every device (start-up only: may wait for the drivers' resets). One report per device name.
+  [[nodiscard]] std::vector<DeviceReport> open();
+
+  /// Devices that opened (null for those that did not). The loop needs `thrusters` non-null.
+  [[nodiscard]] LoopDevices loop_devices() noexcept;
+  [[nodiscard]] hal::ThrusterOutput* thrusters() noexcept { return thrusters_; }
+
+ private:
+  DeviceReport open_thrusters();
+  DeviceReport open_imu();
+  DeviceReport open_depth();
+  DeviceReport open_leak();
+  DeviceReport open_dvl();
+  [[nodiscard]] hal::Status open_i2c();
+
+  config::HardwareConfig hw_;
+  hal::Clock& clock_;
+  std::optional<hal::Status> i2c_status_;
+  std::unique_ptr<platform::I2cDev> i2c_;
+  std::unique_ptr<platform::SpiDev> spi_;
+  std::unique_ptr<platform::GpioChardev> leak_line_, oe_line_;
+  std::unique_ptr<drivers::Pca9685> pca_;
+  std::unique_ptr<drivers::EscPwm> esc_pwm_;
+  std::unique_ptr<platform::linux_os::SocketCan> can_;
+  std::unique_ptr<drivers::dronecan::DroneCanEsc> esc_can_;
+  std::unique_ptr<drivers::Icm20602> imu_;
+  std::unique_ptr<drivers::Ms5837> depth_;
+  std::unique_ptr<drivers::LeakProbe> leak_;
+  std::unique_ptr<platform::TcpClient> tcp_;
+  std::unique_ptr<drivers::DvlA50> dvl_;
+  hal::ThrusterOutput* thrusters_ = nullptr;
+};
+
+}  // namespace firmware::vehicle
