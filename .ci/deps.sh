@@ -3,7 +3,8 @@
 rov_install_deps() {
   local core=(build-essential cmake pkg-config libeigen3-dev libgtest-dev libgmock-dev googletest libbenchmark-dev
               libtomlplusplus-dev libcli11-dev python3-numpy python3-matplotlib
-              qemu-system-x86 busybox-static can-utils cpio xz-utils zstd iproute2)  # VM SocketCAN test (tests/vm)
+              qemu-system-x86 busybox-static can-utils cpio xz-utils zstd iproute2  # VM SocketCAN test (tests/vm)
+              g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user valgrind)  # cross builds, callgrind
   local want=("${core[@]}" "$@") missing=()
   for p in "${want[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

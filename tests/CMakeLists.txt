@@ -21,6 +21,12 @@ add_library(rov_test_support INTERFACE)
 target_compile_definitions(rov_test_support INTERFACE ROV_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                       ROV_BINARY_DIR="${CMAKE_BINARY_DIR}")
 target_link_libraries(rov_test_support INTERFACE rov_root)
+# Set by the cross presets (tests run under qemu user-mode): wall-clock budget tests skip themselves when defined
+# (instruction counts and results are unaffected by emulation, time is not). See docs/cross-compiling.md.
+option(ROV_UNDER_EMULATION "Test binaries run under an emulator (qemu): skip measured-time tests" OFF)
+if(ROV_UNDER_EMULATION)
+  target_compile_definitions(rov_test_support INTERFACE ROV_UNDER_EMULATION=1)
+endif()
 
 function(rov_test_folder folder)
   cmake_parse_arguments(ARG "" "" "LINK" ${ARGN})
