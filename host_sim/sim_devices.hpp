@@ -124,6 +124,10 @@ class SimThrusters final : public hal::ThrusterOutput {
   [[nodiscard]] bool armed() const noexcept override { return armed_; }
   [[nodiscard]] hal::Status write(const std::array<double, hal::kThrusterCount>& u) noexcept override;
   void neutral() noexcept override { w_.command_thrusters(control::ThrusterCommands::Zero()); }
+  /// Simulated ESC telemetry: a dead or stuck thruster shows an rpm/command mismatch and is reported failed.
+  [[nodiscard]] uint8_t failed_mask() const noexcept override {
+    return static_cast<uint8_t>(w_.faults().thruster_dead_mask | w_.faults().thruster_stuck_mask);
+  }
 
  private:
   World& w_;

@@ -1,5 +1,6 @@
 #include "firmware/app/sim_runner.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -23,8 +24,9 @@ namespace firmware {
 
 namespace {
 
-void apply_fault(const config::FaultEvent& f, host_sim::World& w, const control::VehicleParams& truth) {
+void apply_fault(const config::FaultEvent& f, host_sim::World& w, const control::VehicleParams& truth, bool& link_up) {
   host_sim::Faults& x = w.faults();
+  if (f.kind == "link_loss") link_up = !f.active;
   const uint8_t bit = f.thruster >= 1 ? static_cast<uint8_t>(1u << (f.thruster - 1)) : 0;
   if (f.kind == "leak") x.leak = f.active;
   else if (f.kind == "imu_dropout") x.imu_dropout = f.active;
@@ -73,6 +75,7 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   cfg.fluid_density_kgm3 = vehicle.fluid_density_kgm3;
   cfg.start_depth_m = sc.eta0(2);
   cfg.initial_eta = sc.eta0;
+  cfg.failsafe = sc.failsafe;
   LoopDevices dev;
   dev.thrusters = &thrusters;
   dev.nav = &nav;
@@ -80,6 +83,12 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   dev.depth = &depth;
   dev.dvl = sc.dvl ? &dvl : nullptr;
   dev.leak = &leak;
+  // A simulated topside: heartbeats every step until a link_loss fault (only when the scenario has one, or asks).
+  std::atomic<int64_t> heartbeat_ns{0};
+  bool link_up = true;
+  bool has_link = false;
+  for (const auto& f : sc.faults) has_link = has_link || f.kind == "link_loss";
+  if (has_link) dev.heartbeat_ns = &heartbeat_ns;
 
   host_sim::SimClock clock(world, opt.realtime);
   DeviceBackend backend(opt.devices, sc, world, clock, truth);  // ideal: the Sim* devices above stay
@@ -115,7 +124,9 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   for (uint64_t k = 0; k < steps; ++k) {
     const int64_t t = sched.wait_next();
     const double t_s = static_cast<double>(t - t0) * 1e-9;
-    while (next_fault < faults.size() && faults[next_fault].t_s <= t_s) apply_fault(faults[next_fault++], world, truth);
+    while (next_fault < faults.size() && faults[next_fault].t_s <= t_s)
+      apply_fault(faults[next_fault++], world, truth, link_up);
+    if (link_up) heartbeat_ns.store(t - t0, std::memory_order_relaxed);
     if (!arm_sent && t_s >= sc.arm_at_s) {
       loop->request_arm();
       arm_sent = loop->mode() != Mode::kDisarmed || loop->estimator_ready();

@@ -6,6 +6,7 @@
 #include "control/types.hpp"
 #include "control/vehicle_params.hpp"
 #include "firmware/configio/toml_doc.hpp"
+#include "firmware/loop/loop.hpp"
 #include "host_sim/environment.hpp"
 #include "host_sim/sim_devices.hpp"
 
@@ -54,7 +55,11 @@ struct Scenario {
   host_sim::DepthNoise depth_noise{};
   host_sim::DvlNoise dvl_noise{};
   std::vector<FaultEvent> faults;
+  FailsafeConfig failsafe{};  ///< [failsafe]: actions and limits (defaults in docs/failsafes.md)
 };
+
+/// Parse a [failsafe] table (shared by scenarios and the vehicle's hardware config).
+void parse_failsafe(const TomlDoc& d, const std::string& table, FailsafeConfig& f);
 
 /// Resolve a path written in a scenario: as given (absolute or relative to the working directory), else relative
 /// to the scenario's folder and each of its parents (so "firmware/config/x.toml" works from the repo root).

@@ -23,6 +23,13 @@ const char* to_string(EventCode c) noexcept {
     case EventCode::kAttitudeSingular: return "attitude_singular";
     case EventCode::kModeChange: return "mode_change";
     case EventCode::kGyroCalibrationRefused: return "gyro_calibration_refused_vehicle_moving";
+    case EventCode::kImuLost: return "imu_lost";
+    case EventCode::kDepthLost: return "depth_lost_depth_control_off";
+    case EventCode::kNavLost: return "navigation_lost";
+    case EventCode::kDepthLimit: return "depth_limit";
+    case EventCode::kCrash: return "attitude_error_crash";
+    case EventCode::kLinkSurface: return "link_lost_surfacing";
+    case EventCode::kAllocationRefused: return "thruster_failure_not_controllable";
   }
   return "unknown";
 }

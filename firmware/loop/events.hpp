@@ -25,6 +25,13 @@ enum class EventCode : uint8_t {
   kAttitudeSingular,
   kModeChange,
   kGyroCalibrationRefused,
+  kImuLost,
+  kDepthLost,
+  kNavLost,
+  kDepthLimit,
+  kCrash,
+  kLinkSurface,
+  kAllocationRefused,
 };
 
 [[nodiscard]] const char* to_string(EventCode c) noexcept;

@@ -28,6 +28,16 @@ const char* to_string(Task t) noexcept {
   return "unknown";
 }
 
+const char* to_string(FailsafeAction a) noexcept {
+  switch (a) {
+    case FailsafeAction::kWarn: return "warn";
+    case FailsafeAction::kHold: return "hold";
+    case FailsafeAction::kSurface: return "surface";
+    case FailsafeAction::kDisarm: return "disarm";
+  }
+  return "unknown";
+}
+
 namespace {
 constexpr double kGravity = 9.80665;
 }
@@ -125,13 +135,130 @@ void Loop::estimate(double dt_s) noexcept {
 }
 
 void Loop::enter_failsafe(double t_s, EventCode why, int32_t detail) noexcept {
-  if (mode_ != Mode::kFailsafe) {
-    events_.add(t_s, EventCode::kFailsafe, static_cast<int32_t>(why), detail);
-    events_.add(t_s, why, detail);
+  (void)t_s;
+  trigger(FailsafeAction::kDisarm, why, detail);
+}
+
+void Loop::trigger(FailsafeAction a, EventCode why, int32_t detail) noexcept {
+  events_.add(t_s_, why, detail, static_cast<double>(static_cast<int>(a)));
+  if (a == FailsafeAction::kWarn) return;
+  if (mode_ == Mode::kDisarmed) return;  // nothing to do on a disarmed vehicle; the cause is logged
+  if (!fs_active_ || static_cast<int>(a) > static_cast<int>(fs_action_)) {
+    if (!fs_active_) fs_hold_eta_ = state_.eta;
+    events_.add(t_s_, EventCode::kFailsafe, static_cast<int32_t>(why), static_cast<double>(static_cast<int>(a)));
+    fs_active_ = true;
+    fs_action_ = a;
   }
   mode_ = Mode::kFailsafe;
-  dev_.thrusters->neutral();
-  dev_.thrusters->disarm();
+  if (fs_action_ == FailsafeAction::kDisarm) {
+    dev_.thrusters->neutral();
+    dev_.thrusters->disarm();
+  }
+}
+
+void Loop::supervise(double dt_s) noexcept {
+  const FailsafeConfig& f = cfg_.failsafe;
+  // Leak: latched.
+  bool leak = false;
+  if (dev_.leak != nullptr && dev_.leak->read(leak) == hal::Status::kOk && leak && !leak_latched_) {
+    leak_latched_ = true;
+    trigger(f.leak, EventCode::kLeak, 0);
+  }
+  if (cfg_.estimator == EstimatorMode::kSensors && ready_) {
+    // IMU: stale, non-finite, stuck (bit-identical gyro for stuck_samples) or out of range.
+    bool imu_ok = imu_fresh_;
+    if (imu_fresh_) {
+      const bool same = imu_.gyro_radps == imu_prev_gyro_;
+      imu_same_ = same ? imu_same_ + 1 : 0;
+      imu_prev_gyro_ = imu_.gyro_radps;
+      double g2 = 0.0;
+      for (double v : imu_.gyro_radps) g2 += v * v;
+      double a2 = 0.0;
+      for (double v : imu_.accel_mps2) a2 += v * v;
+      imu_ok = std::isfinite(g2) && std::isfinite(a2) && imu_same_ < f.stuck_samples && g2 < 40.0 * 40.0 &&
+               a2 < 200.0 * 200.0 && a2 > 0.25;
+    }
+    imu_bad_s_ = imu_ok ? 0.0 : imu_bad_s_ + dt_s;
+    if (!imu_lost_ && imu_bad_s_ > f.sensor_timeout_s) {
+      imu_lost_ = true;
+      trigger(f.imu_lost, EventCode::kImuLost, 0);
+    } else if (imu_lost_ && imu_ok) {
+      imu_lost_ = false;
+      events_.add(t_s_, EventCode::kSensorBack, 0);
+    }
+    // Depth: stale, non-finite, stuck or out of range (−5 m … 1000 m).
+    bool depth_ok = depth_fresh_;
+    if (depth_fresh_) {
+      depth_same_ = depth_.pressure_pa == depth_prev_pa_ ? depth_same_ + 1 : 0;
+      depth_prev_pa_ = depth_.pressure_pa;
+      depth_ok = std::isfinite(depth_.pressure_pa) && depth_same_ < f.stuck_samples && depth_.pressure_pa > 0.0 &&
+                 state_.eta(2) > -5.0 && state_.eta(2) < 1000.0;
+    }
+    depth_bad_s_ = depth_ok ? 0.0 : depth_bad_s_ + dt_s;
+    if (!depth_lost_ && depth_bad_s_ > f.sensor_timeout_s) {
+      depth_lost_ = true;
+      trigger(f.depth_lost, EventCode::kDepthLost, 1);
+    } else if (depth_lost_ && depth_ok) {
+      depth_lost_ = false;
+      events_.add(t_s_, EventCode::kSensorBack, 1);
+    }
+  }
+  if (cfg_.estimator == EstimatorMode::kTruth) {
+    nav_bad_s_ = nav_fresh_ ? 0.0 : nav_bad_s_ + dt_s;
+    if (!nav_lost_ && nav_bad_s_ > f.sensor_timeout_s) {
+      nav_lost_ = true;
+      trigger(f.nav_lost, EventCode::kNavLost, 2);
+    }
+  }
+  if (mode_ == Mode::kDisarmed) return;
+  // Depth limit.
+  if (!depth_limit_ && !depth_lost_ && state_.eta(2) > f.max_depth_m) {
+    depth_limit_ = true;
+    trigger(f.depth_limit, EventCode::kDepthLimit, 0);
+  }
+  // Crash: roll/pitch error beyond 30° for 2 s.
+  const double e_roll = std::abs(control::wrap_angle(sp_.eta_d(3) - state_.eta(3)));
+  const double e_pitch = std::abs(control::wrap_angle(sp_.eta_d(4) - state_.eta(4)));
+  crash_s_ = (e_roll > f.crash_attitude_rad || e_pitch > f.crash_attitude_rad) ? crash_s_ + dt_s : 0.0;
+  if (!crashed_ && crash_s_ > f.crash_time_s) {
+    crashed_ = true;
+    trigger(f.crash, EventCode::kCrash, 0);
+  }
+  // Topside link: hold, then surface.
+  if (dev_.heartbeat_ns != nullptr) {
+    const double age_s =
+        static_cast<double>(last_t_ns_ - dev_.heartbeat_ns->load(std::memory_order_relaxed)) * 1e-9;
+    if (!link_lost_ && age_s > f.link_timeout_s) {
+      link_lost_ = true;
+      trigger(f.link_lost, EventCode::kLinkLost, 0);
+    }
+    if (link_lost_ && !link_surfacing_ && age_s > f.link_timeout_s + f.link_surface_s) {
+      link_surfacing_ = true;
+      trigger(FailsafeAction::kSurface, EventCode::kLinkSurface, 0);
+    }
+  }
+  // Thruster failures reported by the ESC backend: switch to the precomputed allocation without them.
+  const uint8_t failed = dev_.thrusters->failed_mask();
+  if (failed != failed_mask_) {
+    for (int i = 0; i < hal::kThrusterCount; ++i)
+      if ((failed & ~failed_mask_) & (1u << i)) events_.add(t_s_, EventCode::kThrusterFailed, i + 1);
+    failed_mask_ = failed;
+    if (!allocator_.set_failure_mask(failed)) trigger(FailsafeAction::kSurface, EventCode::kAllocationRefused, failed);
+  }
+}
+
+void Loop::apply_failsafe_setpoint() noexcept {
+  if (!fs_active_) return;
+  if (fs_action_ == FailsafeAction::kHold) {
+    sp_ = control::Setpoint{};
+    sp_.eta_d = fs_hold_eta_;
+  } else if (fs_action_ == FailsafeAction::kSurface) {
+    sp_ = control::Setpoint{};
+    sp_.eta_d = fs_hold_eta_;
+    sp_.eta_d(2) = 0.0;  // up to the surface
+    sp_.eta_d(3) = 0.0;  // attitude level
+    sp_.eta_d(4) = 0.0;
+  }
 }
 
 void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
@@ -152,12 +279,19 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
   mark(Task::kSensors);
 
   estimate(dt_s);
+  supervise(dt_s);
   mark(Task::kEstimate);
 
   const bool have_sp = setpoints_.setpoint_at(t_s_, state_, sp_);
   if (!have_sp) {
     sp_ = control::Setpoint{};
     sp_.eta_d = state_.eta;  // no set-point yet: hold where we are
+  }
+  apply_failsafe_setpoint();
+  // Depth lost: no depth control (the vehicle's positive buoyancy takes it up slowly).
+  if (depth_lost_) {
+    sp_.eta_d(2) = state_.eta(2);
+    sp_.nu_d(2) = 0.0;
   }
   // No x/y control without a horizontal position source: the x/y error is zeroed (documented in docs/failsafes.md).
   if (!state_.health.xy_valid) {
@@ -184,7 +318,8 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
     dev_.thrusters->disarm();
   }
   if (arm_requested_ && mode_ == Mode::kDisarmed) {
-    if (ready_ && state_.health.attitude_valid) {
+    // Arming is refused while a reason to fail safe stands (leak latched, attitude or navigation lost).
+    if (ready_ && state_.health.attitude_valid && !leak_latched_ && !imu_lost_ && !nav_lost_) {
       arm_requested_ = false;
       controller_->reset(in, sp_);
       if (dev_.thrusters->arm() == hal::Status::kOk) {
@@ -196,11 +331,14 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
     }
   }
   // Loop supervisor: N consecutive deadline misses → neutral (watchdog).
-  if (mode_ == Mode::kArmed && consecutive_misses >= cfg_.overrun_limit)
+  if ((mode_ == Mode::kArmed || (mode_ == Mode::kFailsafe && fs_action_ != FailsafeAction::kDisarm)) &&
+      consecutive_misses >= cfg_.overrun_limit)
     enter_failsafe(t_s_, EventCode::kOverrunSupervisor, static_cast<int32_t>(consecutive_misses));
 
   out_ = control::ControlOutput{};
-  if (mode_ == Mode::kArmed) {
+  const bool flying = mode_ == Mode::kArmed || (mode_ == Mode::kFailsafe && fs_action_ != FailsafeAction::kDisarm &&
+                                                dev_.thrusters->armed());
+  if (flying) {
     out_ = controller_->step(in, sp_);
     if (!out_.valid || !out_.tau.allFinite()) {
       if (!nonfinite_latched_) events_.add(t_s_, EventCode::kNonFiniteOutput);
@@ -217,7 +355,7 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
   mark(Task::kAllocate);
 
   std::array<double, hal::kThrusterCount> u{};
-  const bool drive = mode_ == Mode::kArmed && out_.valid;
+  const bool drive = flying && out_.valid;
   for (int i = 0; i < hal::kThrusterCount; ++i) u[static_cast<std::size_t>(i)] = drive ? alloc_.u(i) : 0.0;
   if (drive) {
     (void)dev_.thrusters->write(u);

@@ -3,6 +3,7 @@
 ///   read sensors → estimate state → select set-point → controller → allocation → thruster output → log record.
 /// Everything is built before start(); step() is noexcept and allocation-free (tests count heap calls).
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 
@@ -27,6 +28,28 @@ enum class EstimatorMode : uint8_t { kTruth, kSensors };
 enum class Task : uint8_t { kSensors = 0, kEstimate, kSetpoint, kControl, kAllocate, kOutput, kLog, kCount };
 [[nodiscard]] const char* to_string(Task t) noexcept;
 
+/// What a failsafe does (docs/failsafes.md). warn: event only; hold: keep the pose of the moment; surface: climb to
+/// z = 0 with the attitude level; disarm: thrusters neutral and disarmed.
+enum class FailsafeAction : uint8_t { kWarn, kHold, kSurface, kDisarm };
+[[nodiscard]] const char* to_string(FailsafeAction a) noexcept;
+
+struct FailsafeConfig {
+  FailsafeAction leak = FailsafeAction::kSurface;         ///< latched
+  FailsafeAction imu_lost = FailsafeAction::kDisarm;      ///< no attitude: nothing can be controlled
+  FailsafeAction depth_lost = FailsafeAction::kWarn;      ///< depth control is dropped (degrade), vehicle floats
+  FailsafeAction nav_lost = FailsafeAction::kDisarm;      ///< truth mode: the full-state source is gone
+  FailsafeAction depth_limit = FailsafeAction::kSurface;
+  FailsafeAction crash = FailsafeAction::kDisarm;
+  FailsafeAction link_lost = FailsafeAction::kHold;       ///< then surface after link_surface_s
+  double sensor_timeout_s = 0.5;   ///< stale, non-finite, stuck or out of range for longer → lost
+  uint32_t stuck_samples = 50;     ///< bit-identical consecutive samples that mean "stuck"
+  double max_depth_m = 100.0;
+  double crash_attitude_rad = 0.5236;  ///< 30°
+  double crash_time_s = 2.0;
+  double link_timeout_s = 3.0;
+  double link_surface_s = 10.0;    ///< after link loss: hold this long, then surface
+};
+
 struct LoopConfig {
   double rate_hz = 100.0;
   EstimatorMode estimator = EstimatorMode::kTruth;
@@ -44,6 +67,7 @@ struct LoopConfig {
   uint32_t overrun_limit = 5;     ///< consecutive deadline misses → failsafe (thrusters neutral)
   /// Per-task budgets in µs; a task over budget counts an overrun of that task.
   std::array<double, static_cast<std::size_t>(Task::kCount)> budget_us{20, 10, 5, 20, 5, 20, 5};
+  FailsafeConfig failsafe{};
 };
 
 struct LoopDevices {
@@ -53,12 +77,15 @@ struct LoopDevices {
   hal::DepthSensor* depth = nullptr;
   hal::Dvl* dvl = nullptr;
   hal::LeakSensor* leak = nullptr;
+  /// Topside heartbeat time (monotonic ns of the loop clock), written by the link thread; null = no link failsafe.
+  const std::atomic<int64_t>* heartbeat_ns = nullptr;
 };
 
 class Loop {
  public:
   static constexpr std::size_t kLogCapacity = 8192;
 
+  /// The loop keeps its own copy of the allocator (it switches failure masks).
   Loop(const LoopConfig& cfg, const LoopDevices& dev, std::unique_ptr<ControllerSlot> controller,
        const control::Allocator& allocator, SetpointSource& setpoints, hal::Clock& stopwatch);
 
@@ -84,17 +111,23 @@ class Loop {
   [[nodiscard]] const char* controller_name() const noexcept { return controller_->name(); }
   [[nodiscard]] bool estimator_ready() const noexcept { return ready_; }
   [[nodiscard]] double surface_pressure_pa() const noexcept { return surface_pa_; }
+  [[nodiscard]] FailsafeAction failsafe_action() const noexcept { return fs_action_; }
+  [[nodiscard]] uint8_t failed_thrusters() const noexcept { return failed_mask_; }
 
  private:
   void read_sensors() noexcept;
   void estimate(double dt_s) noexcept;
   void enter_failsafe(double t_s, EventCode why, int32_t detail) noexcept;
+  /// Raise a failsafe with an action; the most severe action wins (disarm > surface > hold > warn).
+  void trigger(FailsafeAction a, EventCode why, int32_t detail) noexcept;
+  void supervise(double dt_s) noexcept;
+  void apply_failsafe_setpoint() noexcept;
   void mark(Task t) noexcept;
 
   LoopConfig cfg_;
   LoopDevices dev_;
   std::unique_ptr<ControllerSlot> controller_;
-  const control::Allocator& allocator_;
+  control::Allocator allocator_;
   SetpointSource& setpoints_;
   hal::Clock& stopwatch_;
   control::Estimator estimator_;
@@ -128,6 +161,19 @@ class Loop {
   control::Setpoint sp_{};
   control::ControlOutput out_{};
   control::AllocationResult alloc_{};
+
+  // Failsafe state.
+  FailsafeAction fs_action_ = FailsafeAction::kWarn;
+  bool fs_active_ = false;
+  control::Vec6 fs_hold_eta_ = control::Vec6::Zero();
+  bool leak_latched_ = false;
+  double imu_bad_s_ = 0.0, depth_bad_s_ = 0.0, nav_bad_s_ = 0.0, crash_s_ = 0.0;
+  uint32_t imu_same_ = 0, depth_same_ = 0;
+  std::array<double, 3> imu_prev_gyro_{};
+  double depth_prev_pa_ = 0.0;
+  bool imu_lost_ = false, depth_lost_ = false, nav_lost_ = false, depth_limit_ = false, crashed_ = false;
+  bool link_lost_ = false, link_surfacing_ = false;
+  uint8_t failed_mask_ = 0;
 
   LogRing<kLogCapacity> log_;
   EventLog<256> events_;

@@ -30,6 +30,8 @@ std::string scenario_text(const std::string& controller, const std::string& esti
          "\n";
 }
 
+const std::string kCrashWarn = "[failsafe]\ncrash = \"warn\"\n";
+
 struct Final {
   std::array<DofMetrics, 6> m;
   SimRun run;
@@ -76,7 +78,8 @@ TEST(LoopSim, PidLinearReachesTheReportSetpointTruth) {
 }
 
 TEST(LoopSim, PidModelBasedReachesTheReportSetpointTruth) {
-  expect_reached(run("pid_model_based.toml", "truth", "[1.0, 1.0, 2.0, 0.0, 0.0, 0.0]", 60.0), 0.02, 0.02,
+  // The report's law tips the vehicle 48° for > 2 s on this step (see report_pid_model_based.toml): crash → warn.
+  expect_reached(run("pid_model_based.toml", "truth", "[1.0, 1.0, 2.0, 0.0, 0.0, 0.0]", 60.0, kCrashWarn), 0.02, 0.02,
                  "pid_model_based truth");
 }
 
@@ -122,7 +125,7 @@ TEST(LoopSim, ReportRollSetpointInSensorsModeHoldsDepthAndAttitudeButNotXy) {
 // θ = −0.83 rad at t = 0.78 s, truth mode). A DVL loses bottom lock at that tilt, so in sensors mode dead
 // reckoning pauses and x/y end off; depth and attitude are still reached. Recorded as a finding, not hidden.
 TEST(LoopSim, ModelBasedPidReportStepInSensorsModeLosesDvlLockButHoldsDepthAndAttitude) {
-  const Final f = run("pid_model_based.toml", "sensors", "[1.0, 1.0, 2.0, 0.0, 0.0, 0.0]", 60.0);
+  const Final f = run("pid_model_based.toml", "sensors", "[1.0, 1.0, 2.0, 0.0, 0.0, 0.0]", 60.0, kCrashWarn);
   for (int d = 2; d < 6; ++d) EXPECT_LT(mean_abs_error(f.run, d, 2.0), 0.02) << "dof " << d;
   bool lost = false;
   for (const auto& e : f.run.events) lost = lost || e.code == EventCode::kNoXyPositionSource;
