@@ -16,6 +16,10 @@ function(rov_cli_test name)
 endfunction()
 
 set(design $<TARGET_FILE:rov-design>)
+if(CMAKE_CROSSCOMPILING_EMULATOR)
+  # Cross builds: run the target's rov-design under qemu (add_test only prefixes the emulator to targets).
+  set(design ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:rov-design>)
+endif()
 set(gains_out ${CMAKE_BINARY_DIR}/cli_lqr_gains.toml)
 rov_cli_test(lqr_report_json RC 0
              CMD ${design} lqr --controller firmware/config/lqr_report.toml --weight-n 110 --buoyancy-n 120
@@ -31,3 +35,60 @@ rov_cli_test(lqr_bad_weight RC 2 CMD ${design} lqr --controller firmware/config/
 rov_cli_test(lqr_missing_controller RC 2 CMD ${design} lqr ERR "--controller")
 rov_cli_test(lqr_not_a_controller RC 2 CMD ${design} lqr --controller firmware/config/bluerov2_heavy.toml
              ERR "lqr")
+
+# Static checks of the loop path (label cli):
+#   cli.no_alloc_symbols         nm on the objects of the loop-path translation units: no heap, no throw
+#   cli.no_alloc_symbols.canary  the same script on an object that allocates and throws must fail (the check
+#                                can fail)
+#   cli.step_instructions        instructions per control step under callgrind, against the budgets in
+#                                check_step_instructions.sh (docs/timing.md)
+
+# --- link check: the objects of the TUs called per control step -------------------------------------------
+# Object files are picked out of the existing libraries with generator expressions (no restructuring); the
+# expected count comes from the same file lists, so an object that goes missing fails the test instead of
+# silently shrinking the check.
+set(loop_control_srcs allocation/allocator.cpp lqr/lqr.cpp estimation/estimator.cpp)
+file(GLOB pid_srcs CONFIGURE_DEPENDS RELATIVE "${CMAKE_SOURCE_DIR}/control" "${CMAKE_SOURCE_DIR}/control/pid/*.cpp")
+file(GLOB loop_srcs CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/firmware/loop/*.cpp")
+list(APPEND loop_control_srcs ${pid_srcs})
+list(LENGTH loop_control_srcs n_control)
+list(LENGTH loop_srcs n_loop)
+math(EXPR n_expected "${n_control} + ${n_loop}")
+list(TRANSFORM loop_control_srcs REPLACE "\\." "\\\\.")
+list(JOIN loop_control_srcs "|" control_regex)
+set(control_objs "$<FILTER:$<TARGET_OBJECTS:rov_control>,INCLUDE,rov_control\\.dir/(${control_regex})\\.o$>")
+set(loop_objs "$<FILTER:$<TARGET_OBJECTS:rov_firmware>,INCLUDE,rov_firmware\\.dir/loop/[^/]+\\.cpp\\.o$>")
+add_test(NAME cli.no_alloc_symbols
+         COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/check_no_alloc_symbols.sh" "${CMAKE_NM}" ${n_expected}
+                 ${control_objs} ${loop_objs}
+         COMMAND_EXPAND_LISTS)
+set_tests_properties(cli.no_alloc_symbols PROPERTIES LABELS cli)
+
+# The canary: an object that calls operator new and throws; the script must exit 1 and name both.
+add_library(rov_alloc_canary OBJECT alloc_canary.cpp)
+target_link_libraries(rov_alloc_canary PRIVATE rov_root)
+add_test(NAME cli.no_alloc_symbols.canary
+         COMMAND bash -c [[out=$("$@")
+                          rc=$?
+                          printf '%s\nexit %d\n' "$out" $rc
+                          [ $rc -eq 1 ] && grep -q "FORBIDDEN.*operator new" <<<"$out" &&
+                          grep -q "FORBIDDEN.*__cxa_throw" <<<"$out"]]
+                 canary "${CMAKE_CURRENT_SOURCE_DIR}/check_no_alloc_symbols.sh" "${CMAKE_NM}" 1
+                 "$<TARGET_OBJECTS:rov_alloc_canary>"
+         COMMAND_EXPAND_LISTS)
+set_tests_properties(cli.no_alloc_symbols.canary PROPERTIES LABELS cli)
+
+# --- instruction budget under callgrind --------------------------------------------------------------------
+# Host builds only: valgrind runs host binaries (not aarch64 ones under qemu), the budgets are for optimised
+# code (RelWithDebInfo/Release) and valgrind does not run AddressSanitizer binaries.
+add_executable(rov-step-instructions step_instructions_main.cpp)
+target_link_libraries(rov-step-instructions PRIVATE rov_test_support rov_firmware)
+set_target_properties(rov-step-instructions PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
+if(NOT CMAKE_CROSSCOMPILING AND NOT ROV_SANITIZE AND CMAKE_BUILD_TYPE MATCHES "^(RelWithDebInfo|Release)$")
+  find_program(ROV_VALGRIND valgrind)
+  add_test(NAME cli.step_instructions
+           COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/check_step_instructions.sh" "${ROV_VALGRIND}"
+                   "$<TARGET_FILE:rov-step-instructions>")
+  # 77: valgrind is not installed.
+  set_tests_properties(cli.step_instructions PROPERTIES LABELS cli SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()
