@@ -38,8 +38,18 @@ void Plant::step() noexcept {
   // Thrust lag: exact discretisation of ḟ = (f_cmd − f)/T_c, then the wrench is held over the step.
   s_.thrust_n += lag_alpha_ * (thrust_cmd_n_ - s_.thrust_n);
   const control::Wrench tau = model_.T() * s_.thrust_n + tau_d_;
+  const double buoyancy_n = model_.params().buoyancy_n;
   const auto f = [&](const Vec6& eta, const Vec6& nu, Vec6& eta_dot, Vec6& nu_dot) {
-    const control::StateDerivative d = model_.derivative(eta, nu, tau, current_ned_);
+    control::Wrench t = tau;
+    if (hull_height_m_ > 0.0 && eta(2) < 0.5 * hull_height_m_) {
+      // Buoyancy lost above the surface acts downwards (NED +z) through the CB, expressed in body axes.
+      const double dry = std::clamp(0.5 - eta(2) / hull_height_m_, 0.0, 1.0);
+      const control::Vec3 f_body =
+          control::rotation_zyx(eta(3), eta(4), eta(5)).transpose() * control::Vec3(0.0, 0.0, dry * buoyancy_n);
+      t.head<3>() += f_body;
+      t.tail<3>() += model_.params().cb_m.cross(f_body);
+    }
+    const control::StateDerivative d = model_.derivative(eta, nu, t, current_ned_);
     eta_dot = d.eta_dot;
     nu_dot = d.nu_dot;
   };

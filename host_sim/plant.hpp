@@ -30,6 +30,9 @@ class Plant {
   void set_disturbance(const control::Wrench& tau_d) noexcept { tau_d_ = tau_d; }
   /// Change the truth vehicle (e.g. a buoyancy step) without resetting the state.
   void set_truth(const control::VehicleParams& truth) noexcept;
+  /// Free surface: the hull (this tall, centred on the CB) leaves the water above z = 0 and loses buoyancy in
+  /// proportion, so a positively buoyant vehicle floats at the surface instead of rising for ever. 0 = no surface.
+  void set_hull_height(double h_m) noexcept { hull_height_m_ = h_m; }
 
   /// One RK4 step of dt_s; thrust lag integrated exactly (first-order, zero-order hold on the command).
   void step() noexcept;
@@ -48,6 +51,7 @@ class Plant {
   control::Wrench tau_d_ = control::Wrench::Zero();
   control::Vec6 nu_dot_ = control::Vec6::Zero();
   double lag_alpha_ = 1.0;
+  double hull_height_m_ = 0.0;  ///< 0: unbounded water (the report's model); BlueROV2 Heavy hull 0.254 m
 };
 
 }  // namespace host_sim

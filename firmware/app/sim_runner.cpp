@@ -57,6 +57,7 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
 
   host_sim::World world(truth, sc.environment, 1.0 / sc.plant_rate_hz);
   world.plant().set_state(sc.eta0, sc.nu0);
+  world.plant().set_hull_height(sc.truth.free_surface_hull_m);
   host_sim::SimImu imu(world, sc.imu_noise, sc.seed * 31 + 2);
   host_sim::SimDepth depth(world, sc.depth_noise, sc.seed * 31 + 3);
   host_sim::SimDvl dvl(world, sc.dvl_noise, sc.seed * 31 + 4);

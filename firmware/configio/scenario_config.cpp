@@ -118,7 +118,7 @@ Scenario parse_scenario(const TomlDoc& d) {
   e.seed = s.seed * 7919 + 1;
 
   d.check_known("truth", {"weight_n", "buoyancy_n", "mass_scale", "added_mass_scale", "damping_scale", "inertia_scale",
-                          "thruster_time_constant_s"});
+                          "thruster_time_constant_s", "free_surface_hull_m"});
   auto& t = s.truth;
   t.weight_n = non_negative(d, "truth.weight_n", 0.0);
   t.buoyancy_n = non_negative(d, "truth.buoyancy_n", 0.0);
@@ -127,6 +127,8 @@ Scenario parse_scenario(const TomlDoc& d) {
   t.damping_scale = non_negative(d, "truth.damping_scale", 1.0);
   t.inertia_scale = positive(d, "truth.inertia_scale", 1.0);
   t.thruster_time_constant_s = d.number_or("truth.thruster_time_constant_s", -1.0);
+  t.free_surface_hull_m = non_negative(d, "truth.free_surface_hull_m", 0.0);
+  if (t.free_surface_hull_m > 5.0) d.fail("truth.free_surface_hull_m", "must be <= 5 m");
 
   d.check_known("sensors", {"dvl", "dvl_rate_hz", "dvl_noise_std_mps", "dvl_dropout_probability", "seafloor_depth_m", "dvl_max_tilt_deg",
                             "gyro_noise_std_radps", "gyro_bias_radps", "accel_noise_std_mps2", "depth_noise_std_pa"});

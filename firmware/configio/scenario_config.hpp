@@ -22,6 +22,7 @@ struct TruthOverrides {
   double weight_n = 0.0, buoyancy_n = 0.0;  ///< 0 = same as the vehicle file
   double mass_scale = 1.0, added_mass_scale = 1.0, damping_scale = 1.0, inertia_scale = 1.0;
   double thruster_time_constant_s = -1.0;   ///< < 0 = same as the vehicle file
+  double free_surface_hull_m = 0.0;         ///< > 0: the plant has a free surface at z = 0 (hull this tall)
 };
 
 /// A fault injected at t_s (issue "Failsafes, fault injection"). kind names a host_sim::Faults field or an action.
