@@ -158,6 +158,25 @@ TEST(LoopSim, SixtySecondMissionIsFasterThanOneSecondOfWallTime) {
   EXPECT_EQ(f.run.steps, 6000u);
 }
 
+TEST(LoopSim, RealtimeRunIsPacedToTheWallClockAndReportsJitter) {
+  const auto sc = scenario_from(scenario_text("lqr_report.toml", "truth", "[1.0, 2.0, 1.0, 0.0, 0.0, 0.0]", 3.0),
+                                "loop_sim_realtime");
+  SimOptions opt;
+  opt.realtime = true;
+  const SimRun r = run_scenario(sc, sc.controller_files[0], opt);
+  std::printf("[ figure ] --realtime 3 s: wall %.3f s, release jitter median %.1f us, p99 %.1f us, max %.1f us, "
+              "deadline misses %llu\n",
+              r.wall_time_s, r.jitter.quantile_us(0.5), r.jitter.quantile_us(0.99), r.jitter.max_us(),
+              static_cast<unsigned long long>(r.deadline_misses));
+  EXPECT_GT(r.wall_time_s, 2.95);  // paced: cannot finish early
+  EXPECT_LT(r.wall_time_s, 4.0);
+  EXPECT_EQ(r.jitter.count(), 300u);
+  EXPECT_GE(r.jitter.min_us(), 0.0);  // never released before its deadline
+  const std::string js = summary_json(r);
+  EXPECT_NE(js.find("\"jitter_us\""), std::string::npos);
+  EXPECT_NE(js.find("\"realtime\":true"), std::string::npos);
+}
+
 TEST(LoopSim, NoXyControlWithoutAPositionSourceAndItIsLogged) {
   const Final f = run("lqi_default.toml", "sensors", "[2.0, 2.0, 1.0, 0.0, 0.0, 0.0]", 20.0, "[sensors]\ndvl = false\n");
   bool logged = false;
