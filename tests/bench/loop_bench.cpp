@@ -75,7 +75,7 @@ struct LinearCore {
     x = Vec::Zero(18);
   }
   void step(double t) {
-    for (int i = 0; i < 18; ++i) x(i) = 0.1 * std::sin(t + i);
+    for (int i = 0; i < 18; ++i) x(i) = 0.01 * i + t;  // cheap, so the matrix work dominates
     tau = trim - k * x;
     u = a * tau;
     const double peak = u.cwiseAbs().maxCoeff();
@@ -92,7 +92,7 @@ void BM_LqiAllocateCore_FixedSize(benchmark::State& state) {
     Vec6 tau;
     Vec8 u;
     void step(double t) {
-      for (int i = 0; i < 18; ++i) x(i) = 0.1 * std::sin(t + i);
+      for (int i = 0; i < 18; ++i) x(i) = 0.01 * i + t;  // cheap, so the matrix work dominates
       tau = trim - k * x;
       u = a * tau;
       const double peak = u.cwiseAbs().maxCoeff();
@@ -101,7 +101,7 @@ void BM_LqiAllocateCore_FixedSize(benchmark::State& state) {
   } c;
   double t = 0;
   for (auto _ : state) {
-    c.step(t += 1e-3);
+    c.step(t = t > 1.0 ? 0.0 : t + 1e-3);
     benchmark::DoNotOptimize(c.u);
   }
 }
@@ -111,7 +111,7 @@ void BM_LqiAllocateCore_DynamicSize(benchmark::State& state) {
   LinearCore<Eigen::MatrixXd, Eigen::VectorXd> c;
   double t = 0;
   for (auto _ : state) {
-    c.step(t += 1e-3);
+    c.step(t = t > 1.0 ? 0.0 : t + 1e-3);
     benchmark::DoNotOptimize(c.u.data());
   }
 }
