@@ -24,8 +24,10 @@ target_link_libraries(rov_test_support INTERFACE rov_root)
 # Set by the cross presets (tests run under qemu user-mode): wall-clock budget tests skip themselves when defined
 # (instruction counts and results are unaffected by emulation, time is not). See docs/cross-compiling.md.
 option(ROV_UNDER_EMULATION "Test binaries run under an emulator (qemu): skip measured-time tests" OFF)
+set(ROV_TEST_ENV)
 if(ROV_UNDER_EMULATION)
   target_compile_definitions(rov_test_support INTERFACE ROV_UNDER_EMULATION=1)
+  set(ROV_TEST_ENV ENVIRONMENT ROV_UNDER_EMULATION=1)  # also for a plain `ctest` without the test preset
 endif()
 
 function(rov_test_folder folder)
@@ -42,7 +44,7 @@ function(rov_test_folder folder)
   endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY "${CMAKE_SOURCE_DIR}"
-                       PROPERTIES LABELS ${folder} DISCOVERY_TIMEOUT 120)
+                       PROPERTIES LABELS ${folder} ${ROV_TEST_ENV} DISCOVERY_TIMEOUT 120)
 endfunction()
 
 rov_test_folder(control LINK rov_control)

@@ -76,7 +76,7 @@ TEST(DroneCanFloat16, DecodeExactForAllPatterns) {
       ASSERT_EQ(static_cast<double>(f), ref) << "pattern " << h;
       ASSERT_EQ(std::signbit(f), std::signbit(ref)) << h;  // ±0 kept apart
     }
-#if defined(__FLT16_MAX__)
+#if defined(__FLT16_MAX__) && !defined(__aarch64__) && !defined(__arm__)  // GCC 12: no C++ _Float16 on Arm
     const uint16_t hv = static_cast<uint16_t>(h);
     _Float16 hf;
     std::memcpy(&hf, &hv, 2);
@@ -112,7 +112,7 @@ TEST(DroneCanFloat16, EncodeRoundsToNearestEven) {
   EXPECT_EQ(dc::float_to_half_saturated(1e6f), 0x7BFF);
   EXPECT_EQ(dc::float_to_half_saturated(-1e6f), 0xFBFF);
   EXPECT_EQ(dc::float_to_half_saturated(INFINITY), 0x7C00);
-#if defined(__FLT16_MAX__)
+#if defined(__FLT16_MAX__) && !defined(__aarch64__) && !defined(__arm__)  // GCC 12: no C++ _Float16 on Arm
   std::mt19937 rng(7);
   std::uniform_int_distribution<uint32_t> bits;
   for (int i = 0; i < 200000; ++i) {

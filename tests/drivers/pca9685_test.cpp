@@ -270,7 +270,12 @@ class CheckingOutput final : public hal::ThrusterOutput {
 }
 
 TEST(EscPwmDeathTest, SignalPutsEveryChannelToNeutralThenTerminates) {
+#ifdef ROV_UNDER_EMULATION
+  // qemu-user cannot re-exec a foreign binary, which the threadsafe style does.
+  GTEST_FLAG_SET(death_test_style, "fast");
+#else
   GTEST_FLAG_SET(death_test_style, "threadsafe");
+#endif
   EXPECT_EXIT(arm_drive_and_signal(), ::testing::KilledBySignal(SIGTERM), "ALL-CHANNELS-NEUTRAL");
 }
 

@@ -143,8 +143,10 @@ TEST(I2cDevErrors, MissingNodeAndNonI2cNode) {
   EXPECT_EQ(missing.open(), Status::kNoDevice);
   std::array<uint8_t, 1> b{};
   EXPECT_EQ(missing.write_read(0x40, b, {}), Status::kNotReady);
+#ifndef ROV_UNDER_EMULATION  // qemu-user answers the I2C ioctls it does not translate with ENOSYS, not ENOTTY
   platform::I2cDev null_dev({"/dev/null", 2, 20, false});  // real ioctl: ENOTTY
   EXPECT_EQ(null_dev.open(), Status::kNoDevice);
+#endif
   EXPECT_EQ(platform::i2c_errno_status(EREMOTEIO), Status::kNack);
   EXPECT_EQ(platform::i2c_errno_status(ETIMEDOUT), Status::kTimeout);
   EXPECT_EQ(platform::i2c_errno_status(EAGAIN), Status::kBusError);

@@ -88,8 +88,10 @@ TEST(SpiDev, ConfiguresReadsBackAndRunsTheImuDriver) {
   spi_k = nullptr;
   platform::SpiDev missing({"/dev/spidev-none", 0, 8, 1'000'000});
   EXPECT_EQ(missing.open(), Status::kNoDevice);
+#ifndef ROV_UNDER_EMULATION  // qemu-user answers the SPI ioctls it does not translate with ENOSYS, not ENOTTY
   platform::SpiDev not_spi({"/dev/null", 0, 8, 1'000'000});  // real ioctl on /dev/null: ENOTTY
   EXPECT_EQ(not_spi.open(), Status::kNoDevice);
+#endif
 }
 
 struct GpioKernel {

@@ -187,6 +187,9 @@ TEST(SimDevices, BadDevicesValueIsRefused) {
   // The executable, when built: exit status 2 and the message.
   const std::string exe = std::string(ROV_BINARY_DIR) + "/bin/rov-sim";
   if (!std::filesystem::exists(exe)) GTEST_SKIP() << exe << " not built";
+#ifdef ROV_UNDER_EMULATION
+  GTEST_SKIP() << "under emulation: std::system cannot start the target's rov-sim (no binfmt for qemu)";
+#endif
   const std::string cmd =
       exe + " --scenario " + src("host_sim/scenarios/report_lqr.toml") +
       " --out /tmp/devices_test_out --no-plots -q --devices bogus 2>/tmp/devices_test_err.txt";
