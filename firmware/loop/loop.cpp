@@ -134,11 +134,6 @@ void Loop::estimate(double dt_s) noexcept {
   state_ = estimator_.update(imu, depth, dvl, dt_s, est_state_);
 }
 
-void Loop::enter_failsafe(double t_s, EventCode why, int32_t detail) noexcept {
-  (void)t_s;
-  trigger(FailsafeAction::kDisarm, why, detail);
-}
-
 void Loop::trigger(FailsafeAction a, EventCode why, int32_t detail) noexcept {
   events_.add(t_s_, why, detail, static_cast<double>(static_cast<int>(a)));
   if (a == FailsafeAction::kWarn) return;
@@ -333,7 +328,7 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
   // Loop supervisor: N consecutive deadline misses → neutral (watchdog).
   if ((mode_ == Mode::kArmed || (mode_ == Mode::kFailsafe && fs_action_ != FailsafeAction::kDisarm)) &&
       consecutive_misses >= cfg_.overrun_limit)
-    enter_failsafe(t_s_, EventCode::kOverrunSupervisor, static_cast<int32_t>(consecutive_misses));
+    trigger(FailsafeAction::kDisarm, EventCode::kOverrunSupervisor, static_cast<int32_t>(consecutive_misses));
 
   out_ = control::ControlOutput{};
   const bool flying = mode_ == Mode::kArmed || (mode_ == Mode::kFailsafe && fs_action_ != FailsafeAction::kDisarm &&

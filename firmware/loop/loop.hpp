@@ -117,7 +117,6 @@ class Loop {
  private:
   void read_sensors() noexcept;
   void estimate(double dt_s) noexcept;
-  void enter_failsafe(double t_s, EventCode why, int32_t detail) noexcept;
   /// Raise a failsafe with an action; the most severe action wins (disarm > surface > hold > warn).
   void trigger(FailsafeAction a, EventCode why, int32_t detail) noexcept;
   void supervise(double dt_s) noexcept;
