@@ -6,8 +6,10 @@
 /// 1. Han's discrete time-optimal synthesis ("fhan") for a double integrator with |a| ≤ a_max, plus a
 ///    velocity clamp: reaches the target in the least number of steps without chattering, from any
 ///    reference state, so a new target mid-move simply replaces the old one (position and velocity stay
-///    continuous). The axes are synchronised: every axis' limits are time-scaled (v·c, a·c², c ≤ 1) so that
-///    all of them arrive together with the slowest one (exact for moves that start at rest).
+///    continuous). The axes are synchronised: from rest they share one normalised profile (an exact straight
+///    line in η); on a replan while moving each axis is time-scaled (v·c, a·c², c ≤ 1) to arrive with the
+///    slowest. Axes that share thrusters (x y ψ: horizontal, z φ θ: vertical) are slowed together when their
+///    demands add up to more than one axis' capacity.
 /// 2. A moving average over T_s = 2 a_max / j_max (the same for all axes) of stage 1: a box filter turns the
 ///    bang-bang acceleration into trapezoids, so the output's acceleration is continuous, |jerk| ≤ j_max,
 ///    |a| ≤ a_max and |v| ≤ v_max still hold, and a monotone move stays monotone (no overshoot, positive
