@@ -12,7 +12,7 @@ LqrCore::LqrCore(const LqrGains& gains, const VehicleParams& nominal) noexcept
 bool LqrCore::error_state(const Setpoint& sp, const ControlInput& in, Vec12& dx) noexcept {
   const VehicleState& st = in.state;
   if (gains_.count == 0 || !st.health.attitude_valid || !st.eta.allFinite() || !st.nu.allFinite() ||
-      !sp.eta_d.allFinite() || !sp.nu_d.allFinite())
+      !sp.eta_d.allFinite() || !sp.nu_d.allFinite() || !sp.nu_dot_d.allFinite())
     return false;
   if (!(sp.eta_d == cached_eta_d_)) {
     // Set-points change rarely: trim, heading rotation and design point only when they do.
@@ -45,6 +45,13 @@ bool LqrCore::error_state(const Setpoint& sp, const ControlInput& in, Vec12& dx)
   return true;
 }
 
+Wrench LqrCore::feed_forward(const Setpoint& sp) const noexcept {
+  if (sp.nu_d.isZero(0.0) && sp.nu_dot_d.isZero(0.0)) return Wrench::Zero();
+  // Inverse dynamics along the reference (no current: the integral and feedback take what the model misses).
+  return model_.M() * sp.nu_dot_d + coriolis_force(model_.M_rb(), sp.nu_d) + coriolis_force(model_.M_a(), sp.nu_d) +
+         model_.damping_force(sp.nu_d);
+}
+
 ControlOutput Lqr::step(const Setpoint& sp, const ControlInput& in) noexcept {
   ControlOutput out;
   Vec12 dx;
@@ -52,7 +59,7 @@ ControlOutput Lqr::step(const Setpoint& sp, const ControlInput& in) noexcept {
     out.valid = false;
     return out;
   }
-  out.tau = trim_ - gains_.points[static_cast<std::size_t>(active_)].k * dx;
+  out.tau = trim_ + feed_forward(sp) - gains_.points[static_cast<std::size_t>(active_)].k * dx;
   return out;
 }
 
@@ -80,7 +87,7 @@ ControlOutput Lqi::step(const Setpoint& sp, const ControlInput& in) noexcept {
   if (!in.state.health.xy_valid) xi_.head<2>().setZero();
   if (!in.state.health.depth_valid) xi_(2) = 0.0;
   const Mat6x18& k = gains_.points[static_cast<std::size_t>(active_)].k_lqi;
-  out.tau = trim_ - k.leftCols<12>() * dx - k.rightCols<6>() * xi_;
+  out.tau = trim_ + feed_forward(sp) - k.leftCols<12>() * dx - k.rightCols<6>() * xi_;
   return out;
 }
 
