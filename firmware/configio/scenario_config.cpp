@@ -10,11 +10,14 @@ namespace fs = std::filesystem;
 
 std::string resolve_path(const std::string& path, const std::string& relative_to_file) {
   if (path.empty()) return path;
+  // error_code overloads: a name the OS refuses (ENAMETOOLONG, EACCES, ...) counts as not found here, so the
+  // caller's error names the key instead of a std::filesystem_error escaping the loader.
+  std::error_code ec;
   const fs::path p(path);
-  if (p.is_absolute() || fs::exists(p)) return path;
-  fs::path dir = fs::absolute(fs::path(relative_to_file)).parent_path();
+  if (p.is_absolute() || fs::exists(p, ec)) return path;
+  fs::path dir = fs::absolute(fs::path(relative_to_file), ec).parent_path();
   for (int i = 0; i < 8 && !dir.empty(); ++i) {
-    if (fs::exists(dir / p)) return (dir / p).lexically_normal().string();
+    if (fs::exists(dir / p, ec)) return (dir / p).lexically_normal().string();
     if (dir == dir.parent_path()) break;
     dir = dir.parent_path();
   }
@@ -37,7 +40,8 @@ double non_negative(const TomlDoc& d, const std::string& key, double fallback) {
 }
 std::string existing(const TomlDoc& d, const std::string& key, const std::string& path) {
   const std::string r = resolve_path(path, d.file());
-  if (!fs::exists(r)) d.fail(key, "file not found (paths are relative to the working directory or the repo)");
+  std::error_code ec;
+  if (!fs::exists(r, ec)) d.fail(key, "file not found (paths are relative to the working directory or the repo)");
   return r;
 }
 }  // namespace
