@@ -12,6 +12,7 @@
 #include "firmware/app/controller_factory.hpp"
 #include "firmware/app/metrics.hpp"
 #include "firmware/configio/vehicle_config.hpp"
+#include "firmware/link/topside.hpp"
 #include "firmware/loop/loop.hpp"
 #include "firmware/loop/scheduler.hpp"
 #include "firmware/util/alloc_counter.hpp"
@@ -92,12 +93,29 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   if (has_link) dev.heartbeat_ns = &heartbeat_ns;
 
   host_sim::SimClock clock(world, opt.realtime);
+  // A real topside instead (--command-port): heartbeat, arming and set-points come from the UDP channel.
+  std::unique_ptr<link::OffsetClock> link_clock;
+  std::unique_ptr<link::Topside> topside;
+  if (opt.command_port >= 0) {
+    if (!opt.realtime)
+      throw config::ConfigError("--command-port " + std::to_string(opt.command_port) +
+                                ": needs --realtime (a topside talks in wall-clock time)");
+    if (opt.command_port > 65535)
+      throw config::ConfigError("--command-port " + std::to_string(opt.command_port) + ": must be in 0…65535");
+    link::TopsideConfig tc;
+    tc.channel.bind_address = opt.command_bind;
+    tc.channel.port = static_cast<uint16_t>(opt.command_port);
+    link_clock = std::make_unique<link::OffsetClock>(clock, 0);
+    topside = std::make_unique<link::Topside>(tc, *link_clock, &setpoints);
+    dev.heartbeat_ns = topside->heartbeat_ns();
+  }
   DeviceBackend backend(opt.devices, sc, world, clock, truth);  // ideal: the Sim* devices above stay
   backend.wire(dev);
   platform::linux_os::LinuxClock stopwatch;
   const auto period_ns = static_cast<int64_t>(std::llround(1e9 / sc.rate_hz));
   Scheduler sched(clock, stopwatch, period_ns);
-  auto loop = std::make_unique<Loop>(cfg, dev, std::move(ctl.slot), allocator, setpoints, stopwatch);
+  SetpointSource& source = topside ? topside->setpoints() : static_cast<SetpointSource&>(setpoints);
+  auto loop = std::make_unique<Loop>(cfg, dev, std::move(ctl.slot), allocator, source, stopwatch);
 
   SimRun run;
   run.scenario = sc.name;
@@ -122,13 +140,19 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   alloc::reset();
   sched.start();
   const int64_t t0 = clock.now_ns();
+  if (topside) {
+    link_clock->set_origin_ns(t0);
+    topside->start();
+    if (opt.on_command_port) opt.on_command_port(topside->port());
+  }
   for (uint64_t k = 0; k < steps; ++k) {
     const int64_t t = sched.wait_next();
     const double t_s = static_cast<double>(t - t0) * 1e-9;
     while (next_fault < faults.size() && faults[next_fault].t_s <= t_s)
       apply_fault(faults[next_fault++], world, truth, link_up);
     if (link_up) heartbeat_ns.store(t - t0, std::memory_order_relaxed);
-    if (!arm_sent && t_s >= sc.arm_at_s) {
+    if (topside) topside->before_step(*loop);
+    else if (!arm_sent && t_s >= sc.arm_at_s) {
       loop->request_arm();
       arm_sent = loop->mode() != Mode::kDisarmed || loop->estimator_ready();
     }
@@ -137,6 +161,7 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
     loop->step(t - t0, sched.consecutive_misses());
     alloc::set_counting(false);
     sched.end_step();
+    if (topside) topside->after_step(*loop, t_s);
     LogRecord r;
     while (loop->log().pop(r)) {
       r.eta_true = world.plant().state().eta;
@@ -145,6 +170,7 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
     }
   }
   loop->shutdown();
+  if (topside) topside->stop();
   run.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   run.heap_allocations_after_start = alloc::count();
   run.step_time = sched.step_time();

@@ -1,6 +1,8 @@
 #pragma once
 /// Host-in-the-loop runs: the firmware loop (the same Loop, Scheduler, estimator, controllers and allocation as on
 /// the vehicle) against the nonlinear plant behind the host HAL backend.
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -16,6 +18,12 @@ struct SimOptions {
   bool realtime = false;  ///< pace to the wall clock through the same scheduler as on the vehicle
   double duration_s = -1.0;  ///< < 0: the scenario's
   SimDevices devices = SimDevices::kIdeal;  ///< device implementations behind the loop (device_backends.hpp)
+  /// Topside command channel (docs/command-channel.md): < 0 off (a simulated topside heartbeats instead, for
+  /// link_loss faults); 0 an ephemeral port; needs realtime (the channel stamps heartbeats on the wall clock).
+  int command_port = -1;
+  std::string command_bind = "127.0.0.1";
+  /// Called once the channel is bound, with its port (rov-sim prints it).
+  std::function<void(uint16_t port)> on_command_port;
 };
 
 struct SimRun {

@@ -24,6 +24,10 @@ int main(int argc, char** argv) {
   app.add_option("--duration", opt.duration_s,
                  "stop after this many seconds (default: until SIGINT/SIGTERM)");
   app.add_option("--rate-hz", opt.rate_hz, "control rate (default 100 Hz)");
+  app.add_option("--command-port", opt.command_port,
+                 "serve the topside UDP command channel on this port (heartbeat/arm/disarm/setpoint/mode, "
+                 "docs/command-channel.md; default off)");
+  app.add_option("--command-bind", opt.command_bind, "command channel bind address (default 127.0.0.1)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

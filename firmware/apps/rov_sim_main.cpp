@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
   bool realtime = false, no_plots = false, json = false, quiet = false;
   double duration = -1.0;
   std::string devices = "ideal";
+  int command_port = -1;
+  std::string command_bind = "127.0.0.1";
   app.add_option("--scenario", scenario_file, "scenario TOML (host_sim/scenarios/*.toml)")->required();
   app.add_option("--vehicle", vehicle, "vehicle TOML (overrides the scenario's)");
   app.add_option("--controller", controller, "controller TOML (overrides the scenario's)");
@@ -34,6 +36,11 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration, "simulated seconds (overrides the scenario's)")->check(CLI::Range(0.01, 86400.0));
   app.add_option("--devices", devices, "device implementations: ideal (sim devices), chips (real drivers on "
                  "register-level fakes), can (DroneCAN ESC driver over an in-memory CAN bus)");
+  app.add_option("--command-port", command_port,
+                 "serve the topside UDP command channel on this port (0 = ephemeral; needs --realtime): "
+                 "heartbeat, arm/disarm, set-points and modes come from it (docs/command-channel.md)")
+      ->check(CLI::Range(0, 65535));
+  app.add_option("--command-bind", command_bind, "command channel bind address (default 127.0.0.1)");
   app.add_flag("--realtime", realtime, "pace the loop to the wall clock (same scheduler as on the vehicle)");
   app.add_flag("--no-plots", no_plots, "do not write PNG plots");
   app.add_flag("--json", json, "print summary.json to stdout instead of the table");
@@ -62,6 +69,12 @@ int main(int argc, char** argv) {
     opt.realtime = realtime;
     opt.duration_s = duration;
     opt.devices = firmware::parse_sim_devices(devices);
+    opt.command_port = command_port;
+    opt.command_bind = command_bind;
+    opt.on_command_port = [&](uint16_t port) {
+      // One line on stderr (stdout may be --json), flushed: scripts wait for it before talking to the channel.
+      std::cerr << "rov-sim: command channel on " << command_bind << ":" << port << std::endl;
+    };
     const bool variants = sc.controller_files.size() > 1;
     int rc = 0;
     for (const auto& cf : sc.controller_files) {

@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <csignal>
+#include <exception>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -14,6 +15,7 @@
 #include "firmware/app/controller_factory.hpp"
 #include "firmware/configio/hardware_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
+#include "firmware/link/topside.hpp"
 #include "firmware/loop/loop.hpp"
 #include "firmware/loop/scheduler.hpp"
 #include "firmware/util/json.hpp"
@@ -150,6 +152,8 @@ int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
   control::VehicleParams vehicle;
   BuiltController ctl;
   try {
+    if (opt.command_port > 65535)
+      throw config::ConfigError("--command-port = " + std::to_string(opt.command_port) + ": must be in 0…65535");
     if (!(opt.rate_hz >= 1.0 && opt.rate_hz <= 2000.0))
       throw config::ConfigError("--rate-hz = " + std::to_string(opt.rate_hz) + ": must be in 1…2000");
     if (opt.check_rt) {
@@ -202,15 +206,26 @@ int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
     err << "rov-fw: running disarmed: required device(s) missing: " << missing_required << "\n";
 
   const control::Allocator allocator(vehicle);
-  TimelineSetpoints setpoints;  // none: hold the pose at arming (topside set-points come later)
+  TimelineSetpoints setpoints;  // none: hold the pose at arming, unless a topside sends set-points
   LoopConfig cfg;
   cfg.rate_hz = opt.rate_hz;
   cfg.estimator = EstimatorMode::kSensors;
   cfg.fluid_density_kgm3 = vehicle.fluid_density_kgm3;
-  const LoopDevices dev = devices.loop_devices();
+  LoopDevices dev = devices.loop_devices();
+  // The topside: heartbeat (link-loss failsafe), arming and set-points over UDP.
+  link::OffsetClock link_clock(clock, 0);
+  std::unique_ptr<link::Topside> topside;
+  if (opt.command_port >= 0) {
+    link::TopsideConfig tc;
+    tc.channel.bind_address = opt.command_bind;
+    tc.channel.port = static_cast<uint16_t>(opt.command_port);
+    topside = std::make_unique<link::Topside>(tc, link_clock, &setpoints);
+    dev.heartbeat_ns = topside->heartbeat_ns();
+  }
   const auto period_ns = static_cast<int64_t>(std::llround(1e9 / opt.rate_hz));
   Scheduler sched(clock, clock, period_ns);
-  auto loop = std::make_unique<Loop>(cfg, dev, std::move(ctl.slot), allocator, setpoints, clock);
+  SetpointSource& source = topside ? topside->setpoints() : static_cast<SetpointSource&>(setpoints);
+  auto loop = std::make_unique<Loop>(cfg, dev, std::move(ctl.slot), allocator, source, clock);
 
   install_stop_handlers();
   const uint64_t steps =
@@ -220,15 +235,30 @@ int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
   std::size_t events_printed = 0;
   sched.start();
   const int64_t t0 = clock.now_ns();
+  if (topside) {
+    link_clock.set_origin_ns(t0);
+    try {
+      topside->start();
+    } catch (const std::exception& e) {
+      err << "rov-fw: " << e.what() << "\n";
+      loop->shutdown();
+      restore_stop_handlers();
+      drivers::install_neutral_on_signal(nullptr);
+      return 1;
+    }
+    out << "command channel on " << opt.command_bind << ":" << topside->port() << "\n";
+  }
   for (uint64_t k = 0; k < steps && g_stop == 0; ++k) {
     const int64_t t = sched.wait_next();
     if (arm_pending && loop->estimator_ready()) {
       loop->request_arm();
       arm_pending = false;
     }
+    if (topside) topside->before_step(*loop);
     sched.begin_step();
     loop->step(t - t0, sched.consecutive_misses());
     sched.end_step();
+    if (topside) topside->after_step(*loop, static_cast<double>(t - t0) * 1e-9);
     LogRecord r;
     while (loop->log().pop(r)) {
     }
@@ -243,6 +273,7 @@ int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
     }
   }
   loop->shutdown();
+  if (topside) topside->stop();
   restore_stop_handlers();
   drivers::install_neutral_on_signal(nullptr);
   char buf[200];

@@ -15,6 +15,10 @@ struct FwOptions {
   double duration_s = -1.0;  ///< < 0: until SIGINT/SIGTERM
   double check_rt_s = 10.0;  ///< length of the --check-rt measurement
   double rate_hz = 100.0;
+  /// Topside UDP command channel (docs/command-channel.md): < 0 off; heartbeat (link-loss failsafe),
+  /// arm/disarm, set-points and modes come from it.
+  int command_port = -1;
+  std::string command_bind = "127.0.0.1";
 };
 
 /// Exit status: 0 clean stop, 1 runtime failure (no thrusters; --arm with a required device missing),

@@ -92,3 +92,16 @@ if(NOT CMAKE_CROSSCOMPILING AND NOT ROV_SANITIZE AND CMAKE_BUILD_TYPE MATCHES "^
   # 77: valgrind is not installed.
   set_tests_properties(cli.step_instructions PROPERTIES LABELS cli SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()
+
+# --- topside links end to end (real time, loopback) ---------------------------------------------------------
+# cli.command_channel_e2e: rov-sim --realtime --command-port 0 with a Python topside: heartbeat, arm, set-point,
+# then silence → link-loss hold, then surface (about 13 s).
+if(NOT CMAKE_CROSSCOMPILING)
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME cli.command_channel_e2e
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/command_channel_e2e.py $<TARGET_FILE:rov-sim>
+                     ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/cli_command_channel_e2e)
+    set_tests_properties(cli.command_channel_e2e PROPERTIES LABELS "cli;realtime" TIMEOUT 60)
+  endif()
+endif()
