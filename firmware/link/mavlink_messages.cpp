@@ -1,0 +1,325 @@
+#include "firmware/link/mavlink_messages.hpp"
+
+#include <cstring>
+
+namespace firmware::link::mav {
+
+namespace {
+
+// Little-endian put/get by shifts (independent of the host's byte order); floats via their bit pattern.
+struct W {
+  uint8_t* p;
+  std::size_t k = 0;
+  void u8(uint8_t v) { p[k++] = v; }
+  void i8(int8_t v) { u8(static_cast<uint8_t>(v)); }
+  void u16(uint16_t v) {
+    u8(static_cast<uint8_t>(v));
+    u8(static_cast<uint8_t>(v >> 8));
+  }
+  void i16(int16_t v) { u16(static_cast<uint16_t>(v)); }
+  void u32(uint32_t v) {
+    u16(static_cast<uint16_t>(v));
+    u16(static_cast<uint16_t>(v >> 16));
+  }
+  void i32(int32_t v) { u32(static_cast<uint32_t>(v)); }
+  void f32(float v) {
+    uint32_t b;
+    std::memcpy(&b, &v, 4);
+    u32(b);
+  }
+};
+
+struct R {
+  const uint8_t* p;
+  std::size_t k = 0;
+  uint8_t u8() { return p[k++]; }
+  int8_t i8() { return static_cast<int8_t>(u8()); }
+  uint16_t u16() {
+    const uint16_t lo = u8();
+    return static_cast<uint16_t>(lo | static_cast<uint16_t>(u8()) << 8);
+  }
+  int16_t i16() { return static_cast<int16_t>(u16()); }
+  uint32_t u32() {
+    const uint32_t lo = u16();
+    return lo | static_cast<uint32_t>(u16()) << 16;
+  }
+  int32_t i32() { return static_cast<int32_t>(u32()); }
+  float f32() {
+    const uint32_t b = u32();
+    float v;
+    std::memcpy(&v, &b, 4);
+    return v;
+  }
+};
+
+}  // namespace
+
+std::size_t encode(const Heartbeat& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u32(m.custom_mode);
+  w.u8(m.type);
+  w.u8(m.autopilot);
+  w.u8(m.base_mode);
+  w.u8(m.system_status);
+  w.u8(m.mavlink_version);
+  return w.k;
+}
+void decode(const Frame& f, Heartbeat& m) noexcept {
+  R r{f.payload.data()};
+  m.custom_mode = r.u32();
+  m.type = r.u8();
+  m.autopilot = r.u8();
+  m.base_mode = r.u8();
+  m.system_status = r.u8();
+  m.mavlink_version = r.u8();
+}
+
+std::size_t encode(const SysStatus& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u32(m.sensors_present);
+  w.u32(m.sensors_enabled);
+  w.u32(m.sensors_health);
+  w.u16(m.load);
+  w.u16(m.voltage_battery);
+  w.i16(m.current_battery);
+  w.u16(m.drop_rate_comm);
+  w.u16(m.errors_comm);
+  for (uint16_t e : m.errors_count) w.u16(e);
+  w.i8(m.battery_remaining);
+  w.u32(m.sensors_present_extended);
+  w.u32(m.sensors_enabled_extended);
+  w.u32(m.sensors_health_extended);
+  return w.k;
+}
+void decode(const Frame& f, SysStatus& m) noexcept {
+  R r{f.payload.data()};
+  m.sensors_present = r.u32();
+  m.sensors_enabled = r.u32();
+  m.sensors_health = r.u32();
+  m.load = r.u16();
+  m.voltage_battery = r.u16();
+  m.current_battery = r.i16();
+  m.drop_rate_comm = r.u16();
+  m.errors_comm = r.u16();
+  for (uint16_t& e : m.errors_count) e = r.u16();
+  m.battery_remaining = r.i8();
+  m.sensors_present_extended = r.u32();
+  m.sensors_enabled_extended = r.u32();
+  m.sensors_health_extended = r.u32();
+}
+
+std::size_t encode(const ScaledPressure& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u32(m.time_boot_ms);
+  w.f32(m.press_abs_hpa);
+  w.f32(m.press_diff_hpa);
+  w.i16(m.temperature_cdegc);
+  w.i16(m.temperature_press_diff_cdegc);
+  return w.k;
+}
+void decode(const Frame& f, ScaledPressure& m) noexcept {
+  R r{f.payload.data()};
+  m.time_boot_ms = r.u32();
+  m.press_abs_hpa = r.f32();
+  m.press_diff_hpa = r.f32();
+  m.temperature_cdegc = r.i16();
+  m.temperature_press_diff_cdegc = r.i16();
+}
+
+std::size_t encode(const Attitude& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u32(m.time_boot_ms);
+  w.f32(m.roll_rad);
+  w.f32(m.pitch_rad);
+  w.f32(m.yaw_rad);
+  w.f32(m.rollspeed_radps);
+  w.f32(m.pitchspeed_radps);
+  w.f32(m.yawspeed_radps);
+  return w.k;
+}
+void decode(const Frame& f, Attitude& m) noexcept {
+  R r{f.payload.data()};
+  m.time_boot_ms = r.u32();
+  m.roll_rad = r.f32();
+  m.pitch_rad = r.f32();
+  m.yaw_rad = r.f32();
+  m.rollspeed_radps = r.f32();
+  m.pitchspeed_radps = r.f32();
+  m.yawspeed_radps = r.f32();
+}
+
+std::size_t encode(const LocalPositionNed& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u32(m.time_boot_ms);
+  w.f32(m.x_m);
+  w.f32(m.y_m);
+  w.f32(m.z_m);
+  w.f32(m.vx_mps);
+  w.f32(m.vy_mps);
+  w.f32(m.vz_mps);
+  return w.k;
+}
+void decode(const Frame& f, LocalPositionNed& m) noexcept {
+  R r{f.payload.data()};
+  m.time_boot_ms = r.u32();
+  m.x_m = r.f32();
+  m.y_m = r.f32();
+  m.z_m = r.f32();
+  m.vx_mps = r.f32();
+  m.vy_mps = r.f32();
+  m.vz_mps = r.f32();
+}
+
+std::size_t encode(const ServoOutputRaw& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u32(m.time_usec);
+  for (std::size_t i = 0; i < 8; ++i) w.u16(m.servo_us[i]);
+  w.u8(m.port);
+  for (std::size_t i = 8; i < 16; ++i) w.u16(m.servo_us[i]);
+  return w.k;
+}
+void decode(const Frame& f, ServoOutputRaw& m) noexcept {
+  R r{f.payload.data()};
+  m.time_usec = r.u32();
+  for (std::size_t i = 0; i < 8; ++i) m.servo_us[i] = r.u16();
+  m.port = r.u8();
+  for (std::size_t i = 8; i < 16; ++i) m.servo_us[i] = r.u16();
+}
+
+std::size_t encode(const ManualControl& m, uint8_t* p) noexcept {
+  W w{p};
+  w.i16(m.x);
+  w.i16(m.y);
+  w.i16(m.z);
+  w.i16(m.r);
+  w.u16(m.buttons);
+  w.u8(m.target);
+  w.u16(m.buttons2);
+  w.u8(m.enabled_extensions);
+  w.i16(m.s);
+  w.i16(m.t);
+  for (int16_t a : m.aux) w.i16(a);
+  return w.k;
+}
+void decode(const Frame& f, ManualControl& m) noexcept {
+  R r{f.payload.data()};
+  m.x = r.i16();
+  m.y = r.i16();
+  m.z = r.i16();
+  m.r = r.i16();
+  m.buttons = r.u16();
+  m.target = r.u8();
+  m.buttons2 = r.u16();
+  m.enabled_extensions = r.u8();
+  m.s = r.i16();
+  m.t = r.i16();
+  for (int16_t& a : m.aux) a = r.i16();
+}
+
+std::size_t encode(const CommandLong& m, uint8_t* p) noexcept {
+  W w{p};
+  for (float v : m.param) w.f32(v);
+  w.u16(m.command);
+  w.u8(m.target_system);
+  w.u8(m.target_component);
+  w.u8(m.confirmation);
+  return w.k;
+}
+void decode(const Frame& f, CommandLong& m) noexcept {
+  R r{f.payload.data()};
+  for (float& v : m.param) v = r.f32();
+  m.command = r.u16();
+  m.target_system = r.u8();
+  m.target_component = r.u8();
+  m.confirmation = r.u8();
+}
+
+std::size_t encode(const CommandAck& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u16(m.command);
+  w.u8(m.result);
+  w.u8(m.progress);
+  w.i32(m.result_param2);
+  w.u8(m.target_system);
+  w.u8(m.target_component);
+  return w.k;
+}
+void decode(const Frame& f, CommandAck& m) noexcept {
+  R r{f.payload.data()};
+  m.command = r.u16();
+  m.result = r.u8();
+  m.progress = r.u8();
+  m.result_param2 = r.i32();
+  m.target_system = r.u8();
+  m.target_component = r.u8();
+}
+
+std::size_t encode(const SetAttitudeTarget& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u32(m.time_boot_ms);
+  for (float v : m.q) w.f32(v);
+  w.f32(m.body_roll_rate_radps);
+  w.f32(m.body_pitch_rate_radps);
+  w.f32(m.body_yaw_rate_radps);
+  w.f32(m.thrust);
+  w.u8(m.target_system);
+  w.u8(m.target_component);
+  w.u8(m.type_mask);
+  for (float v : m.thrust_body) w.f32(v);
+  return w.k;
+}
+void decode(const Frame& f, SetAttitudeTarget& m) noexcept {
+  R r{f.payload.data()};
+  m.time_boot_ms = r.u32();
+  for (float& v : m.q) v = r.f32();
+  m.body_roll_rate_radps = r.f32();
+  m.body_pitch_rate_radps = r.f32();
+  m.body_yaw_rate_radps = r.f32();
+  m.thrust = r.f32();
+  m.target_system = r.u8();
+  m.target_component = r.u8();
+  m.type_mask = r.u8();
+  for (float& v : m.thrust_body) v = r.f32();
+}
+
+std::size_t encode(const SetPositionTargetLocalNed& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u32(m.time_boot_ms);
+  for (float v :
+       {m.x_m, m.y_m, m.z_m, m.vx_mps, m.vy_mps, m.vz_mps, m.afx, m.afy, m.afz, m.yaw_rad, m.yaw_rate_radps})
+    w.f32(v);
+  w.u16(m.type_mask);
+  w.u8(m.target_system);
+  w.u8(m.target_component);
+  w.u8(m.coordinate_frame);
+  return w.k;
+}
+void decode(const Frame& f, SetPositionTargetLocalNed& m) noexcept {
+  R r{f.payload.data()};
+  m.time_boot_ms = r.u32();
+  for (float* v : {&m.x_m, &m.y_m, &m.z_m, &m.vx_mps, &m.vy_mps, &m.vz_mps, &m.afx, &m.afy, &m.afz,
+                   &m.yaw_rad, &m.yaw_rate_radps})
+    *v = r.f32();
+  m.type_mask = r.u16();
+  m.target_system = r.u8();
+  m.target_component = r.u8();
+  m.coordinate_frame = r.u8();
+}
+
+std::size_t encode(const StatusText& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u8(m.severity);
+  for (char c : m.text) w.u8(static_cast<uint8_t>(c));
+  w.u16(m.id);
+  w.u8(m.chunk_seq);
+  return w.k;
+}
+void decode(const Frame& f, StatusText& m) noexcept {
+  R r{f.payload.data()};
+  m.severity = r.u8();
+  for (char& c : m.text) c = static_cast<char>(r.u8());
+  m.id = r.u16();
+  m.chunk_seq = r.u8();
+}
+
+}  // namespace firmware::link::mav

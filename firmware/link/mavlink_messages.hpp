@@ -1,0 +1,152 @@
+#pragma once
+/// The MAVLink messages rovctl speaks, as plain structs with pure encode/decode. Field order on the wire is
+/// the definitions' (common.xml, minimal.xml): base fields sorted by type size (largest first, stable), then
+/// extension fields in declared order. All little-endian.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "firmware/link/mavlink_codec.hpp"
+
+namespace firmware::link::mav {
+
+// Enum values used (common.xml / minimal.xml).
+inline constexpr uint8_t kMavTypeSubmarine = 12;            // MAV_TYPE_SUBMARINE
+inline constexpr uint8_t kMavTypeGcs = 6;                   // MAV_TYPE_GCS
+inline constexpr uint8_t kMavAutopilotGeneric = 0;          // MAV_AUTOPILOT_GENERIC
+inline constexpr uint8_t kModeFlagCustomModeEnabled = 1;    // MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+inline constexpr uint8_t kModeFlagStabilizeEnabled = 16;    // MAV_MODE_FLAG_STABILIZE_ENABLED
+inline constexpr uint8_t kModeFlagManualInputEnabled = 64;  // MAV_MODE_FLAG_MANUAL_INPUT_ENABLED
+inline constexpr uint8_t kModeFlagSafetyArmed = 128;        // MAV_MODE_FLAG_SAFETY_ARMED
+inline constexpr uint8_t kMavStateStandby = 3, kMavStateActive = 4, kMavStateCritical = 5;  // MAV_STATE
+inline constexpr uint16_t kCmdDoSetMode = 176;           // MAV_CMD_DO_SET_MODE
+inline constexpr uint16_t kCmdComponentArmDisarm = 400;  // MAV_CMD_COMPONENT_ARM_DISARM
+inline constexpr uint8_t kResultAccepted = 0, kResultTemporarilyRejected = 1, kResultDenied = 2,
+                         kResultUnsupported = 3, kResultFailed = 4;  // MAV_RESULT
+inline constexpr uint8_t kSeverityCritical = 2, kSeverityError = 3, kSeverityWarning = 4, kSeverityNotice = 5,
+                         kSeverityInfo = 6;   // MAV_SEVERITY
+inline constexpr uint8_t kFrameLocalNed = 1;  // MAV_FRAME_LOCAL_NED
+
+struct Heartbeat {  // #0
+  static constexpr uint32_t kId = 0;
+  uint32_t custom_mode = 0;
+  uint8_t type = 0, autopilot = 0, base_mode = 0, system_status = 0, mavlink_version = 3;
+};
+struct SysStatus {  // #1
+  static constexpr uint32_t kId = 1;
+  uint32_t sensors_present = 0, sensors_enabled = 0, sensors_health = 0;
+  uint16_t load = 0, voltage_battery = 0;
+  int16_t current_battery = -1;
+  uint16_t drop_rate_comm = 0, errors_comm = 0;
+  std::array<uint16_t, 4> errors_count{};
+  int8_t battery_remaining = -1;
+  uint32_t sensors_present_extended = 0, sensors_enabled_extended = 0, sensors_health_extended = 0;
+};
+struct ScaledPressure {  // #29
+  static constexpr uint32_t kId = 29;
+  uint32_t time_boot_ms = 0;
+  float press_abs_hpa = 0, press_diff_hpa = 0;
+  int16_t temperature_cdegc = 0, temperature_press_diff_cdegc = 0;
+};
+struct Attitude {  // #30
+  static constexpr uint32_t kId = 30;
+  uint32_t time_boot_ms = 0;
+  float roll_rad = 0, pitch_rad = 0, yaw_rad = 0, rollspeed_radps = 0, pitchspeed_radps = 0,
+        yawspeed_radps = 0;
+};
+struct LocalPositionNed {  // #32
+  static constexpr uint32_t kId = 32;
+  uint32_t time_boot_ms = 0;
+  float x_m = 0, y_m = 0, z_m = 0, vx_mps = 0, vy_mps = 0, vz_mps = 0;
+};
+struct ServoOutputRaw {  // #36
+  static constexpr uint32_t kId = 36;
+  uint32_t time_usec = 0;
+  std::array<uint16_t, 16> servo_us{};  ///< 1..8 base fields, 9..16 extensions
+  uint8_t port = 0;
+};
+struct ManualControl {  // #69
+  static constexpr uint32_t kId = 69;
+  int16_t x = 0, y = 0, z = 0,
+          r = 0;  ///< x/y/r in [-1000, 1000], z in [0, 1000] (500 = centre) by convention
+  uint16_t buttons = 0;
+  uint8_t target = 0;
+  uint16_t buttons2 = 0;
+  uint8_t enabled_extensions = 0;
+  int16_t s = 0, t = 0;
+  std::array<int16_t, 6> aux{};
+};
+struct CommandLong {  // #76
+  static constexpr uint32_t kId = 76;
+  std::array<float, 7> param{};
+  uint16_t command = 0;
+  uint8_t target_system = 0, target_component = 0, confirmation = 0;
+};
+struct CommandAck {  // #77
+  static constexpr uint32_t kId = 77;
+  uint16_t command = 0;
+  uint8_t result = 0, progress = 0;
+  int32_t result_param2 = 0;
+  uint8_t target_system = 0, target_component = 0;
+};
+struct SetAttitudeTarget {  // #82
+  static constexpr uint32_t kId = 82;
+  uint32_t time_boot_ms = 0;
+  std::array<float, 4> q{1, 0, 0, 0};  ///< w x y z
+  float body_roll_rate_radps = 0, body_pitch_rate_radps = 0, body_yaw_rate_radps = 0, thrust = 0;
+  uint8_t target_system = 0, target_component = 0, type_mask = 0;
+  std::array<float, 3> thrust_body{};
+};
+struct SetPositionTargetLocalNed {  // #84
+  static constexpr uint32_t kId = 84;
+  uint32_t time_boot_ms = 0;
+  float x_m = 0, y_m = 0, z_m = 0, vx_mps = 0, vy_mps = 0, vz_mps = 0, afx = 0, afy = 0, afz = 0, yaw_rad = 0,
+        yaw_rate_radps = 0;
+  uint16_t type_mask = 0;
+  uint8_t target_system = 0, target_component = 0, coordinate_frame = kFrameLocalNed;
+};
+struct StatusText {  // #253
+  static constexpr uint32_t kId = 253;
+  uint8_t severity = kSeverityInfo;
+  std::array<char, 50> text{};  ///< not NUL-terminated when all 50 are used
+  uint16_t id = 0;
+  uint8_t chunk_seq = 0;
+};
+
+/// Encode the full (untruncated) payload into p (kMaxPayload bytes); returns its length (max_len).
+std::size_t encode(const Heartbeat& m, uint8_t* p) noexcept;
+std::size_t encode(const SysStatus& m, uint8_t* p) noexcept;
+std::size_t encode(const ScaledPressure& m, uint8_t* p) noexcept;
+std::size_t encode(const Attitude& m, uint8_t* p) noexcept;
+std::size_t encode(const LocalPositionNed& m, uint8_t* p) noexcept;
+std::size_t encode(const ServoOutputRaw& m, uint8_t* p) noexcept;
+std::size_t encode(const ManualControl& m, uint8_t* p) noexcept;
+std::size_t encode(const CommandLong& m, uint8_t* p) noexcept;
+std::size_t encode(const CommandAck& m, uint8_t* p) noexcept;
+std::size_t encode(const SetAttitudeTarget& m, uint8_t* p) noexcept;
+std::size_t encode(const SetPositionTargetLocalNed& m, uint8_t* p) noexcept;
+std::size_t encode(const StatusText& m, uint8_t* p) noexcept;
+
+/// Decode from a frame's (zero-filled) payload. The caller checks f.msgid == M::kId.
+void decode(const Frame& f, Heartbeat& m) noexcept;
+void decode(const Frame& f, SysStatus& m) noexcept;
+void decode(const Frame& f, ScaledPressure& m) noexcept;
+void decode(const Frame& f, Attitude& m) noexcept;
+void decode(const Frame& f, LocalPositionNed& m) noexcept;
+void decode(const Frame& f, ServoOutputRaw& m) noexcept;
+void decode(const Frame& f, ManualControl& m) noexcept;
+void decode(const Frame& f, CommandLong& m) noexcept;
+void decode(const Frame& f, CommandAck& m) noexcept;
+void decode(const Frame& f, SetAttitudeTarget& m) noexcept;
+void decode(const Frame& f, SetPositionTargetLocalNed& m) noexcept;
+void decode(const Frame& f, StatusText& m) noexcept;
+
+/// One message as one frame into out (kMaxFrame bytes); returns the frame length.
+template <class M>
+std::size_t pack(const FrameHeader& h, const M& m, uint8_t* out) noexcept {
+  std::array<uint8_t, kMaxPayload> p{};
+  const std::size_t n = encode(m, p.data());
+  return encode_frame(h, M::kId, p.data(), n, out);
+}
+
+}  // namespace firmware::link::mav
