@@ -1,9 +1,12 @@
-// The full control step of the firmware (estimate + LQI + allocation + saturation), and the same LQI/allocation
-// linear algebra written once as a template and instantiated with fixed-size and dynamic-size (MatrixXd) Eigen, so
-// the speed-up of fixed-size matrices is a ratio measured in one run.
+// The full control step of the firmware (estimate + LQI + allocation + saturation), a host-in-the-loop
+// second, and the LQI/allocation linear algebra written once as a template for fixed-size and dynamic-size
+// (MatrixXd) Eigen; each against its dynamic-size baseline (tests/bench/dynamic_baseline.hpp) in the same
+// run, so the speed-up of fixed-size matrices is a ratio.
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include "control/allocation/allocator.hpp"
 #include "control/estimation/estimator.hpp"
@@ -11,6 +14,8 @@
 #include "control/lqr/lqr_design.hpp"
 #include "firmware/app/controller_factory.hpp"
 #include "firmware/configio/vehicle_config.hpp"
+#include "host_sim/plant.hpp"
+#include "tests/bench/dynamic_baseline.hpp"
 
 namespace {
 
@@ -25,6 +30,29 @@ LqrGains gains() {
   return pack_gains({design_lqr_point(m, 0.0, 0.0, w)}, Vec6::Constant(2.0));
 }
 
+/// Sensor samples for the full-step benchmarks, computed before timing (so the sines that make them do not
+/// count as control work) and replayed in a ring: a slowly rotating, gently moving vehicle, an 8 Hz DVL at
+/// 100 Hz.
+struct SensorTape {
+  static constexpr int kLength = 1200;
+  std::array<ImuMeasurement, kLength> imu{};
+  std::array<DepthMeasurement, kLength> depth{};
+  std::array<DvlMeasurement, kLength> dvl{};
+  SensorTape() {
+    for (int k = 0; k < kLength; ++k) {
+      const double t = k * 1e-3;
+      const auto i = static_cast<std::size_t>(k);
+      imu[i].fresh = true;
+      imu[i].gyro_radps << 0.01 * std::sin(t), 0.02 * std::cos(t), 0.005;
+      imu[i].accel_mps2 << 0.1 * std::sin(t), 0.05, -9.80665;
+      depth[i].fresh = true;
+      depth[i].depth_m = 0.5 + 0.1 * std::sin(t);
+      dvl[i].fresh = (k % 12) == 0;
+      dvl[i].velocity_mps << 0.2, 0.1 * std::sin(t), 0.0;
+    }
+  }
+};
+
 void BM_FullControlStep_EstimateLqiAllocate(benchmark::State& state) {
   const VehicleParams p = bluerov2_heavy_defaults();
   const Estimator est;
@@ -34,23 +62,13 @@ void BM_FullControlStep_EstimateLqiAllocate(benchmark::State& state) {
   const Allocator alloc(p);
   Setpoint sp;
   sp.eta_d << 1.0, 2.0, 1.0, 0.0, 0.0, 0.3;
-  ImuMeasurement imu;
-  imu.fresh = true;
-  DepthMeasurement depth;
-  depth.fresh = true;
-  DvlMeasurement dvl;
+  const SensorTape tape;
   ControlInput in;
   in.dt_s = 0.01;
-  int k = 0;
+  std::size_t k = 0;
   for (auto _ : state) {
-    ++k;
-    const double t = k * 1e-3;
-    imu.gyro_radps << 0.01 * std::sin(t), 0.02 * std::cos(t), 0.005;
-    imu.accel_mps2 << 0.1 * std::sin(t), 0.05, -9.80665;
-    depth.depth_m = 0.5 + 0.1 * std::sin(t);
-    dvl.fresh = (k % 12) == 0;  // an 8 Hz DVL at a 100 Hz loop
-    dvl.velocity_mps << 0.2, 0.1 * std::sin(t), 0.0;
-    in.state = est.update(imu, depth, dvl, in.dt_s, es);
+    k = k + 1 == SensorTape::kLength ? 0 : k + 1;
+    in.state = est.update(tape.imu[k], tape.depth[k], tape.dvl[k], in.dt_s, es);
     const ControlOutput out = lqi.step(sp, in);
     const AllocationResult a = alloc.allocate(out.tau);
     in.saturated = a.saturated;
@@ -59,14 +77,115 @@ void BM_FullControlStep_EstimateLqiAllocate(benchmark::State& state) {
 }
 BENCHMARK(BM_FullControlStep_EstimateLqiAllocate);
 
+void BM_FullControlStep_EstimateLqiAllocate_DynamicSize(benchmark::State& state) {
+  dyn::allow_heap();
+  const VehicleParams p = bluerov2_heavy_defaults();
+  const dyn::Estimator est;
+  dyn::EstimatorState es;
+  est.reset(es, Eigen::VectorXd::Zero(6));
+  dyn::Lqi lqi(gains(), p);
+  const dyn::Allocator alloc(p);
+  dyn::Setpoint sp;
+  sp.eta_d << 1.0, 2.0, 1.0, 0.0, 0.0, 0.3;
+  // The same samples, held in the baseline's own (dynamic) measurement structs.
+  const SensorTape fixed;
+  std::vector<dyn::ImuMeasurement> imu(SensorTape::kLength);
+  std::vector<dyn::DepthMeasurement> depth(SensorTape::kLength);
+  std::vector<dyn::DvlMeasurement> dvl(SensorTape::kLength);
+  for (std::size_t i = 0; i < imu.size(); ++i) {
+    imu[i].fresh = fixed.imu[i].fresh;
+    imu[i].gyro_radps = fixed.imu[i].gyro_radps;
+    imu[i].accel_mps2 = fixed.imu[i].accel_mps2;
+    depth[i].fresh = fixed.depth[i].fresh;
+    depth[i].depth_m = fixed.depth[i].depth_m;
+    dvl[i].fresh = fixed.dvl[i].fresh;
+    dvl[i].velocity_mps = fixed.dvl[i].velocity_mps;
+  }
+  dyn::ControlInput in;
+  in.dt_s = 0.01;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    k = k + 1 == SensorTape::kLength ? 0 : k + 1;
+    in.state = est.update(imu[k], depth[k], dvl[k], in.dt_s, es);
+    const Eigen::VectorXd tau = lqi.step(sp, in);
+    const dyn::AllocationResult a = alloc.allocate(tau);
+    in.saturated = a.saturated;
+    benchmark::DoNotOptimize(a.u.data());
+  }
+}
+BENCHMARK(BM_FullControlStep_EstimateLqiAllocate_DynamicSize);
+
+/// One simulated second of a host-in-the-loop run: 100 loop steps (LQI + allocation + saturation on the
+/// plant's state, as rov-sim's truth-estimator scenarios) and 1000 RK4 plant steps, from the same start each
+/// iteration.
+void BM_HostInTheLoopSecond(benchmark::State& state) {
+  const VehicleParams p = bluerov2_heavy_defaults();
+  host_sim::Plant plant(p, 0.001);
+  plant.set_current(Vec3(0.1, 0.2, 0.0));
+  Lqi lqi(gains(), p);
+  const Allocator alloc(p);
+  Setpoint sp;
+  sp.eta_d << 1.0, 2.0, 1.0, 0.0, 0.0, 0.3;
+  const Vec6 eta0 = (Vec6() << 0.0, 0.0, 0.5, 0.0, 0.0, 0.0).finished();
+  for (auto _ : state) {
+    plant.set_state(eta0, Vec6::Zero());
+    lqi.reset();
+    ControlInput in;
+    in.dt_s = 0.01;
+    for (int step = 0; step < 100; ++step) {
+      in.state.eta = plant.state().eta;
+      in.state.nu = plant.state().nu;
+      const ControlOutput out = lqi.step(sp, in);
+      const AllocationResult a = alloc.allocate(out.tau);
+      in.saturated = a.saturated;
+      plant.set_commands(a.u);
+      for (int j = 0; j < 10; ++j) plant.step();
+    }
+    benchmark::DoNotOptimize(plant.state());
+  }
+}
+BENCHMARK(BM_HostInTheLoopSecond)->Unit(benchmark::kMicrosecond);
+
+void BM_HostInTheLoopSecond_DynamicSize(benchmark::State& state) {
+  dyn::allow_heap();
+  const VehicleParams p = bluerov2_heavy_defaults();
+  Eigen::VectorXd current(3);
+  current << 0.1, 0.2, 0.0;
+  dyn::Lqi lqi(gains(), p);
+  const dyn::Allocator alloc(p);
+  dyn::Setpoint sp;
+  sp.eta_d << 1.0, 2.0, 1.0, 0.0, 0.0, 0.3;
+  dyn::Plant plant(p, 0.001);
+  plant.set_current(current);
+  Eigen::VectorXd eta0 = Eigen::VectorXd::Zero(6);
+  eta0(2) = 0.5;
+  for (auto _ : state) {
+    plant.set_state(eta0, Eigen::VectorXd::Zero(6));
+    lqi.reset();
+    dyn::ControlInput in;
+    in.dt_s = 0.01;
+    for (int step = 0; step < 100; ++step) {
+      in.state.eta = plant.eta();
+      in.state.nu = plant.nu();
+      const Eigen::VectorXd tau = lqi.step(sp, in);
+      const dyn::AllocationResult a = alloc.allocate(tau);
+      in.saturated = a.saturated;
+      plant.set_commands(a.u);
+      for (int j = 0; j < 10; ++j) plant.step();
+    }
+    benchmark::DoNotOptimize(plant.eta().data());
+  }
+}
+BENCHMARK(BM_HostInTheLoopSecond_DynamicSize)->Unit(benchmark::kMicrosecond);
+
 /// LQI law + pseudo-inverse allocation + uniform saturation, the same expression for both matrix kinds.
 template <typename Mat, typename Vec>
 struct LinearCore {
-  Mat k;      // 6×18
-  Mat a;      // 8×6
-  Vec trim;   // 6
-  Vec x;      // 18
-  Vec tau, u; // 6, 8
+  Mat k;       // 6×18
+  Mat a;       // 8×6
+  Vec trim;    // 6
+  Vec x;       // 18
+  Vec tau, u;  // 6, 8
   LinearCore() {
     const LqrGains g = gains();
     k = g.points[0].k_lqi;

@@ -1,10 +1,11 @@
 // One control step of the LQR/LQI path: controller + allocation + priority saturation (gains designed
-// before).
+// before), fixed-size against the same math in dynamic-size Eigen (tests/bench/dynamic_baseline.hpp).
 #include <benchmark/benchmark.h>
 
 #include "control/allocation/allocator.hpp"
 #include "control/lqr/lqr.hpp"
 #include "control/lqr/lqr_design.hpp"
+#include "tests/bench/dynamic_baseline.hpp"
 
 namespace {
 
@@ -43,6 +44,35 @@ void run(benchmark::State& state, bool moving_setpoint) {
   }
 }
 
+template <typename Ctl>
+void run_dynamic(benchmark::State& state) {
+  dyn::allow_heap();
+  Ctl ctl(bench_gains(), bluerov2_heavy_defaults());
+  const dyn::Allocator alloc(bluerov2_heavy_defaults());
+  dyn::Setpoint sp;
+  sp.eta_d << 1.0, -1.0, 2.0, 0.0, 0.0, 0.5;
+  dyn::ControlInput in;
+  in.dt_s = 0.01;
+  in.state.eta << 0.2, 0.1, 1.5, 0.05, -0.03, 0.4;
+  in.state.nu << 0.1, 0.0, 0.05, 0.0, 0.01, 0.02;
+  double t = 0.0;
+  for (auto _ : state) {
+    t += 1e-3;
+    in.state.eta(0) = 0.2 + 3.0 * std::sin(t);
+    const Eigen::VectorXd tau = ctl.step(sp, in);
+    const dyn::AllocationResult a = alloc.allocate(tau);
+    in.saturated = a.saturated;
+    benchmark::DoNotOptimize(a.u.data());
+  }
+}
+
+void BM_LqrStepAllocate_DynamicSize(benchmark::State& s) {
+  run_dynamic<dyn::Lqr>(s);
+}
+void BM_LqiStepAllocate_DynamicSize(benchmark::State& s) {
+  run_dynamic<dyn::Lqi>(s);
+}
+
 void BM_LqrStepAllocate(benchmark::State& s) {
   run<Lqr>(s, false);
 }
@@ -68,5 +98,7 @@ BENCHMARK(BM_LqrStepAllocate);
 BENCHMARK(BM_LqiStepAllocate);
 BENCHMARK(BM_LqiStepAllocateMovingSetpoint);
 BENCHMARK(BM_AllocateOnly);
+BENCHMARK(BM_LqrStepAllocate_DynamicSize);
+BENCHMARK(BM_LqiStepAllocate_DynamicSize);
 
 }  // namespace

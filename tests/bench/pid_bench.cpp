@@ -1,10 +1,12 @@
-// One control step of each PID followed by the allocation (what the loop runs every 10 ms).
+// One control step of each PID followed by the allocation (what the loop runs every 10 ms), fixed-size
+// against the same math in dynamic-size Eigen (tests/bench/dynamic_baseline.hpp).
 #include <benchmark/benchmark.h>
 
 #include "control/allocation/allocator.hpp"
 #include "control/pid/pid_linear.hpp"
 #include "control/pid/pid_model_based.hpp"
 #include "control/vehicle_params.hpp"
+#include "tests/bench/dynamic_baseline.hpp"
 
 namespace {
 
@@ -46,6 +48,43 @@ void BM_PidModelBasedStepAndAllocate(benchmark::State& state) {
                                                   control::bluerov2_heavy_defaults()));
 }
 BENCHMARK(BM_PidModelBasedStepAndAllocate);
+
+/// The same loop over the dynamic-size controller and allocator.
+template <class C>
+void step_and_allocate_dynamic(benchmark::State& state, const C& c) {
+  dyn::allow_heap();
+  const dyn::Allocator alloc(control::bluerov2_heavy_defaults());
+  dyn::Setpoint sp;
+  sp.eta_d << 1, 1, 2, 0, 0, 0;
+  const control::ControlInput f = moving_input();
+  dyn::ControlInput in;
+  in.state.eta = f.state.eta;
+  in.state.nu = f.state.nu;
+  in.current_ned_mps = f.current_ned_mps;
+  in.dt_s = f.dt_s;
+  typename C::State s;
+  c.reset(s, in, sp);
+  double k = 0.0;
+  for (auto _ : state) {
+    in.state.eta(0) = 0.4 + 1e-6 * k;
+    k += 1.0;
+    const Eigen::VectorXd tau = c.step(in, sp, s);
+    const dyn::AllocationResult a = alloc.allocate(tau);
+    in.saturated = a.saturated;
+    benchmark::DoNotOptimize(a.u.data());
+  }
+}
+
+void BM_PidLinearStepAndAllocate_DynamicSize(benchmark::State& state) {
+  step_and_allocate_dynamic(state, dyn::PidLinear(control::report_pid_linear_params()));
+}
+BENCHMARK(BM_PidLinearStepAndAllocate_DynamicSize);
+
+void BM_PidModelBasedStepAndAllocate_DynamicSize(benchmark::State& state) {
+  step_and_allocate_dynamic(state, dyn::PidModelBased(control::report_pid_model_based_params(),
+                                                      control::bluerov2_heavy_defaults()));
+}
+BENCHMARK(BM_PidModelBasedStepAndAllocate_DynamicSize);
 
 void BM_PidLinearStepOnly(benchmark::State& state) {
   const control::PidLinear c(control::report_pid_linear_params());
