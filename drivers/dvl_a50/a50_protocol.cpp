@@ -227,7 +227,7 @@ Status parse_line(std::string_view line, Report& out) noexcept {
         ok = have_valid = r.boolean(v.velocity_valid);
       } else if (key == "status") {
         ok = r.number(tmp) && tmp >= -1e6 && tmp <= 1e6;
-        v.status = p.status = static_cast<int32_t>(tmp);
+        if (ok) v.status = p.status = static_cast<int32_t>(tmp);  // out of int range the cast is UB (fuzzing)
       } else if (key == "time_of_validity") {
         ok = integer64(r, v.time_of_validity_us);
       } else if (key == "time_of_transmission") {

@@ -46,11 +46,37 @@ std::size_t TomlDoc::array_size(std::string_view key) const {
   fail(key, "must be an array");
 }
 
+namespace {
+// Arrays and tables are written here, not by toml++'s formatter: its line-width estimate casts log10(|x|) to
+// size_t, undefined behaviour for any |x| < 0.1 in an array (UBSan, found by tests/fuzz). Scalars as toml++.
+void write_node(std::ostream& os, const toml::node& n) {
+  if (const auto* a = n.as_array()) {
+    os << '[';
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      os << (i == 0 ? " " : ", ");
+      write_node(os, *a->get(i));
+    }
+    os << (a->empty() ? "]" : " ]");
+  } else if (const auto* t = n.as_table()) {
+    os << '{';
+    bool first = true;
+    for (const auto& [k, v] : *t) {
+      os << (first ? " " : ", ") << k.str() << " = ";
+      write_node(os, v);
+      first = false;
+    }
+    os << (first ? "}" : " }");
+  } else {
+    n.visit([&](auto&& v) { os << v; });
+  }
+}
+}  // namespace
+
 std::string TomlDoc::value_text(std::string_view key) const {
   const toml::node* n = node(key);
   if (n == nullptr) return "<missing>";
   std::ostringstream os;
-  n->visit([&](auto&& v) { os << v; });
+  write_node(os, *n);
   std::string s = os.str();
   for (char& c : s)
     if (c == '\n') c = ' ';

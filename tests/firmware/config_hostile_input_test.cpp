@@ -33,4 +33,20 @@ TEST(ConfigHostileInput, OverlongScenarioPathIsAConfigErrorNamingTheKey) {
   EXPECT_EQ(resolve_path(name, "host_sim/scenarios/x.toml"), name);  // unresolved, no throw
 }
 
+// toml++'s formatter estimated an array's width with static_cast<size_t>(log10(|x|)): undefined for |x| <
+// 0.1, so an error message quoting an array of small numbers (e.g. a damping vector) was UB. Arrays and
+// tables are written by TomlDoc itself now, on one line.
+TEST(ConfigHostileInput, ErrorQuotingAnArrayOfSmallNumbersIsWellDefined) {
+  const TomlDoc doc = TomlDoc::parse(
+      "a = [0.01, -0.002, 1e-300, 0.5]\nt = { x = [0.0625], y = \"s\" }\ne = []\n", "small.toml");
+  EXPECT_EQ(doc.value_text("a"), "[ 0.01, -0.002, 1e-300, 0.5 ]");
+  EXPECT_EQ(doc.value_text("t"), "{ x = [ 0.0625 ], y = 's' }");
+  EXPECT_EQ(doc.value_text("e"), "[]");
+  try {
+    doc.fail("a", "must be positive");
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "small.toml: a = [ 0.01, -0.002, 1e-300, 0.5 ]: must be positive");
+  }
+}
+
 }  // namespace
