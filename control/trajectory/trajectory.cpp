@@ -152,7 +152,7 @@ void TrajectoryGenerator::fill_window(int n) noexcept {
 Setpoint TrajectoryGenerator::step(double dt_s) noexcept {
   if (dt_s > 0.0 && std::isfinite(dt_s)) {
     const int n = std::clamp(static_cast<int>(std::lround(window_s_ / dt_s)), 1, kMaxWindow);
-    if (n_ == 0 || n != n_ || dt_s != dt_s_) fill_window(n);
+    if (n_ == 0 || n != n_) fill_window(n);  // jitter in dt keeps the window; only a new length refills it
     dt_s_ = dt_s;
     if (resync_) {
       synchronise();

@@ -29,7 +29,7 @@ TEST(TimeBound, PureInertiaWithUnequalForces) {
 /// Bang-bang by direct integration (RK4, small step): the switch time found by bisection on where the vehicle
 /// comes to rest. Independent of the closed forms and quadrature inside bang_bang_time_s.
 double simulated_bang_bang(double d, double m, double f1, double f2, double b, double c) {
-  const double h = 2e-5;
+  const double h = 1e-4;
   auto acc = [&](double v, double f) { return (f - b * v - c * v * std::abs(v)) / m; };
   auto run = [&](double t_switch, double& t_end) {
     double x = 0.0, v = 0.0, t = 0.0;
