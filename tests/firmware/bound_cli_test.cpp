@@ -1,0 +1,72 @@
+// rov-design bound, in-process: JSON keys and values, and refusals of bad input (main() exits 2 on these).
+#include <gtest/gtest.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "firmware/design/commands.hpp"
+
+namespace firmware::design {
+namespace {
+
+std::string run_bound(std::vector<std::string> args) {
+  CLI::App app{"rov-design"};
+  app.require_subcommand(1);
+  add_bound_command(app);
+  std::reverse(args.begin(), args.end());
+  std::ostringstream out;
+  std::streambuf* old = std::cout.rdbuf(out.rdbuf());
+  try {
+    app.parse(args);
+  } catch (...) {
+    std::cout.rdbuf(old);
+    throw;
+  }
+  std::cout.rdbuf(old);
+  return out.str();
+}
+
+double number_after(const std::string& s, const std::string& key) {
+  const auto p = s.find("\"" + key + "\":");
+  if (p == std::string::npos) return std::nan("");
+  return std::stod(s.substr(p + key.size() + 3));
+}
+
+const std::string kVehicle = std::string(ROV_SOURCE_DIR) + "/firmware/config/bluerov2_heavy.toml";
+
+TEST(BoundCli, JsonHasTheBoundPerAxisAndForces) {
+  const std::string out = run_bound({"bound", "--vehicle", kVehicle, "--from", "0", "0", "0", "0", "0", "0",
+                                     "--to", "1", "2", "1", "0", "0", "0", "--json"});
+  for (const char* k : {"bound_s", "per_axis", "max_force", "brake_force", "mass", "limiting_axis"})
+    EXPECT_NE(out.find(std::string("\"") + k + "\":"), std::string::npos) << k << " in " << out;
+  const double b = number_after(out, "bound_s");
+  // The 2 m sway move limits it: about 1.5 s on this vehicle (issue 11), certainly between 1 and 2 s.
+  EXPECT_GT(b, 1.0);
+  EXPECT_LT(b, 2.0);
+  EXPECT_NE(out.find("\"limiting_axis\":\"y\""), std::string::npos) << out;
+}
+
+TEST(BoundCli, TextNamesTheLimitingAxis) {
+  const std::string out = run_bound({"bound", "--vehicle", kVehicle, "--to", "0", "0", "1", "0", "0", "0"});
+  EXPECT_NE(out.find("bound "), std::string::npos);
+  EXPECT_NE(out.find("(axis z)"), std::string::npos) << out;
+}
+
+TEST(BoundCli, RefusesBadInput) {
+  EXPECT_THROW(run_bound({"bound", "--vehicle", kVehicle, "--to", "1", "2"}), CLI::ParseError);
+  EXPECT_THROW(run_bound({"bound", "--vehicle", kVehicle, "--to", "nan", "0", "0", "0", "0", "0"}),
+               CLI::ParseError);
+  EXPECT_THROW(run_bound({"bound", "--vehicle", kVehicle, "--to", "0", "0", "0", "0", "1.5", "0"}),
+               CLI::ParseError);
+  EXPECT_THROW(run_bound({"bound", "--vehicle", "/nonexistent.toml", "--to", "1", "0", "0", "0", "0", "0"}),
+               CLI::ParseError);
+  EXPECT_THROW(run_bound({"bound", "--vehicle", kVehicle}), CLI::ParseError);  // --to is required
+}
+
+}  // namespace
+}  // namespace firmware::design
