@@ -9,12 +9,14 @@
 #include <sstream>
 
 #include "control/allocation/allocator.hpp"
+#include "control/trajectory/trajectory.hpp"
 #include "firmware/app/controller_factory.hpp"
 #include "firmware/app/metrics.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/link/topside.hpp"
 #include "firmware/loop/loop.hpp"
 #include "firmware/loop/scheduler.hpp"
+#include "firmware/loop/trajectory_setpoints.hpp"
 #include "firmware/util/alloc_counter.hpp"
 #include "firmware/util/json.hpp"
 #include "host_sim/sim_devices.hpp"
@@ -70,6 +72,13 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   const control::Allocator allocator(vehicle);
   TimelineSetpoints setpoints;
   for (const auto& s : sc.setpoints) (void)setpoints.add(s.t_s, s.sp);
+  // [setpoints] trajectory = true: each step becomes a trajectory within the allocation's capacity.
+  std::unique_ptr<TrajectorySetpoints> trajectory;
+  if (sc.trajectory)
+    trajectory = std::make_unique<TrajectorySetpoints>(
+        setpoints, control::limits_from_allocation(control::Model(vehicle), allocator, sc.trajectory_margin,
+                                                   sc.trajectory_jerk_time_s));
+  SetpointSource& scenario_setpoints = trajectory ? static_cast<SetpointSource&>(*trajectory) : setpoints;
 
   LoopConfig cfg;
   cfg.rate_hz = sc.rate_hz;
@@ -114,7 +123,7 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   platform::linux_os::LinuxClock stopwatch;
   const auto period_ns = static_cast<int64_t>(std::llround(1e9 / sc.rate_hz));
   Scheduler sched(clock, stopwatch, period_ns);
-  SetpointSource& source = topside ? topside->setpoints() : static_cast<SetpointSource&>(setpoints);
+  SetpointSource& source = topside ? topside->setpoints() : scenario_setpoints;
   auto loop = std::make_unique<Loop>(cfg, dev, std::move(ctl.slot), allocator, source, stopwatch);
 
   SimRun run;

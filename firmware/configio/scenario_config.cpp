@@ -47,7 +47,8 @@ std::string existing(const TomlDoc& d, const std::string& key, const std::string
 }  // namespace
 
 Scenario parse_scenario(const TomlDoc& d) {
-  d.check_known("", {"scenario", "initial", "setpoint", "environment", "truth", "sensors", "fault", "failsafe"});
+  d.check_known("", {"scenario", "initial", "setpoint", "setpoints", "environment", "truth", "sensors", "fault",
+                     "failsafe"});
   d.check_known("scenario", {"name", "duration_s", "vehicle", "controller", "controllers", "rate_hz", "plant_rate_hz",
                              "estimator", "arm_at_s", "seed", "description"});
   Scenario s;
@@ -98,6 +99,14 @@ Scenario parse_scenario(const TomlDoc& d) {
     ts.sp.nu_d = vec6_or(d, b + ".nu_d", control::Vec6::Zero());
     s.setpoints.push_back(ts);
   }
+
+  d.check_known("setpoints", {"trajectory", "margin", "jerk_time_s"});
+  s.trajectory = d.boolean_or("setpoints.trajectory", false);
+  s.trajectory_margin = positive(d, "setpoints.margin", 0.8);
+  if (s.trajectory_margin > 1.0) d.fail("setpoints.margin", "must be in (0, 1]: the share of the thrusters' capacity planned for");
+  s.trajectory_jerk_time_s = positive(d, "setpoints.jerk_time_s", 0.15);
+  if (s.trajectory_jerk_time_s < 0.01 || s.trajectory_jerk_time_s > 1.0)
+    d.fail("setpoints.jerk_time_s", "must be within [0.01, 1] s");
 
   d.check_known("environment", {"current_ned_mps", "current_start_s", "current_gm_std_mps", "current_gm_tau_s", "random_current",
                                 "random_current_mean_mps", "random_current_variance", "random_current_sample_s",

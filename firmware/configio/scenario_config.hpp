@@ -49,6 +49,11 @@ struct Scenario {
   control::Vec6 eta0 = control::Vec6::Zero();
   control::Vec6 nu0 = control::Vec6::Zero();
   std::vector<TimedSetpoint> setpoints;
+  /// [setpoints]: trajectory = true smooths every set-point step into a trajectory (firmware/loop/
+  /// trajectory_setpoints.hpp) with limits from the allocation: margin of the capacity, jerk time (docs/trajectory.md).
+  bool trajectory = false;
+  double trajectory_margin = 0.8;
+  double trajectory_jerk_time_s = 0.15;
   host_sim::EnvironmentParams environment{};
   TruthOverrides truth{};
   bool dvl = true;
