@@ -16,4 +16,6 @@ rov_executable(rov-plant-demo SOURCES apps/rov_plant_demo_main.cpp LINK rov_firm
 rov_executable(rov-can SOURCES apps/rov_can_main.cpp LINK rov_firmware)
 rov_executable(rov-sim SOURCES apps/rov_sim_main.cpp LINK rov_firmware)
 target_compile_definitions(rov-sim PRIVATE ROV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+rov_executable(rov-scoreboard SOURCES apps/rov_scoreboard_main.cpp LINK rov_firmware)
+target_compile_definitions(rov-scoreboard PRIVATE ROV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 rov_executable(rov-fw SOURCES apps/rov_fw_main.cpp LINK rov_firmware)

@@ -1,0 +1,211 @@
+#include "firmware/app/scoreboard.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "control/allocation/allocator.hpp"
+#include "control/model/model.hpp"
+#include "control/trajectory/time_bound.hpp"
+#include "firmware/configio/vehicle_config.hpp"
+#include "firmware/util/json.hpp"
+
+namespace firmware::scoreboard {
+
+namespace fs = std::filesystem;
+
+std::vector<Entry> standard_entries(const std::string& root) {
+  auto f = [&](const char* name) { return (fs::path(root) / "firmware/config" / name).string(); };
+  return {
+      {"report PID linear", f("pid_linear.toml"), false, false},
+      {"report PID model-based", f("pid_model_based.toml"), false, false},
+      {"report LQR Q=I", f("lqr_report.toml"), false, false},
+      {"report LQR Q=1000I", f("lqr_report_q1000.toml"), false, false},
+      {"LQI default (before)", f("lqi_default.toml"), false, false},
+      {"PID tuned + trajectory", f("pid_tuned.toml"), true, true},
+      {"LQI tuned, raw steps", f("lqi_tuned.toml"), false, true},
+      {"LQI tuned + trajectory", f("lqi_tuned.toml"), true, true},
+  };
+}
+
+std::vector<Case> standard_cases(const std::string& root) {
+  // hold_from_s: after the move (5 s ≈ 3× the [1, 2, 1] bound) and, for the failure case, from the failure
+  // on.
+  const std::pair<const char*, double> files[] = {
+      {"step", 5.0},           {"report_step", 30.0},   {"current", 0.0},      {"noise", 5.0},
+      {"mismatch_heavy", 5.0}, {"mismatch_light", 5.0}, {"thruster_fail", 5.0}};
+  std::vector<Case> out;
+  for (const auto& [stem, hold] : files) {
+    Case c;
+    c.name = stem;
+    c.file = (fs::path(root) / "host_sim/scenarios/scoreboard" / (std::string(stem) + ".toml")).string();
+    c.scenario = config::load_scenario(c.file);
+    if (c.scenario.setpoints.empty())
+      throw config::ConfigError(c.file + ": the scoreboard needs a [[setpoint]]");
+    c.hold_from_s = hold;
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+Score score_run(const SimRun& run, const Case& c, double bound_s) {
+  Score s;
+  s.scenario = c.name;
+  s.bound_s = bound_s;
+  s.heap_allocations_after_start = run.heap_allocations_after_start;
+  const auto& rec = run.records;
+  if (rec.empty()) return s;
+  const config::TimedSetpoint& cmd = c.scenario.setpoints.back();
+  const control::Vec6 target = cmd.sp.eta_d;
+  auto err = [&](const LogRecord& r, int d) {
+    const double e = target(d) - r.eta_true(d);
+    return d >= 3 ? control::wrap_angle(e) : e;
+  };
+  std::size_t k0 = 0;
+  while (k0 + 1 < rec.size() && rec[k0].t_s < cmd.t_s) ++k0;
+  const double t_end = rec.back().t_s;
+  double settle = 0.0;
+  bool any_move = false, settled = true;
+  for (int d = 0; d < 6; ++d) {
+    const double step = err(rec[k0], d);
+    // |mean error| over the last second.
+    double sum = 0.0;
+    int n = 0;
+    for (auto it = rec.rbegin(); it != rec.rend() && it->t_s >= t_end - 1.0; ++it, ++n) sum += err(*it, d);
+    const double ss = n ? std::abs(sum / n) : 0.0;
+    (d < 3 ? s.ss_err_m : s.ss_err_rad) = std::max(d < 3 ? s.ss_err_m : s.ss_err_rad, ss);
+    if (std::abs(step) < 1e-3) continue;
+    any_move = true;
+    double worst = 0.0;
+    for (std::size_t k = k0; k < rec.size(); ++k)
+      worst = std::max(worst, -err(rec[k], d) * (step > 0 ? 1.0 : -1.0));
+    s.overshoot_pct = std::max(s.overshoot_pct, 100.0 * worst / std::abs(step));
+    const double band = std::max(0.02 * std::abs(step), 0.01);
+    std::optional<std::size_t> last_out;
+    for (std::size_t k = k0; k < rec.size(); ++k)
+      if (std::abs(err(rec[k], d)) > band) last_out = k;
+    if (!last_out) continue;
+    if (*last_out + 1 >= rec.size()) {
+      settled = false;
+      continue;
+    }
+    settle = std::max(settle, rec[*last_out + 1].t_s - rec[k0].t_s);
+  }
+  if (any_move && settled) {
+    s.settling_s = settle;
+    if (bound_s > 0) s.settling_ratio = settle / bound_s;
+  }
+  for (std::size_t k = 1; k < rec.size(); ++k) {
+    const double dt = rec[k].t_s - rec[k - 1].t_s;
+    if (rec[k].mode == 1)
+      for (int d = 0; d < 6; ++d) (d < 3 ? s.iae_m_s : s.iae_rad_s) += std::abs(err(rec[k], d)) * dt;
+    s.energy += rec[k].u.squaredNorm() * dt;
+    if (rec[k].saturated) s.saturated_s += dt;
+    if (rec[k].t_s >= c.hold_from_s) {
+      double e = 0.0;
+      for (int d = 0; d < 3; ++d) e = std::max(e, std::abs(err(rec[k], d)));
+      s.hold_max_err_m = std::max(s.hold_max_err_m, e);
+    }
+  }
+  s.armed_to_end = rec.back().mode == 1;
+  return s;
+}
+
+Score run_one(const Entry& e, const Case& c, SimRun* keep) {
+  config::Scenario sc = c.scenario;
+  sc.trajectory = e.trajectory;
+  const control::VehicleParams v = config::load_vehicle(sc.vehicle_file);
+  const control::Model model(v);
+  const control::Allocator alloc(v);
+  const control::MoveBound b = control::move_bound(model, alloc, sc.eta0, sc.setpoints.back().sp.eta_d);
+  SimRun run = run_scenario(sc, e.controller_file, SimOptions{});
+  Score s = score_run(run, c, b.bound_s);
+  s.entry = e.label;
+  if (keep) *keep = std::move(run);
+  return s;
+}
+
+namespace {
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+std::string opt(const std::optional<double>& v, const char* f) {
+  return v ? fmt(f, *v) : "never";
+}
+}  // namespace
+
+std::string markdown(const std::vector<Entry>& entries, const std::vector<Case>& cases,
+                     const std::vector<Score>& scores, const std::string& command) {
+  std::string o;
+  o += "# Scoreboard\n\n";
+  o += "Generated by `" + command +
+       "` (do not edit by hand; docs/tuning.md explains the columns and the tuning). Every controller flies "
+       "the same "
+       "scenarios (`host_sim/scenarios/scoreboard/`) on the nonlinear plant (RK4 1 kHz, loop 100 Hz, truth "
+       "feedback); errors are measured on the plant's truth against the commanded target from the moment it "
+       "was "
+       "commanded (for a trajectory that is the final target, not the moving reference). The bound is "
+       "`rov-design bound` of the commanded move (docs/bound.md): no controller can settle faster.\n\n";
+  o += "Controllers: ";
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const auto& e = entries[i];
+    o += (i ? "; " : "") + std::string("**") + e.label + "** (`" +
+         fs::path(e.controller_file).filename().string() + "`" +
+         (e.trajectory ? ", trajectory" : ", raw steps") + ")";
+  }
+  o += ".\n\n";
+  for (const auto& c : cases) {
+    o += "## " + c.name + "\n\n";
+    // First line of the scenario file's comment says what it is.
+    o += "Scenario `host_sim/scenarios/scoreboard/" + c.name +
+         ".toml`; hold error from t = " + fmt("%.0f", c.hold_from_s) + " s.";
+    double bound = 0.0;
+    for (const auto& s : scores)
+      if (s.scenario == c.name) bound = s.bound_s;
+    if (bound > 0) o += " Bound of the move: " + fmt("%.3f", bound) + " s.";
+    o += "\n\n| controller | settle (s) | settle / bound | overshoot % | ss err (m) | ss err (rad) | hold "
+         "max err "
+         "(m) | IAE xyz (m·s) | IAE φθψ (rad·s) | ∑u²dt (s) | saturated (s) |\n";
+    o += "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& s : scores) {
+      if (s.scenario != c.name) continue;
+      o += "| " + s.entry + (s.armed_to_end ? "" : " (failsafe)") + " | " + opt(s.settling_s, "%.2f") +
+           " | " + opt(s.settling_ratio, "%.2f") + " | " + fmt("%.2f", s.overshoot_pct) + " | " +
+           fmt("%.4f", s.ss_err_m) + " | " + fmt("%.4f", s.ss_err_rad) + " | " +
+           fmt("%.4f", s.hold_max_err_m) + " | " + fmt("%.3f", s.iae_m_s) + " | " + fmt("%.3f", s.iae_rad_s) +
+           " | " + fmt("%.3f", s.energy) + " | " + fmt("%.2f", s.saturated_s) + " |\n";
+    }
+    o += "\n";
+  }
+  o += "![step responses](scoreboard_steps.png)\n";
+  return o;
+}
+
+std::string json(const std::vector<Score>& scores) {
+  std::vector<std::string> rows;
+  for (const auto& s : scores)
+    rows.push_back(
+        json::Object()
+            .str("controller", s.entry)
+            .str("scenario", s.scenario)
+            .num("bound_s", s.bound_s)
+            .raw("settling_s", s.settling_s ? json::number(*s.settling_s) : "null")
+            .raw("settling_over_bound", s.settling_ratio ? json::number(*s.settling_ratio) : "null")
+            .num("overshoot_pct", s.overshoot_pct)
+            .num("steady_state_error_m", s.ss_err_m)
+            .num("steady_state_error_rad", s.ss_err_rad)
+            .num("hold_max_error_m", s.hold_max_err_m)
+            .num("iae_xyz_m_s", s.iae_m_s)
+            .num("iae_angles_rad_s", s.iae_rad_s)
+            .num("thrust_energy_s", s.energy)
+            .num("saturated_s", s.saturated_s)
+            .boolean("armed_to_end", s.armed_to_end)
+            .num("heap_allocations_after_start", static_cast<double>(s.heap_allocations_after_start))
+            .str());
+  return json::Object().raw("scores", json::array(rows)).str();
+}
+
+}  // namespace firmware::scoreboard
