@@ -139,11 +139,15 @@ struct DeviceBackend::Chips {
   Thrusters thrusters;
 };
 
-/// DroneCanEsc (endpoint 0) ↔ in-memory segment ↔ CanEscNode (endpoint 1) → plant. The node is polled right
+/// DroneCanEsc ↔ CAN segment (in memory or SocketCAN) ↔ CanEscNode → plant. The node is polled right
 /// after each command the firmware sends, so its Status replies are read by the driver's next service().
 struct DeviceBackend::Can final : hal::ThrusterOutput {
-  Can(host_sim::World& w, hal::Clock& c, const control::VehicleParams& truth)
-      : world(w), clock(c), esc(segment.endpoint(0), c, esc_config(truth)), node(segment.endpoint(1), {}) {}
+  Can(host_sim::World& w, hal::Clock& c, const control::VehicleParams& truth, const SimCanIfaces& ifaces)
+      : world(w),
+        clock(c),
+        segment(ifaces),
+        esc(segment.firmware_bus(), c, esc_config(truth)),
+        node(segment.node_bus(), {}) {}
 
   static drivers::dronecan::EscConfig esc_config(const control::VehicleParams& /*truth*/) {
     drivers::dronecan::EscConfig e;
@@ -169,19 +173,20 @@ struct DeviceBackend::Can final : hal::ThrusterOutput {
   }
   [[nodiscard]] uint8_t failed_mask() const noexcept override { return esc.failed_mask(); }
   void push() noexcept {
-    node.poll(clock.now_ns());
+    segment.deliver(node, clock.now_ns());
     world.command_thrusters(node.commands());
   }
 
   host_sim::World& world;
   hal::Clock& clock;
-  drivers::dronecan::MemoryCanSegment segment;
+  SimCanSegment segment;
   drivers::dronecan::DroneCanEsc esc;
   host_sim::CanEscNode node;
 };
 
 DeviceBackend::DeviceBackend(SimDevices kind, const config::Scenario& sc, host_sim::World& world,
-                             hal::Clock& clock, const control::VehicleParams& truth)
+                             hal::Clock& clock, const control::VehicleParams& truth,
+                             const SimCanIfaces& can_ifaces)
     : kind_(kind) {
   if (kind == SimDevices::kChips) {
     chips_ = std::make_unique<Chips>(sc, world, clock, truth);
@@ -189,7 +194,7 @@ DeviceBackend::DeviceBackend(SimDevices kind, const config::Scenario& sc, host_s
     if (chips_->devices.init(&failed) != hal::Status::kOk)
       throw std::runtime_error(std::string("--devices chips: start-up of ") + failed + " failed");
   } else if (kind == SimDevices::kCan) {
-    can_ = std::make_unique<Can>(world, clock, truth);
+    can_ = std::make_unique<Can>(world, clock, truth, can_ifaces);
     if (const char* why = drivers::dronecan::validate(can_->esc.config()))
       throw std::runtime_error(std::string("--devices can: ") + why);
   }

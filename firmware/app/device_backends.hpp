@@ -3,7 +3,8 @@
 ///   ideal — host_sim's SimImu/SimDepth/SimLeak/SimThrusters read and write the plant directly;
 ///   chips — the real drivers (Icm20602, Ms5837, LeakProbe, Pca9685 + EscPwm) on the register-level fakes of
 ///           host_sim/chips, the PCA9685 pulse widths decoded back into the plant's commands;
-///   can   — the real DroneCanEsc over an in-memory CAN segment to host_sim::CanEscNode, whose received
+///   can   — the real DroneCanEsc over a CAN segment (in memory, or SocketCAN with SimCanIfaces: see
+///           sim_can_segment.hpp) to host_sim::CanEscNode, whose received
 ///           RawCommand drives the plant (sensors stay ideal).
 /// Feeding: the fakes are fed from the plant at each control step, at the moment the loop reads the device
 /// (the same instant the ideal SimImu samples the plant), with the scenario's IMU/depth noise added to the
@@ -16,6 +17,7 @@
 #include "control/vehicle_params.hpp"
 #include "drivers/dronecan/esc.hpp"
 #include "drivers/dronecan/memory_bus.hpp"
+#include "firmware/app/sim_can_segment.hpp"
 #include "firmware/configio/scenario_config.hpp"
 #include "firmware/loop/loop.hpp"
 #include "hal/clock.hpp"
@@ -36,7 +38,7 @@ class DeviceBackend {
   /// advances the simulated time by the drivers' start-up waits). Throws std::runtime_error naming the device
   /// whose start-up failed.
   DeviceBackend(SimDevices kind, const config::Scenario& sc, host_sim::World& world, hal::Clock& clock,
-                const control::VehicleParams& truth);
+                const control::VehicleParams& truth, const SimCanIfaces& can_ifaces = {});
   ~DeviceBackend();
   DeviceBackend(const DeviceBackend&) = delete;
   DeviceBackend& operator=(const DeviceBackend&) = delete;

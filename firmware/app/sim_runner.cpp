@@ -118,7 +118,7 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
     topside = std::make_unique<link::Topside>(tc, *link_clock, &setpoints);
     dev.heartbeat_ns = topside->heartbeat_ns();
   }
-  DeviceBackend backend(opt.devices, sc, world, clock, truth);  // ideal: the Sim* devices above stay
+  DeviceBackend backend(opt.devices, sc, world, clock, truth, opt.can_ifaces);  // ideal: the Sim* devices stay
   backend.wire(dev);
   platform::linux_os::LinuxClock stopwatch;
   const auto period_ns = static_cast<int64_t>(std::llround(1e9 / sc.rate_hz));

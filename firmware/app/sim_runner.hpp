@@ -18,6 +18,7 @@ struct SimOptions {
   bool realtime = false;  ///< pace to the wall clock through the same scheduler as on the vehicle
   double duration_s = -1.0;  ///< < 0: the scenario's
   SimDevices devices = SimDevices::kIdeal;  ///< device implementations behind the loop (device_backends.hpp)
+  SimCanIfaces can_ifaces;  ///< --devices can over SocketCAN instead of in memory (sim_can_segment.hpp)
   /// Topside command channel (docs/command-channel.md): < 0 off (a simulated topside heartbeats instead, for
   /// link_loss faults); 0 an ephemeral port; needs realtime (the channel stamps heartbeats on the wall clock).
   int command_port = -1;

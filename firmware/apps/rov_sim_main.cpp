@@ -35,7 +35,15 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "output folder: log.csv, summary.json, PNG plots")->required();
   app.add_option("--duration", duration, "simulated seconds (overrides the scenario's)")->check(CLI::Range(0.01, 86400.0));
   app.add_option("--devices", devices, "device implementations: ideal (sim devices), chips (real drivers on "
-                 "register-level fakes), can (DroneCAN ESC driver over an in-memory CAN bus)");
+                 "register-level fakes), can (DroneCAN ESC driver over an in-memory CAN bus, or SocketCAN with "
+                 "--can-iface)");
+  std::string can_iface, can_esc_iface;
+  app.add_option("--can-iface", can_iface,
+                 "with --devices can: the firmware's DroneCAN ESC driver uses this SocketCAN interface (e.g. vcan0) "
+                 "and the simulated ESC nodes answer on it through a second socket (docs/can.md)");
+  app.add_option("--can-esc-iface", can_esc_iface,
+                 "interface of the simulated ESC nodes (default: --can-iface); another interface leaves the "
+                 "firmware without ESCs");
   app.add_option("--command-port", command_port,
                  "serve the topside UDP command channel on this port (0 = ephemeral; needs --realtime): "
                  "heartbeat, arm/disarm, set-points and modes come from it (docs/command-channel.md)")
@@ -69,6 +77,9 @@ int main(int argc, char** argv) {
     opt.realtime = realtime;
     opt.duration_s = duration;
     opt.devices = firmware::parse_sim_devices(devices);
+    if (!can_iface.empty() && opt.devices != firmware::SimDevices::kCan)
+      throw firmware::config::ConfigError("--can-iface = \"" + can_iface + "\": needs --devices can");
+    opt.can_ifaces = {can_iface, can_esc_iface};
     opt.command_port = command_port;
     opt.command_bind = command_bind;
     opt.on_command_port = [&](uint16_t port) {

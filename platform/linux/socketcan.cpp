@@ -140,6 +140,13 @@ void SocketCan::on_error_frame(uint32_t can_id, const uint8_t* data) noexcept {
   }
 }
 
+bool SocketCan::wait_readable(int64_t timeout_ns) noexcept {
+  if (fd_ < 0) return false;
+  pollfd p{fd_, POLLIN, 0};
+  const int ms = timeout_ns > 0 ? static_cast<int>((timeout_ns + 999'999) / 1'000'000) : 0;
+  return ::poll(&p, 1, ms) > 0 && (p.revents & POLLIN) != 0;
+}
+
 hal::Status SocketCan::receive(hal::CanFrame& frame, int64_t timeout_ns) noexcept {
   if (fd_ < 0) return hal::Status::kClosed;
   if (timeout_ns > 0) {

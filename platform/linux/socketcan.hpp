@@ -48,6 +48,9 @@ class SocketCan final : public hal::CanBus {
 
   [[nodiscard]] hal::Status send(const hal::CanFrame& frame) noexcept override;
   [[nodiscard]] hal::Status receive(hal::CanFrame& frame, int64_t timeout_ns) noexcept override;
+  /// Waits at most timeout_ns for a frame to be readable, without reading it (for a reader that drains the
+  /// socket itself, e.g. host_sim::CanEscNode). False on timeout or when closed.
+  [[nodiscard]] bool wait_readable(int64_t timeout_ns) noexcept;
   [[nodiscard]] hal::CanBusState state() const noexcept override { return state_; }
   [[nodiscard]] const SocketCanCounters& counters() const noexcept { return counters_; }
 

@@ -7,7 +7,8 @@
 #   - tests/vm/cases/NN_<what>.sh → a case script run in name order by busybox sh (pass = exit 0); other files in
 #                                   cases/ (expected outputs) sit next to it in /cases;
 #   - tests/vm/modules.txt        → kernel modules (name [params]) loaded with insmod before the cases.
-# Targets built elsewhere can join with set_property(GLOBAL APPEND PROPERTY ROV_VM_TARGETS <target>).
+# Targets built elsewhere can join with set_property(GLOBAL APPEND PROPERTY ROV_VM_TARGETS <target>), data files
+# with set_property(GLOBAL APPEND PROPERTY ROV_VM_FILES "<absolute source>=<path in the VM>").
 if(CMAKE_CROSSCOMPILING)
   return()
 endif()
@@ -28,14 +29,27 @@ if(TARGET rov-can)
   list(APPEND vm_targets rov-can)  # the bench tool (copied with its shared libraries when not static)
 endif()
 
+if(TARGET rov-sim)
+  # Host-in-the-loop over vcan0 (cases/40_hil_can.sh): rov-sim and the files its scenario names.
+  list(APPEND vm_targets rov-sim)
+  foreach(f IN ITEMS firmware/config/bluerov2_heavy.toml firmware/config/lqi_default.toml
+                     firmware/config/lqi_default_gains.toml)
+    set_property(GLOBAL APPEND PROPERTY ROV_VM_FILES "${CMAKE_SOURCE_DIR}/${f}=${f}")
+  endforeach()
+endif()
+
 set(vm_bin_args)
 foreach(t IN LISTS vm_targets)
   list(APPEND vm_bin_args --bin "$<TARGET_FILE:${t}>")
+endforeach()
+get_property(vm_files GLOBAL PROPERTY ROV_VM_FILES)
+foreach(f IN LISTS vm_files)
+  list(APPEND vm_bin_args --file "${f}")
 endforeach()
 
 add_test(NAME vm.socketcan
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/run_vm.sh" --work "${CMAKE_BINARY_DIR}/vm"
                  --cases "${CMAKE_CURRENT_SOURCE_DIR}/cases" --modules "${CMAKE_CURRENT_SOURCE_DIR}/modules.txt"
-                 --timeout 90 ${vm_bin_args})
+                 --timeout 150 ${vm_bin_args})
 # 77: qemu not installed (run_vm.sh says so). The kernel download is cached under build/<preset>/vm.
-set_tests_properties(vm.socketcan PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 150 LABELS vm)
+set_tests_properties(vm.socketcan PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 210 LABELS vm)

@@ -2,7 +2,7 @@
 # Boots Debian's kernel under qemu-system-x86_64 (TCG) with a busybox initramfs holding can-utils, kernel modules
 # and our statically linked VM test binaries, runs every case script and reports through the serial console.
 #
-#   run_vm.sh --work DIR --cases DIR --modules FILE [--bin FILE]... [--timeout S]
+#   run_vm.sh --work DIR --cases DIR --modules FILE [--bin FILE]... [--file SRC=DEST]... [--timeout S]
 #
 # --work     cache + scratch folder (under the build tree): the kernel packages are downloaded once into
 #            DIR/kernel-cache with `apt-get download` (the linux-image-amd64 metapackage is resolved at run time,
@@ -12,17 +12,21 @@
 # --modules  text file: one kernel module per line, optional parameters after the name ("i2c-stub chip_addr=0x40");
 #            loaded in order with insmod; '#' starts a comment.
 # --bin      a (static) executable copied to /bin in the VM; repeatable.
+# --file     a data file copied to /DEST in the VM (e.g. firmware/config/bluerov2_heavy.toml, which a scenario in
+#            /cases finds by walking up from /cases); repeatable.
 # Exit: 0 all cases passed, 1 a case failed or the VM did not report, 77 qemu is not installed (ctest SKIP).
 set -euo pipefail
 
 work="" cases="" modules="" timeout_s=90
 bins=()
+files=()
 while (($#)); do
   case "$1" in
     --work) work=$2; shift 2 ;;
     --cases) cases=$2; shift 2 ;;
     --modules) modules=$2; shift 2 ;;
     --bin) bins+=("$2"); shift 2 ;;
+    --file) files+=("$2"); shift 2 ;;
     --timeout) timeout_s=$2; shift 2 ;;
     *) echo "run_vm.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
@@ -84,6 +88,12 @@ copy_with_libs() {  # binary → /bin plus its shared libraries at their own pat
 for t in candump cansend ip; do copy_with_libs "$(command -v $t)"; done
 for b in "${bins[@]}"; do copy_with_libs "$b"; done
 cp "$cases"/* "$ir/cases/"
+for f in "${files[@]}"; do
+  src=${f%%=*} dst=${f#*=}
+  [[ -f $src && -n $dst && $dst != "$f" ]] || { echo "FAIL: --file '$f': need an existing SRC=DEST"; exit 1; }
+  mkdir -p "$ir/$(dirname "$dst")"
+  cp "$src" "$ir/$dst"
+done
 
 : > "$ir/modules/load.list"
 while read -r name params; do
