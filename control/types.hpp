@@ -40,6 +40,7 @@ struct StateHealth {
   bool depth_valid = true;
   bool xy_valid = true;        ///< horizontal position known (truth, or DVL dead reckoning)
   bool velocity_valid = true;  ///< horizontal body velocity known
+  bool heading_valid = true;   ///< yaw has an absolute reference (truth, or magnetometer accepted recently)
 };
 
 /// The estimator's output and every controller's input.

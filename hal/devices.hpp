@@ -74,6 +74,23 @@ class Dvl {
   [[nodiscard]] virtual Status read(DvlSample& out) noexcept = 0;
 };
 
+/// Magnetometer: the field as the sensor measures it, in body axes (µT), offset-corrected by the chip where it can
+/// (MMC5983MA SET/RESET) but not calibrated for the vehicle's hard and soft iron: that is the estimator's job
+/// (control::MagCalibration), so the raw samples can be recorded for `rov-design magcal`.
+struct MagSample {
+  std::array<double, 3> field_ut{};
+  double temperature_c = 0.0;  ///< NaN when the chip has no temperature channel in use
+  int64_t timestamp_ns = 0;
+  bool valid = false;  ///< false: overflow, stuck or failed checks
+};
+class Magnetometer {
+ public:
+  virtual ~Magnetometer() = default;
+  /// Latest sample (kNotReady when nothing new since the last call; kTimeout when nothing new for longer than the
+  /// backend's stale limit; `out` then keeps the previous values).
+  [[nodiscard]] virtual Status read(MagSample& out) noexcept = 0;
+};
+
 /// Leak probe, debounced by the backend.
 class LeakSensor {
  public:

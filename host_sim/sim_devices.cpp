@@ -53,7 +53,7 @@ hal::Status SimImu::read(hal::ImuSample& out) noexcept {
   const control::Vec3 f_body = nd.head<3>() + w.cross(v) - r.transpose() * control::Vec3(0.0, 0.0, kGravity);
   hal::ImuSample smp;
   for (int i = 0; i < 3; ++i) {
-    const double g = w(i) + n_.gyro_bias_radps[i] + n_.gyro_noise_std_radps * n01_(rng_);
+    const double g = w(i) + n_.gyro_bias_radps[i] + f.gyro_bias_offset_radps[i] + n_.gyro_noise_std_radps * n01_(rng_);
     const double a = f_body(i) + n_.accel_bias_mps2[i] + n_.accel_noise_std_mps2 * n01_(rng_);
     smp.gyro_radps[static_cast<std::size_t>(i)] = std::clamp(g, -n_.gyro_range_radps, n_.gyro_range_radps);
     smp.accel_mps2[static_cast<std::size_t>(i)] = std::clamp(a, -n_.accel_range_mps2, n_.accel_range_mps2);
@@ -112,6 +112,21 @@ hal::Status SimDvl::read(hal::DvlSample& out) noexcept {
     out.velocity_mps[static_cast<std::size_t>(i)] = s.nu(i) + n_.noise_std_mps * n01_(rng_);
   out.velocity_valid = true;
   out.figure_of_merit = n_.noise_std_mps;
+  return hal::Status::kOk;
+}
+
+hal::Status SimMagnetometer::read(hal::MagSample& out) noexcept {
+  const int64_t now = w_.now_ns();
+  if (now < next_ns_) return hal::Status::kNotReady;
+  next_ns_ = now + static_cast<int64_t>(1e9 / p_.rate_hz);
+  if (w_.faults().mag_dropout) return hal::Status::kTimeout;
+  const control::Vec6& eta = w_.plant().state().eta;
+  const double* d = w_.faults().mag_disturbance_ned_ut;
+  const control::Vec3 raw = raw_field_ut(p_, eta(3), eta(4), eta(5), control::Vec3(d[0], d[1], d[2]), &rng_);
+  for (int i = 0; i < 3; ++i) out.field_ut[static_cast<std::size_t>(i)] = raw(i);
+  out.temperature_c = 20.0;
+  out.timestamp_ns = now;
+  out.valid = true;
   return hal::Status::kOk;
 }
 

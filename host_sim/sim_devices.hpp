@@ -4,6 +4,7 @@
 
 #include "hal/clock.hpp"
 #include "hal/devices.hpp"
+#include "host_sim/magnetic_field.hpp"
 #include "host_sim/world.hpp"
 
 namespace host_sim {
@@ -84,6 +85,20 @@ class SimDvl final : public hal::Dvl {
   std::mt19937_64 rng_;
   std::normal_distribution<double> n01_{0.0, 1.0};
   std::uniform_real_distribution<double> u01_{0.0, 1.0};
+  int64_t next_ns_ = 0;
+};
+
+/// Magnetometer: raw body-axis field from the plant's attitude (host_sim/magnetic_field.hpp) at rate_hz; the
+/// world's mag_disturbance_ned_ut adds to the Earth field, mag_dropout silences it.
+class SimMagnetometer final : public hal::Magnetometer {
+ public:
+  SimMagnetometer(World& w, const MagFieldParams& p, uint64_t seed) noexcept : w_(w), p_(p), rng_(seed) {}
+  [[nodiscard]] hal::Status read(hal::MagSample& out) noexcept override;
+
+ private:
+  World& w_;
+  MagFieldParams p_;
+  std::mt19937_64 rng_;
   int64_t next_ns_ = 0;
 };
 

@@ -17,6 +17,9 @@ struct Faults {
   bool imu_stuck = false, depth_stuck = false;
   uint8_t thruster_dead_mask = 0;   ///< bit i: thruster i produces no thrust
   uint8_t thruster_stuck_mask = 0;  ///< bit i: thruster i keeps its last command
+  bool mag_dropout = false;
+  double mag_disturbance_ned_ut[3] = {0.0, 0.0, 0.0};   ///< external field added to the Earth's (steel, cables)
+  double gyro_bias_offset_radps[3] = {0.0, 0.0, 0.0};  ///< bias change after boot (not seen by the calibration)
 };
 
 class World {

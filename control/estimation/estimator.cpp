@@ -20,6 +20,81 @@ Eigen::Quaterniond quaternion_from_euler(double phi, double theta, double psi) n
          Eigen::AngleAxisd(phi, Vec3::UnitX());
 }
 
+MagHeading mag_heading(const MagCalibration& cal, double declination_rad, const Vec3& raw_ut, double phi,
+                       double theta) noexcept {
+  MagHeading h;
+  h.field_ut = cal.soft_iron * (raw_ut - cal.hard_iron_ut);
+  const Vec3& m = h.field_ut;
+  const double cp = std::cos(phi), sp = std::sin(phi), ct = std::cos(theta), st = std::sin(theta);
+  // Level the field: Ry(θ)·Rx(φ)·m is the field in a frame that has the body's heading but no tilt.
+  const double yz = m.y() * sp + m.z() * cp;
+  const double xh = m.x() * ct + yz * st;
+  const double yh = m.y() * cp - m.z() * sp;
+  const double zh = -m.x() * st + yz * ct;
+  // The horizontal field points to magnetic north, declination east of true north: (xh, yh) = Bh(cos(D−ψ),
+  // sin(D−ψ)).
+  h.heading_rad = wrap_angle(declination_rad - std::atan2(yh, xh));
+  h.norm_ut = m.norm();
+  h.inclination_rad = std::atan2(zh, std::hypot(xh, yh));
+  return h;
+}
+
+namespace {
+constexpr uint32_t kMagLearnSamples = 50;  // reference |m| and inclination learned over the first 50 samples
+
+/// The magnetometer term: returns the body-rate correction to add to ω for this step (zero when rejected).
+Vec3 fuse_magnetometer(const MagFusionParams& p, const MagMeasurement& mag, double dt_s,
+                       EstimatorState& s) noexcept {
+  const Vec3 euler = euler_from_quaternion(s.q);
+  const MagHeading h = mag_heading(p.calibration, p.declination_rad, mag.field_ut, euler(0), euler(1));
+  s.mag_norm_ut = h.norm_ut;
+  s.mag_inclination_rad = h.inclination_rad;
+  const double mag_dt = std::min(s.mag_dt_s, 0.2);
+  s.mag_dt_s = 0.0;
+  if (!(h.norm_ut > 1e-3) || std::cos(euler(0)) * std::cos(euler(1)) < std::cos(p.max_tilt_rad))
+    return Vec3::Zero();
+  const bool norm_fixed = p.expected_norm_ut > 0.0;
+  const bool incl_fixed = std::isfinite(p.expected_inclination_rad);
+  if (s.mag_ref_samples == 0) {
+    s.mag_ref_norm_ut = norm_fixed ? p.expected_norm_ut : h.norm_ut;
+    s.mag_ref_inclination_rad = incl_fixed ? p.expected_inclination_rad : h.inclination_rad;
+  }
+  const bool learning = (!norm_fixed || !incl_fixed) && s.mag_ref_samples < kMagLearnSamples;
+  bool accept = true;
+  if (!learning || s.mag_ref_samples > 0) {
+    accept = std::abs(h.norm_ut - s.mag_ref_norm_ut) <= p.norm_tolerance * s.mag_ref_norm_ut &&
+             std::abs(h.inclination_rad - s.mag_ref_inclination_rad) <= p.inclination_tolerance_rad;
+  }
+  s.mag_rejected = !accept;
+  if (!accept) {
+    ++s.mag_rejections;
+    return Vec3::Zero();
+  }
+  if (learning) {
+    ++s.mag_ref_samples;
+    const double k = 1.0 / s.mag_ref_samples;
+    if (!norm_fixed) s.mag_ref_norm_ut += k * (h.norm_ut - s.mag_ref_norm_ut);
+    if (!incl_fixed) s.mag_ref_inclination_rad += k * (h.inclination_rad - s.mag_ref_inclination_rad);
+  } else if (s.mag_ref_samples == 0) {
+    s.mag_ref_samples = kMagLearnSamples;
+  }
+  ++s.mag_accepted;
+  s.mag_age_s = 0.0;
+  const double e = wrap_angle(h.heading_rad - euler(2));
+  s.mag_heading_error_rad = e;
+  if (!s.heading_aligned) {
+    // First accepted field: take its heading outright (the start pose's ψ is only a guess).
+    s.q = quaternion_from_euler(euler(0), euler(1), h.heading_rad);
+    s.heading_aligned = true;
+    return Vec3::Zero();
+  }
+  // A rotation about the world vertical only: roll and pitch stay the accelerometer's business.
+  const Vec3 e_body = s.q.conjugate() * Vec3(0.0, 0.0, e);
+  s.gyro_bias -= p.ki_bias * e_body * mag_dt;
+  return dt_s > 0.0 ? Vec3(p.kp_heading * e_body * (mag_dt / dt_s)) : Vec3::Zero();
+}
+}  // namespace
+
 void Estimator::reset(EstimatorState& s, const Vec6& eta0) const noexcept {
   s = EstimatorState{};
   s.q = quaternion_from_euler(eta0(3), eta0(4), eta0(5));
@@ -28,9 +103,12 @@ void Estimator::reset(EstimatorState& s, const Vec6& eta0) const noexcept {
   s.initialised = true;
 }
 
-VehicleState Estimator::update(const ImuMeasurement& imu, const DepthMeasurement& depth, const DvlMeasurement& dvl,
-                               double dt_s, EstimatorState& s) const noexcept {
+VehicleState Estimator::update(const ImuMeasurement& imu, const DepthMeasurement& depth,
+                               const DvlMeasurement& dvl, const MagMeasurement& mag, double dt_s,
+                               EstimatorState& s) const noexcept {
   s.imu_age_s += dt_s;
+  s.mag_age_s += dt_s;
+  s.mag_dt_s += dt_s;
   s.depth_age_s += dt_s;
   s.dvl_age_s += dt_s;
 
@@ -62,6 +140,8 @@ VehicleState Estimator::update(const ImuMeasurement& imu, const DepthMeasurement
       omega += p_.kp_attitude * e;
       s.gyro_bias -= p_.ki_bias * e * dt_s;
     }
+    if (p_.mag.enabled && mag.fresh && mag.field_ut.allFinite())
+      omega += fuse_magnetometer(p_.mag, mag, dt_s, s);
     // q̇ = ½ q ⊗ (0, ω): integrate exactly for constant ω over the step.
     const double angle = omega.norm() * dt_s;
     if (angle > 1e-12) s.q = (s.q * Eigen::Quaterniond(Eigen::AngleAxisd(angle, omega.normalized()))).normalized();
@@ -102,6 +182,7 @@ VehicleState Estimator::update(const ImuMeasurement& imu, const DepthMeasurement
   out.health.depth_valid = s.depth_age_s < p_.sensor_timeout_s;
   out.health.velocity_valid = dvl_ok;
   out.health.xy_valid = dvl_ok;  // dead reckoning only as long as the DVL speaks
+  out.health.heading_valid = s.heading_aligned && s.mag_age_s < p_.mag.timeout_s;
   return out;
 }
 

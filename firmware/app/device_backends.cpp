@@ -36,8 +36,10 @@ control::VehicleParams without_reversed(control::VehicleParams v) {
   return v;
 }
 
-host_sim::chips::ChipBackedConfig chip_config(const control::VehicleParams& truth) {
+host_sim::chips::ChipBackedConfig chip_config(const config::Scenario& sc, const control::VehicleParams& truth) {
   host_sim::chips::ChipBackedConfig c;
+  if (sc.magnetometer)
+    c.mag_chip = sc.mag_chip == "ak09915" ? host_sim::chips::MagChip::kAk09915 : host_sim::chips::MagChip::kMmc5983ma;
   c.water_density_kgpm3 = truth.fluid_density_kgm3;
   c.gravity_mps2 = kGravity;
   return c;
@@ -50,14 +52,16 @@ struct DeviceBackend::Chips {
   Chips(const config::Scenario& sc, host_sim::World& w, hal::Clock& clock,
         const control::VehicleParams& truth)
       : world(w),
-        devices(clock, without_reversed(truth), chip_config(truth)),
+        devices(clock, without_reversed(truth), chip_config(sc, truth)),
         imu_noise(sc.imu_noise),
         depth_noise(sc.depth_noise),
+        mag_field(sc.mag_field),
         rho_g(truth.fluid_density_kgm3 * kGravity),
         rng(sc.seed * 31 + 5),
         imu(*this),
         depth(*this),
         leak(*this),
+        mag(*this),
         thrusters(*this) {}
 
   void feed() noexcept {
@@ -67,7 +71,8 @@ struct DeviceBackend::Chips {
       const auto k = static_cast<std::size_t>(i);
       // The gyro reads ω; noise on ω's copy, and on v̇'s copy for the specific force (the ω×v term sees the
       // gyro noise too: < 1e-3 m/s² at these speeds, well below the accelerometer noise).
-      s.nu(3 + i) += imu_noise.gyro_bias_radps[k] + imu_noise.gyro_noise_std_radps * n01(rng);
+      s.nu(3 + i) += imu_noise.gyro_bias_radps[k] + world.faults().gyro_bias_offset_radps[k] +
+                     imu_noise.gyro_noise_std_radps * n01(rng);
       nu_dot(i) += imu_noise.accel_bias_mps2[k] + imu_noise.accel_noise_std_mps2 * n01(rng);
     }
     s.eta(2) += depth_noise.noise_std_pa * n01(rng) / rho_g;
@@ -87,6 +92,19 @@ struct DeviceBackend::Chips {
     [[nodiscard]] hal::Status read(hal::DepthSample& out) noexcept override {
       c_.feed();
       return c_.devices.depth().read(out);
+    }
+    Chips& c_;
+  };
+  /// Plant attitude → Earth field + disturbance, iron, noise (host_sim/magnetic_field.hpp) → the fitted chip.
+  struct Mag final : hal::Magnetometer {
+    explicit Mag(Chips& c) noexcept : c_(c) {}
+    [[nodiscard]] hal::Status read(hal::MagSample& out) noexcept override {
+      const control::Vec6& eta = c_.world.plant().state().eta;
+      const double* d = c_.world.faults().mag_disturbance_ned_ut;
+      c_.devices.feed_magnetometer(host_sim::raw_field_ut(c_.mag_field, eta(3), eta(4), eta(5),
+                                                          control::Vec3(d[0], d[1], d[2]), &c_.rng));
+      if (c_.world.faults().mag_dropout) return hal::Status::kTimeout;
+      return c_.devices.magnetometer().read(out);
     }
     Chips& c_;
   };
@@ -130,12 +148,14 @@ struct DeviceBackend::Chips {
   host_sim::chips::ChipBackedDevices devices;
   host_sim::ImuNoise imu_noise;
   host_sim::DepthNoise depth_noise;
+  host_sim::MagFieldParams mag_field;
   double rho_g;
   std::mt19937_64 rng;
   std::normal_distribution<double> n01{0.0, 1.0};
   Imu imu;
   Depth depth;
   Leak leak;
+  Mag mag;
   Thrusters thrusters;
 };
 
@@ -208,6 +228,7 @@ void DeviceBackend::wire(LoopDevices& dev) noexcept {
     dev.imu = &chips_->imu;
     dev.depth = &chips_->depth;
     dev.leak = &chips_->leak;
+    if (dev.mag != nullptr) dev.mag = &chips_->mag;  // the scenario fitted a magnetometer
   } else if (can_) {
     dev.thrusters = can_.get();
   }

@@ -43,7 +43,8 @@ class DeviceBackend {
   DeviceBackend(const DeviceBackend&) = delete;
   DeviceBackend& operator=(const DeviceBackend&) = delete;
 
-  /// ideal: leaves `dev` as built by the caller; chips: replaces thrusters, imu, depth, leak; can: thrusters.
+  /// ideal: leaves `dev` as built by the caller; chips: replaces thrusters, imu, depth, leak and (when the caller
+  /// set one) mag; can: thrusters.
   void wire(LoopDevices& dev) noexcept;
 
   [[nodiscard]] SimDevices kind() const noexcept { return kind_; }

@@ -1,5 +1,6 @@
 #include "firmware/app/sim_runner.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -11,7 +12,9 @@
 #include "control/allocation/allocator.hpp"
 #include "control/trajectory/trajectory.hpp"
 #include "firmware/app/controller_factory.hpp"
+#include "firmware/app/mag_recorder.hpp"
 #include "firmware/app/metrics.hpp"
+#include "firmware/configio/mag_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/link/topside.hpp"
 #include "firmware/loop/loop.hpp"
@@ -40,6 +43,11 @@ void apply_fault(const config::FaultEvent& f, host_sim::World& w, const control:
   else if (f.kind == "depth_nan") x.depth_nan = f.active;
   else if (f.kind == "imu_stuck") x.imu_stuck = f.active;
   else if (f.kind == "depth_stuck") x.depth_stuck = f.active;
+  else if (f.kind == "mag_dropout") x.mag_dropout = f.active;
+  else if (f.kind == "mag_disturbance_ned_ut" || f.kind == "gyro_bias_radps") {
+    double* v = f.kind == "gyro_bias_radps" ? x.gyro_bias_offset_radps : x.mag_disturbance_ned_ut;
+    for (int i = 0; i < 3; ++i) v[i] = f.active ? f.value[static_cast<std::size_t>(i)] : 0.0;
+  }
   else if (f.kind == "thruster_dead") x.thruster_dead_mask = f.active ? (x.thruster_dead_mask | bit) : (x.thruster_dead_mask & ~bit);
   else if (f.kind == "thruster_stuck") x.thruster_stuck_mask = f.active ? (x.thruster_stuck_mask | bit) : (x.thruster_stuck_mask & ~bit);
   else if (f.kind == "buoyancy_n") {
@@ -67,6 +75,7 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   host_sim::SimLeak leak(world);
   host_sim::SimNavigation nav(world);
   host_sim::SimThrusters thrusters(world);
+  host_sim::SimMagnetometer mag(world, sc.mag_field, sc.seed * 31 + 6);
 
   BuiltController ctl = make_controller(controller_file, vehicle, sc.vehicle_file);
   const control::Allocator allocator(vehicle);
@@ -87,6 +96,7 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   cfg.start_depth_m = sc.eta0(2);
   cfg.initial_eta = sc.eta0;
   cfg.failsafe = sc.failsafe;
+  cfg.estimator_params.mag = config::load_vehicle_magnetometer(sc.vehicle_file).fusion;
   LoopDevices dev;
   dev.thrusters = &thrusters;
   dev.nav = &nav;
@@ -94,6 +104,7 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   dev.depth = &depth;
   dev.dvl = sc.dvl ? &dvl : nullptr;
   dev.leak = &leak;
+  if (sc.magnetometer) dev.mag = &mag;
   // A simulated topside: heartbeats every step until a link_loss fault (only when the scenario has one, or asks).
   std::atomic<int64_t> heartbeat_ns{0};
   bool link_up = true;
@@ -120,6 +131,18 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   }
   DeviceBackend backend(opt.devices, sc, world, clock, truth, opt.can_ifaces);  // ideal: the Sim* devices stay
   backend.wire(dev);
+  // Raw magnetometer samples for rov-design magcal: --record-mag or [sensors] record_mag.
+  const std::string record_mag = !opt.record_mag.empty() ? opt.record_mag : sc.record_mag;
+  std::unique_ptr<RecordingMagnetometer> recorder;
+  if (!record_mag.empty()) {
+    if (dev.mag == nullptr)
+      throw config::ConfigError(sc.file + ": sensors.record_mag = \"" + record_mag +
+                                "\": the scenario has no magnetometer (sensors.magnetometer = true)");
+    const double secs = opt.duration_s > 0 ? opt.duration_s : sc.duration_s;
+    recorder = std::make_unique<RecordingMagnetometer>(
+        *dev.mag, static_cast<std::size_t>(secs * std::max(sc.rate_hz, sc.mag_field.rate_hz)) + 16);
+    dev.mag = recorder.get();
+  }
   platform::linux_os::LinuxClock stopwatch;
   const auto period_ns = static_cast<int64_t>(std::llround(1e9 / sc.rate_hz));
   Scheduler sched(clock, stopwatch, period_ns);
@@ -179,6 +202,10 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
     }
   }
   loop->shutdown();
+  if (recorder) write_mag_csv(record_mag, recorder->records());
+  run.mag_accepted = loop->estimator_state().mag_accepted;
+  run.mag_rejections = loop->estimator_state().mag_rejections;
+  run.gyro_bias_final = loop->estimator_state().gyro_bias;
   if (topside) topside->stop();
   run.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   run.heap_allocations_after_start = alloc::count();

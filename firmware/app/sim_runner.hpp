@@ -18,6 +18,7 @@ struct SimOptions {
   bool realtime = false;  ///< pace to the wall clock through the same scheduler as on the vehicle
   double duration_s = -1.0;  ///< < 0: the scenario's
   SimDevices devices = SimDevices::kIdeal;  ///< device implementations behind the loop (device_backends.hpp)
+  std::string record_mag;  ///< raw magnetometer samples CSV (overrides the scenario's sensors.record_mag)
   SimCanIfaces can_ifaces;  ///< --devices can over SocketCAN instead of in memory (sim_can_segment.hpp)
   /// Topside command channel (docs/command-channel.md): < 0 off (a simulated topside heartbeats instead, for
   /// link_loss faults); 0 an ephemeral port; needs realtime (the channel stamps heartbeats on the wall clock).
@@ -40,6 +41,8 @@ struct SimRun {
   uint64_t heap_allocations_after_start = 0;
   double wall_time_s = 0.0;
   bool realtime = false;
+  uint64_t mag_accepted = 0, mag_rejections = 0;  ///< magnetometer samples fused / rejected by the estimator
+  control::Vec3 gyro_bias_final = control::Vec3::Zero();
 };
 
 /// Run one scenario with one controller file. Throws config::ConfigError for bad input.

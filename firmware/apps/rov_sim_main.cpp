@@ -49,6 +49,10 @@ int main(int argc, char** argv) {
                  "heartbeat, arm/disarm, set-points and modes come from it (docs/command-channel.md)")
       ->check(CLI::Range(0, 65535));
   app.add_option("--command-bind", command_bind, "command channel bind address (default 127.0.0.1)");
+  std::string record_mag;
+  app.add_option("--record-mag", record_mag,
+                 "write the raw magnetometer samples to this CSV (input of rov-design magcal; the scenario needs "
+                 "sensors.magnetometer = true)");
   app.add_flag("--realtime", realtime, "pace the loop to the wall clock (same scheduler as on the vehicle)");
   app.add_flag("--no-plots", no_plots, "do not write PNG plots");
   app.add_flag("--json", json, "print summary.json to stdout instead of the table");
@@ -77,6 +81,7 @@ int main(int argc, char** argv) {
     opt.realtime = realtime;
     opt.duration_s = duration;
     opt.devices = firmware::parse_sim_devices(devices);
+    opt.record_mag = record_mag;
     if (!can_iface.empty() && opt.devices != firmware::SimDevices::kCan)
       throw firmware::config::ConfigError("--can-iface = \"" + can_iface + "\": needs --devices can");
     opt.can_ifaces = {can_iface, can_esc_iface};

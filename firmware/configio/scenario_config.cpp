@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "firmware/configio/mag_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 
 namespace firmware::config {
@@ -144,7 +145,9 @@ Scenario parse_scenario(const TomlDoc& d) {
   if (t.free_surface_hull_m > 5.0) d.fail("truth.free_surface_hull_m", "must be <= 5 m");
 
   d.check_known("sensors", {"dvl", "dvl_rate_hz", "dvl_noise_std_mps", "dvl_dropout_probability", "seafloor_depth_m", "dvl_max_tilt_deg",
-                            "gyro_noise_std_radps", "gyro_bias_radps", "accel_noise_std_mps2", "depth_noise_std_pa"});
+                            "gyro_noise_std_radps", "gyro_bias_radps", "accel_noise_std_mps2", "depth_noise_std_pa",
+                            "magnetometer", "mag_chip", "mag_field_ut", "mag_inclination_deg", "mag_declination_deg",
+                            "mag_hard_iron_ut", "mag_soft_iron", "mag_noise_std_ut", "mag_rate_hz", "record_mag"});
   s.dvl = d.boolean_or("sensors.dvl", true);
   s.dvl_noise.rate_hz = positive(d, "sensors.dvl_rate_hz", 8.0);
   if (s.dvl_noise.rate_hz > 50) d.fail("sensors.dvl_rate_hz", "must be <= 50 Hz");
@@ -162,6 +165,7 @@ Scenario parse_scenario(const TomlDoc& d) {
   }
   s.imu_noise.accel_noise_std_mps2 = non_negative(d, "sensors.accel_noise_std_mps2", s.imu_noise.accel_noise_std_mps2);
   s.depth_noise.noise_std_pa = non_negative(d, "sensors.depth_noise_std_pa", s.depth_noise.noise_std_pa);
+  parse_scenario_magnetometer(d, s);
 
   const std::size_t nf = d.array_size("fault");
   for (std::size_t i = 0; i < nf; ++i) {
@@ -173,7 +177,8 @@ Scenario parse_scenario(const TomlDoc& d) {
     static const char* kKinds[] = {"leak",        "imu_dropout",    "depth_dropout", "dvl_dropout",
                                    "imu_nan",     "depth_nan",      "imu_stuck",     "depth_stuck",
                                    "thruster_dead", "thruster_stuck", "buoyancy_n",  "current_ned_mps",
-                                   "link_loss",   "nav_dropout"};
+                                   "link_loss",   "nav_dropout", "mag_dropout", "mag_disturbance_ned_ut",
+                                   "gyro_bias_radps"};
     bool known = false;
     for (const char* k : kKinds) known = known || f.kind == k;
     if (!known) d.fail(b + ".kind", "unknown fault kind");
@@ -187,9 +192,9 @@ Scenario parse_scenario(const TomlDoc& d) {
       f.value = d.numbers(b + ".value");
       if (f.value.size() != 1 || f.value[0] <= 0) d.fail(b + ".value", "must be [N] with N > 0");
     }
-    if (f.kind == "current_ned_mps") {
+    if (f.kind == "current_ned_mps" || f.kind == "mag_disturbance_ned_ut" || f.kind == "gyro_bias_radps") {
       f.value = d.numbers(b + ".value");
-      if (f.value.size() != 3) d.fail(b + ".value", "must be [x, y, z] in m/s");
+      if (f.value.size() != 3) d.fail(b + ".value", "must be [x, y, z] (m/s, µT or rad/s by kind)");
     }
     s.faults.push_back(f);
   }

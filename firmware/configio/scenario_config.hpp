@@ -29,10 +29,11 @@ struct TruthOverrides {
 struct FaultEvent {
   double t_s = 0.0;
   std::string kind;   ///< leak, imu_dropout, depth_dropout, dvl_dropout, imu_nan, depth_nan, imu_stuck, depth_stuck,
-                      ///< thruster_dead, thruster_stuck, buoyancy_n, current_ned_mps, link_loss
+                      ///< thruster_dead, thruster_stuck, buoyancy_n, current_ned_mps, link_loss,
+                      ///< mag_dropout, mag_disturbance_ned_ut, gyro_bias_radps
   int thruster = -1;  ///< 1…8 for thruster faults
   bool active = true; ///< false clears a fault
-  std::vector<double> value;  ///< buoyancy_n: [N]; current_ned_mps: [x, y, z]
+  std::vector<double> value;  ///< buoyancy_n: [N]; current_ned_mps, mag_disturbance_ned_ut, gyro_bias_radps: [x, y, z]
 };
 
 struct Scenario {
@@ -60,6 +61,11 @@ struct Scenario {
   host_sim::ImuNoise imu_noise{};
   host_sim::DepthNoise depth_noise{};
   host_sim::DvlNoise dvl_noise{};
+  /// [sensors] magnetometer keys (docs/config.md): off unless `magnetometer = true`; Earth field, iron, noise.
+  bool magnetometer = false;
+  host_sim::MagFieldParams mag_field{};
+  std::string mag_chip = "mmc5983ma";  ///< --devices chips: the fitted chip, "mmc5983ma" (SPI) or "ak09915" (I²C)
+  std::string record_mag;              ///< raw magnetometer samples CSV written by rov-sim ("" = none)
   std::vector<FaultEvent> faults;
   FailsafeConfig failsafe{};  ///< [failsafe]: actions and limits (defaults in docs/failsafes.md)
 };

@@ -24,7 +24,7 @@ std::string fmt(double v) {
 }  // namespace
 
 control::VehicleParams parse_vehicle(const TomlDoc& doc) {
-  doc.check_known("", {"vehicle", "thruster"});
+  doc.check_known("", {"vehicle", "thruster", "magnetometer"});  // [magnetometer]: mag_config.hpp
   doc.check_known("vehicle", {"name", "mass_kg", "inertia_kgm2", "inertia_products_kgm2", "cg_m", "cb_m",
                               "weight_n", "buoyancy_n", "added_mass", "linear_damping", "quadratic_damping",
                               "thruster_time_constant_s", "fluid_density_kgm3"});

@@ -10,6 +10,7 @@ void add_model_command(CLI::App& app);
 void add_allocation_command(CLI::App& app);
 void add_lqr_command(CLI::App& app);
 void add_zn_command(CLI::App& app);
+void add_magcal_command(CLI::App& app);
 void add_bound_command(CLI::App& app);
 
 }  // namespace firmware::design

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   firmware::design::add_allocation_command(app);
   firmware::design::add_lqr_command(app);
   firmware::design::add_zn_command(app);
+  firmware::design::add_magcal_command(app);
   firmware::design::add_bound_command(app);
   try {
     app.parse(argc, argv);

@@ -32,6 +32,8 @@ enum class EventCode : uint8_t {
   kCrash,
   kLinkSurface,
   kAllocationRefused,
+  kHeadingLost,  ///< no accepted magnetometer sample for mag timeout_s: yaw on the gyro alone (detail: rejections)
+  kHeadingBack,
 };
 
 [[nodiscard]] const char* to_string(EventCode c) noexcept;

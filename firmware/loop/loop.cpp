@@ -65,7 +65,7 @@ void Loop::mark(Task t) noexcept {
 }
 
 void Loop::read_sensors() noexcept {
-  nav_fresh_ = imu_fresh_ = depth_fresh_ = dvl_fresh_ = false;
+  nav_fresh_ = imu_fresh_ = depth_fresh_ = dvl_fresh_ = mag_fresh_ = false;
   if (cfg_.estimator == EstimatorMode::kTruth) {
     if (dev_.nav != nullptr) nav_fresh_ = dev_.nav->read(nav_) == hal::Status::kOk && nav_.valid;
     return;
@@ -81,6 +81,7 @@ void Loop::read_sensors() noexcept {
     depth_last_ts_ = depth_.timestamp_ns;
   }
   if (dev_.dvl != nullptr && dev_.dvl->read(dvl_) == hal::Status::kOk && dvl_.velocity_valid) dvl_fresh_ = true;
+  if (dev_.mag != nullptr && dev_.mag->read(mag_) == hal::Status::kOk && mag_.valid) mag_fresh_ = true;
 }
 
 void Loop::estimate(double dt_s) noexcept {
@@ -92,7 +93,7 @@ void Loop::estimate(double dt_s) noexcept {
       }
       state_.health = control::StateHealth{};
     } else {
-      state_.health = control::StateHealth{false, false, false, false};
+      state_.health = control::StateHealth{false, false, false, false, false};
     }
     return;
   }
@@ -131,7 +132,15 @@ void Loop::estimate(double dt_s) noexcept {
   control::DvlMeasurement dvl;
   dvl.fresh = dvl_fresh_;
   for (int i = 0; i < 3; ++i) dvl.velocity_mps(i) = dvl_.velocity_mps[static_cast<std::size_t>(i)];
-  state_ = estimator_.update(imu, depth, dvl, dt_s, est_state_);
+  control::MagMeasurement mag;
+  mag.fresh = mag_fresh_;
+  for (int i = 0; i < 3; ++i) mag.field_ut(i) = mag_.field_ut[static_cast<std::size_t>(i)];
+  state_ = estimator_.update(imu, depth, dvl, mag, dt_s, est_state_);
+  if (dev_.mag != nullptr && state_.health.heading_valid != heading_valid_) {
+    heading_valid_ = state_.health.heading_valid;
+    events_.add(t_s_, heading_valid_ ? EventCode::kHeadingBack : EventCode::kHeadingLost,
+                static_cast<int32_t>(est_state_.mag_rejections), est_state_.mag_norm_ut);
+  }
 }
 
 void Loop::trigger(FailsafeAction a, EventCode why, int32_t detail) noexcept {

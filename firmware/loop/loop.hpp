@@ -77,6 +77,7 @@ struct LoopDevices {
   hal::DepthSensor* depth = nullptr;
   hal::Dvl* dvl = nullptr;
   hal::LeakSensor* leak = nullptr;
+  hal::Magnetometer* mag = nullptr;          ///< sensors mode, optional: absolute heading (docs/magnetometer.md)
   /// Topside heartbeat time (monotonic ns of the loop clock), written by the link thread; null = no link failsafe.
   const std::atomic<int64_t>* heartbeat_ns = nullptr;
 };
@@ -113,6 +114,8 @@ class Loop {
   [[nodiscard]] double surface_pressure_pa() const noexcept { return surface_pa_; }
   [[nodiscard]] FailsafeAction failsafe_action() const noexcept { return fs_action_; }
   [[nodiscard]] uint8_t failed_thrusters() const noexcept { return failed_mask_; }
+  /// Sensors mode: the estimator's internals (magnetometer acceptance, gyro bias) for reports and tests.
+  [[nodiscard]] const control::EstimatorState& estimator_state() const noexcept { return est_state_; }
 
  private:
   void read_sensors() noexcept;
@@ -145,7 +148,9 @@ class Loop {
   hal::ImuSample imu_{};
   hal::DepthSample depth_{};
   hal::DvlSample dvl_{};
-  bool nav_fresh_ = false, imu_fresh_ = false, depth_fresh_ = false, dvl_fresh_ = false;
+  hal::MagSample mag_{};
+  bool nav_fresh_ = false, imu_fresh_ = false, depth_fresh_ = false, dvl_fresh_ = false, mag_fresh_ = false;
+  bool heading_valid_ = false;
   int64_t imu_last_ts_ = -1, depth_last_ts_ = -1;
 
   // Surface-pressure calibration (sensors mode).

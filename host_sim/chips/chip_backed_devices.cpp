@@ -23,11 +23,17 @@ ChipBackedDevices::ChipBackedDevices(hal::Clock& clock, const control::VehiclePa
       pca_chip_(25.0e6, config.pwm.external_clock ? config.pwm.oscillator_hz : 24.576e6),
       ms_chip_(clock),
       icm_chip_(0x12),
+      // An absent MMC5983MA reads product ID 0 (MISO low), which is what the probe sees on boards without one.
+      mmc_chip_(clock, config.mag_chip == MagChip::kMmc5983ma ? 0x30 : 0x00),
+      ak_chip_(clock),
       pca_(bus_, clock, config_.pwm),
       esc_(std::make_unique<drivers::EscPwm>(pca_, clock, config_.esc, &oe_line_)),
       imu_(icm_chip_, clock, config_.imu),
       ms5837_(bus_, clock, config_.depth),
-      leak_probe_(leak_line_, clock, config_.leak) {
+      leak_probe_(leak_line_, clock, config_.leak),
+      mag_(&mmc_chip_, &bus_, clock, config_.mmc, config_.ak) {
+  if (config_.mag_chip == MagChip::kAk09915) bus_.attach(config_.ak.address, &ak_chip_);
+  mmc_chip_.set_bridge_offset_ut(config_.mmc_bridge_offset_ut);
   bus_.attach(config_.pwm.address, &pca_chip_);
   bus_.attach(config_.depth.address, &ms_chip_);
   oe_line_.set_level(true);  // /OE pulled up: outputs off until the ESC driver enables them
@@ -40,7 +46,10 @@ hal::Status ChipBackedDevices::init(const char** failed_device) noexcept {
     const char* name;
     hal::Status status;
   };
-  const Step steps[] = {{"pca9685/esc", esc_->init()}, {"icm20602", imu_.init()}, {"ms5837", ms5837_.init()}};
+  const Step steps[] = {{"pca9685/esc", esc_->init()},
+                        {"icm20602", imu_.init()},
+                        {"ms5837", ms5837_.init()},
+                        {"magnetometer", config_.mag_chip == MagChip::kNone ? hal::Status::kOk : mag_.init()}};
   for (const Step& s : steps) {
     if (s.status != hal::Status::kOk) {
       if (failed_device != nullptr) *failed_device = s.name;
@@ -68,6 +77,14 @@ void ChipBackedDevices::feed(const PlantState& state, const control::Vec6& nu_do
   ms_chip_.set_environment(
       config_.surface_pressure_pa + config_.water_density_kgpm3 * config_.gravity_mps2 * depth_m,
       config_.water_temperature_c);
+}
+
+void ChipBackedDevices::feed_magnetometer(const control::Vec3& b) noexcept {
+  const drivers::MagAxes& ax = config_.mag_chip == MagChip::kAk09915 ? config_.ak.axes : config_.mmc.axes;
+  std::array<double, 3> chip{};
+  for (std::size_t i = 0; i < 3; ++i) chip[ax.axis[i]] = ax.sign[i] * b[static_cast<Eigen::Index>(i)];
+  mmc_chip_.set_field_ut(chip);
+  ak_chip_.set_field_ut(chip);
 }
 
 control::ThrusterCommands ChipBackedDevices::commands() const noexcept {

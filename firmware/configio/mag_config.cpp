@@ -1,0 +1,160 @@
+#include "firmware/configio/mag_config.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "firmware/configio/vehicle_config.hpp"
+
+namespace firmware::config {
+
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+control::Mat3 mat3(const TomlDoc& d, const std::string& key) {
+  const Eigen::MatrixXd m = d.matrix(key, 3, 3);
+  control::Mat3 r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r(i, j) = m(i, j);
+  return r;
+}
+
+/// A soft-iron matrix must be a plausible distortion: symmetric, positive definite, not far from a scaled
+/// identity.
+void check_soft_iron(const TomlDoc& d, const std::string& key, const control::Mat3& m) {
+  if ((m - m.transpose()).cwiseAbs().maxCoeff() > 1e-6 * m.cwiseAbs().maxCoeff())
+    d.fail(key, "must be symmetric (an ellipsoid's shape; magcal writes it so)");
+  const Eigen::SelfAdjointEigenSolver<control::Mat3> es(m);
+  const control::Vec3 ev = es.eigenvalues();
+  if (!(ev.minCoeff() > 0)) d.fail(key, "must be positive definite");
+  if (ev.maxCoeff() / ev.minCoeff() > 5.0)
+    d.fail(key, "axis ratio over 5: that is not soft iron, recalibrate");
+}
+
+double in_range(const TomlDoc& d, const std::string& key, double fallback, double lo, double hi) {
+  const double v = d.number_or(key, fallback);
+  if (!(v >= lo && v <= hi)) {
+    char rule[96];
+    std::snprintf(rule, sizeof rule, "must be within [%g, %g]", lo, hi);
+    d.fail(key, rule);
+  }
+  return v;
+}
+}  // namespace
+
+VehicleMagnetometer parse_vehicle_magnetometer(const TomlDoc& d) {
+  VehicleMagnetometer v;
+  if (!d.has("magnetometer")) return v;
+  v.present = true;
+  d.check_known("magnetometer", {"enabled", "hard_iron_ut", "soft_iron", "declination_deg", "field_ut",
+                                 "inclination_deg", "fit_residual_pct", "samples", "kp_heading", "ki_bias",
+                                 "norm_tolerance", "inclination_tolerance_deg", "timeout_s"});
+  auto& f = v.fusion;
+  f.enabled = d.boolean_or("magnetometer.enabled", true);
+  if (d.has("magnetometer.hard_iron_ut")) {
+    f.calibration.hard_iron_ut = d.vec<3>("magnetometer.hard_iron_ut");
+    if (f.calibration.hard_iron_ut.norm() > 2000.0)
+      d.fail("magnetometer.hard_iron_ut", "an offset over 2000 µT saturates every sensor: recalibrate");
+  }
+  if (d.has("magnetometer.soft_iron")) {
+    f.calibration.soft_iron = mat3(d, "magnetometer.soft_iron");
+    check_soft_iron(d, "magnetometer.soft_iron", f.calibration.soft_iron);
+  }
+  f.declination_rad = in_range(d, "magnetometer.declination_deg", 0.0, -180.0, 180.0) * kDeg;
+  f.expected_norm_ut = d.number_or("magnetometer.field_ut", 0.0);
+  if (f.expected_norm_ut != 0.0 && !(f.expected_norm_ut >= 10.0 && f.expected_norm_ut <= 100.0))
+    d.fail("magnetometer.field_ut", "must be 0 (learn at run time) or an Earth field in [10, 100] µT");
+  if (d.has("magnetometer.inclination_deg"))
+    f.expected_inclination_rad = in_range(d, "magnetometer.inclination_deg", 0.0, -90.0, 90.0) * kDeg;
+  (void)d.number_or("magnetometer.fit_residual_pct", 0.0);
+  (void)d.integer_or("magnetometer.samples", 0);
+  f.kp_heading = in_range(d, "magnetometer.kp_heading", f.kp_heading, 0.0, 10.0);
+  f.ki_bias = in_range(d, "magnetometer.ki_bias", f.ki_bias, 0.0, 10.0);
+  f.norm_tolerance = in_range(d, "magnetometer.norm_tolerance", f.norm_tolerance, 0.005, 1.0);
+  f.inclination_tolerance_rad =
+      in_range(d, "magnetometer.inclination_tolerance_deg", f.inclination_tolerance_rad / kDeg, 0.1, 90.0) *
+      kDeg;
+  f.timeout_s = in_range(d, "magnetometer.timeout_s", f.timeout_s, 0.1, 3600.0);
+  return v;
+}
+
+VehicleMagnetometer load_vehicle_magnetometer(const std::string& path) {
+  return parse_vehicle_magnetometer(TomlDoc::load(path));
+}
+
+void parse_scenario_magnetometer(const TomlDoc& d, Scenario& s) {
+  s.magnetometer = d.boolean_or("sensors.magnetometer", false);
+  s.mag_chip = d.string_or("sensors.mag_chip", "mmc5983ma");
+  if (s.mag_chip != "mmc5983ma" && s.mag_chip != "ak09915")
+    d.fail("sensors.mag_chip", "must be \"mmc5983ma\" or \"ak09915\"");
+  auto& m = s.mag_field;
+  m.strength_ut = in_range(d, "sensors.mag_field_ut", m.strength_ut, 10.0, 100.0);
+  m.inclination_deg = in_range(d, "sensors.mag_inclination_deg", m.inclination_deg, -89.0, 89.0);
+  m.declination_deg = in_range(d, "sensors.mag_declination_deg", m.declination_deg, -180.0, 180.0);
+  if (d.has("sensors.mag_hard_iron_ut")) {
+    m.hard_iron_ut = d.vec<3>("sensors.mag_hard_iron_ut");
+    if (m.hard_iron_ut.norm() > 500.0) d.fail("sensors.mag_hard_iron_ut", "must be under 500 µT in norm");
+  }
+  if (d.has("sensors.mag_soft_iron")) {
+    m.soft_iron = mat3(d, "sensors.mag_soft_iron");
+    check_soft_iron(d, "sensors.mag_soft_iron", m.soft_iron);
+  }
+  m.noise_std_ut = in_range(d, "sensors.mag_noise_std_ut", m.noise_std_ut, 0.0, 10.0);
+  m.rate_hz = in_range(d, "sensors.mag_rate_hz", m.rate_hz, 1.0, 200.0);
+  s.record_mag = d.string_or("sensors.record_mag", "");
+}
+
+std::string magnetometer_table_toml(const MagCalibrationRecord& r) {
+  std::ostringstream o;
+  char buf[160];
+  o << "[magnetometer]  # written by rov-design magcal (docs/magnetometer.md)\n";
+  const control::Vec3& b = r.calibration.hard_iron_ut;
+  std::snprintf(buf, sizeof buf, "hard_iron_ut = [%.4f, %.4f, %.4f]\n", b(0), b(1), b(2));
+  o << buf << "soft_iron = [";
+  for (int i = 0; i < 3; ++i) {
+    const auto& s = r.calibration.soft_iron;
+    std::snprintf(buf, sizeof buf, "%s[%.6f, %.6f, %.6f]", i ? ", " : "", s(i, 0), s(i, 1), s(i, 2));
+    o << buf;
+  }
+  o << "]\n";
+  std::snprintf(buf, sizeof buf, "declination_deg = %.3f\nfield_ut = %.3f\n", r.declination_deg, r.field_ut);
+  o << buf;
+  if (std::isfinite(r.inclination_deg)) {
+    std::snprintf(buf, sizeof buf, "inclination_deg = %.3f\n", r.inclination_deg);
+    o << buf;
+  }
+  std::snprintf(buf, sizeof buf, "fit_residual_pct = %.4f\nsamples = %zu\n", r.fit_residual_pct, r.samples);
+  o << buf;
+  return o.str();
+}
+
+void write_vehicle_magnetometer(const std::string& path, const MagCalibrationRecord& r) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot read the vehicle file");
+  std::string line, kept;
+  bool skipping = false;
+  while (std::getline(in, line)) {
+    const auto first = line.find_first_not_of(" \t");
+    const bool header = first != std::string::npos && line[first] == '[';
+    if (header) skipping = line.compare(first, 14, "[magnetometer]") == 0;
+    if (!skipping) kept += line + "\n";
+  }
+  while (kept.size() >= 2 && kept[kept.size() - 1] == '\n' && kept[kept.size() - 2] == '\n') kept.pop_back();
+  const std::string text = kept + "\n" + magnetometer_table_toml(r);
+  // The new file must still be a valid vehicle with a valid [magnetometer] before it replaces the old one.
+  const TomlDoc doc = TomlDoc::parse(text, path);
+  (void)parse_vehicle(doc);
+  (void)parse_vehicle_magnetometer(doc);
+  const std::string tmp = path + ".magcal.tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out || !(out << text) || !out.flush()) throw ConfigError(path + ": cannot write " + tmp);
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace firmware::config
