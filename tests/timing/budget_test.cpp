@@ -139,6 +139,10 @@ bool under_emulation() {
 
 TEST(TimingBudget, MeasuredStepTimeStaysFarInsideThePeriodForEveryController) {
   if (under_emulation()) GTEST_SKIP() << "measured-time budget skipped under qemu emulation (ROV_UNDER_EMULATION=1)";
+#ifdef __SANITIZE_ADDRESS__  // GCC defines it for -fsanitize=address
+  GTEST_SKIP() << "measured-time budget skipped under ASan+UBSan (instrumented code is several times slower; the "
+                  "budget is for the optimised build)";
+#endif
   for (const char* c : {"pid_linear.toml", "pid_model_based.toml", "lqr_report.toml", "lqi_default.toml"}) {
     for (double rate_hz : {100.0, 1000.0}) {
       Rig rig(c);

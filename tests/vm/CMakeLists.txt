@@ -9,7 +9,8 @@
 #   - tests/vm/modules.txt        → kernel modules (name [params]) loaded with insmod before the cases.
 # Targets built elsewhere can join with set_property(GLOBAL APPEND PROPERTY ROV_VM_TARGETS <target>), data files
 # with set_property(GLOBAL APPEND PROPERTY ROV_VM_FILES "<absolute source>=<path in the VM>").
-if(CMAKE_CROSSCOMPILING)
+# Sanitizer builds: ASan cannot link statically, and the VM case scripts are not about memory errors.
+if(CMAKE_CROSSCOMPILING OR ROV_SANITIZE)
   return()
 endif()
 
@@ -33,7 +34,7 @@ if(TARGET rov-sim)
   # Host-in-the-loop over vcan0 (cases/40_hil_can.sh): rov-sim and the files its scenario names.
   list(APPEND vm_targets rov-sim)
   foreach(f IN ITEMS firmware/config/bluerov2_heavy.toml firmware/config/lqi_default.toml
-                     firmware/config/lqi_default_gains.toml)
+                      firmware/config/lqi_default_gains.toml)
     set_property(GLOBAL APPEND PROPERTY ROV_VM_FILES "${CMAKE_SOURCE_DIR}/${f}=${f}")
   endforeach()
 endif()
