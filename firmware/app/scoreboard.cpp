@@ -92,6 +92,7 @@ Score score_run(const SimRun& run, const Case& c, double bound_s) {
     }
     settle = std::max(settle, rec[*last_out + 1].t_s - rec[k0].t_s);
   }
+  s.moved = any_move;
   if (any_move && settled) {
     s.settling_s = settle;
     if (bound_s > 0) s.settling_ratio = settle / bound_s;
@@ -172,8 +173,9 @@ std::string markdown(const std::vector<Entry>& entries, const std::vector<Case>&
     o += "|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& s : scores) {
       if (s.scenario != c.name) continue;
-      o += "| " + s.entry + (s.armed_to_end ? "" : " (failsafe)") + " | " + opt(s.settling_s, "%.2f") +
-           " | " + opt(s.settling_ratio, "%.2f") + " | " + fmt("%.2f", s.overshoot_pct) + " | " +
+      o += "| " + s.entry + (s.armed_to_end ? "" : " (failsafe)") + " | " +
+           (s.moved ? opt(s.settling_s, "%.2f") : "–") + " | " +
+           (s.moved ? opt(s.settling_ratio, "%.2f") : "–") + " | " + fmt("%.2f", s.overshoot_pct) + " | " +
            fmt("%.4f", s.ss_err_m) + " | " + fmt("%.4f", s.ss_err_rad) + " | " +
            fmt("%.4f", s.hold_max_err_m) + " | " + fmt("%.3f", s.iae_m_s) + " | " + fmt("%.3f", s.iae_rad_s) +
            " | " + fmt("%.3f", s.energy) + " | " + fmt("%.2f", s.saturated_s) + " |\n";

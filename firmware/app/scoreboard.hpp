@@ -41,6 +41,7 @@ struct Score {
   double saturated_s = 0.0;               ///< time the allocation had to scale the wrench
   uint64_t heap_allocations_after_start = 0;
   bool armed_to_end = true;  ///< false: a failsafe took over (the row says so)
+  bool moved = false;        ///< the case commands a move (false: a hold, no settling time)
 };
 
 /// The board's controllers, paths relative to the repository root `root`.
