@@ -20,6 +20,9 @@ int main(int argc, char** argv) {
       "alone (no devices)");
   app.add_option("--check-rt-seconds", opt.check_rt_s, "length of the --check-rt measurement (default 10 s)");
   app.add_flag("--json", opt.json, "--check-rt: print JSON");
+  app.add_option("--record-mag", opt.record_mag,
+                 "write the raw magnetometer samples to this CSV at exit (rov-design magcal input; first 10 min "
+                 "without --duration)");
   app.add_flag("--arm", opt.arm, "bench use: arm once the estimator is calibrated (disarms on exit)");
   app.add_option("--duration", opt.duration_s,
                  "stop after this many seconds (default: until SIGINT/SIGTERM)");

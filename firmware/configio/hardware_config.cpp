@@ -95,7 +95,7 @@ void parse_required(const TomlDoc& doc, HardwareConfig& c) {
     if (!known)
       doc.fail("hardware.required",
                "element " + std::to_string(i) +
-                   " must be one of \"thrusters\", \"imu\", \"depth\", \"leak\", \"dvl\"");
+                   " must be one of \"thrusters\", \"imu\", \"depth\", \"leak\", \"dvl\", \"magnetometer\"");
     if (c.is_required(*s)) doc.fail("hardware.required", "\"" + *s + "\" is listed twice");
     c.required.push_back(*s);
   }
@@ -135,7 +135,7 @@ HardwareConfig parse_hardware_config(const TomlDoc& doc) {
   doc.check_known("", {"hardware"});
   if (!doc.has("hardware")) doc.fail("hardware", "required table [hardware] is missing");
   doc.check_known("hardware", {"name", "required", "i2c", "spi", "gpio", "leak", "thrusters", "pca9685",
-                               "esc", "dronecan", "ms5837", "imu", "dvl", "rt"});
+                               "esc", "dronecan", "ms5837", "imu", "dvl", "rt", "magnetometer"});
   c.name = doc.string_or("hardware.name", "");
   parse_required(doc, c);
 
@@ -260,6 +260,27 @@ HardwareConfig parse_hardware_config(const TomlDoc& doc) {
   }
 
   parse_dvl(doc, c);
+
+  // Magnetometer (docs/hardware.md, docs/magnetometer.md): axes as for the IMU, chip axes → body.
+  doc.check_known("hardware.magnetometer", {"spi_device", "spi_speed_hz", "probe_i2c", "ak09915_address", "axis", "sign"});
+  c.magnetometer = doc.has("hardware.magnetometer");
+  if (c.magnetometer) {
+    c.mag_spi_device = doc.string_or("hardware.magnetometer.spi_device", "");
+    c.mag_spi_speed_hz = static_cast<uint32_t>(
+        int_in(doc, "hardware.magnetometer.spi_speed_hz", c.mag_spi_speed_hz, 100'000, 10'000'000));
+    c.mag_probe_i2c = doc.boolean_or("hardware.magnetometer.probe_i2c", true);
+    if (c.mag_spi_device.empty() && !c.mag_probe_i2c)
+      doc.fail("hardware.magnetometer", "needs spi_device (MMC5983MA) or probe_i2c = true (AK09915)");
+    c.ak.address = static_cast<uint8_t>(int_in(doc, "hardware.magnetometer.ak09915_address", 0x0C, 0x0C, 0x0F));
+    const auto max = ints<3>(doc, "hardware.magnetometer.axis", 0, 2, {0, 1, 2});
+    if (!all_distinct(max)) doc.fail("hardware.magnetometer.axis", "must be a permutation of 0, 1, 2");
+    const auto msg = ints<3>(doc, "hardware.magnetometer.sign", -1, 1, {1, 1, 1});
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (msg[i] == 0) doc.fail("hardware.magnetometer.sign", "every element must be 1 or -1");
+      c.mmc.axes.axis[i] = c.ak.axes.axis[i] = static_cast<uint8_t>(max[i]);
+      c.mmc.axes.sign[i] = c.ak.axes.sign[i] = static_cast<int8_t>(msg[i]);
+    }
+  }
 
   doc.check_known("hardware.rt", {"fifo_priority", "lock_memory", "cpu", "prefault_stack_kb"});
   c.rt.fifo_priority = static_cast<int>(int_in(doc, "hardware.rt.fifo_priority", 0, 0, 99));

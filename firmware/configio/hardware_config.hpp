@@ -12,6 +12,7 @@
 #include "drivers/esc_pwm/esc_pwm.hpp"
 #include "drivers/icm20602/icm20602.hpp"
 #include "drivers/leak/leak_probe.hpp"
+#include "drivers/magnetometer/auto_magnetometer.hpp"
 #include "drivers/ms5837/ms5837.hpp"
 #include "drivers/pca9685/pca9685.hpp"
 #include "firmware/configio/toml_doc.hpp"
@@ -23,7 +24,7 @@ enum class ThrusterBackend : uint8_t { kPwm, kDroneCan };
 [[nodiscard]] const char* to_string(ThrusterBackend b) noexcept;
 
 /// Device names as used in `required`, in the start-up report and in docs/hardware.md.
-inline constexpr std::array<const char*, 5> kDeviceNames{"thrusters", "imu", "depth", "leak", "dvl"};
+inline constexpr std::array<const char*, 6> kDeviceNames{"thrusters", "imu", "depth", "leak", "dvl", "magnetometer"};
 
 struct HardwareConfig {
   std::string file;
@@ -50,6 +51,14 @@ struct HardwareConfig {
   drivers::LeakProbeConfig leak{};
   std::optional<std::string> dvl_host;  ///< numeric IPv4; absent: no DVL
   uint16_t dvl_port = 16171;
+  /// [hardware.magnetometer]; absent: none. The driver is chosen by identification (MMC5983MA on its SPI chip
+  /// select, else AK09915 on the I²C adapter).
+  bool magnetometer = false;
+  std::string mag_spi_device;          ///< MMC5983MA chip select; "" = not wired on this board
+  uint32_t mag_spi_speed_hz = 1'000'000;
+  bool mag_probe_i2c = true;           ///< also look for an AK09915 on the I²C adapter
+  drivers::Mmc5983maConfig mmc{};
+  drivers::Ak09915Config ak{};
   /// Devices without which the firmware refuses to arm (subset of kDeviceNames); others are optional.
   std::vector<std::string> required{"thrusters", "imu", "depth"};
   platform::linux_os::RtRequest rt{};

@@ -13,7 +13,9 @@
 #include "control/allocation/allocator.hpp"
 #include "drivers/esc_pwm/esc_pwm.hpp"
 #include "firmware/app/controller_factory.hpp"
+#include "firmware/app/mag_recorder.hpp"
 #include "firmware/configio/hardware_config.hpp"
+#include "firmware/configio/mag_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/link/topside.hpp"
 #include "firmware/loop/loop.hpp"
@@ -151,6 +153,7 @@ int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
   config::HardwareConfig hw;
   control::VehicleParams vehicle;
   BuiltController ctl;
+  control::MagFusionParams mag_fusion;
   try {
     if (opt.command_port > 65535)
       throw config::ConfigError("--command-port = " + std::to_string(opt.command_port) + ": must be in 0…65535");
@@ -170,6 +173,7 @@ int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
     hw = config::load_hardware_config(opt.hardware_file);
     vehicle = config::load_vehicle(opt.vehicle_file);
     ctl = make_controller(opt.controller_file, vehicle, opt.vehicle_file);
+    mag_fusion = config::load_vehicle_magnetometer(opt.vehicle_file).fusion;  // calibration, declination, gains
   } catch (const config::ConfigError& e) {
     err << "rov-fw: " << e.what() << "\n";
     return 2;
@@ -211,7 +215,20 @@ int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
   cfg.rate_hz = opt.rate_hz;
   cfg.estimator = EstimatorMode::kSensors;
   cfg.fluid_density_kgm3 = vehicle.fluid_density_kgm3;
+  cfg.estimator_params.mag = mag_fusion;
   LoopDevices dev = devices.loop_devices();
+  // --record-mag: raw samples for rov-design magcal, buffered (no allocation in the loop), written at the end.
+  std::unique_ptr<RecordingMagnetometer> mag_recorder;
+  if (!opt.record_mag.empty()) {
+    if (dev.mag == nullptr) {
+      err << "rov-fw: --record-mag = " << opt.record_mag << ": no magnetometer opened ([hardware.magnetometer])\n";
+      drivers::install_neutral_on_signal(nullptr);
+      return 2;
+    }
+    const double secs = opt.duration_s > 0 ? opt.duration_s : 600.0;  // until a signal: the first 10 min
+    mag_recorder = std::make_unique<RecordingMagnetometer>(*dev.mag, static_cast<std::size_t>(secs * opt.rate_hz) + 16);
+    dev.mag = mag_recorder.get();
+  }
   // The topside: heartbeat (link-loss failsafe), arming and set-points over UDP.
   link::OffsetClock link_clock(clock, 0);
   std::unique_ptr<link::Topside> topside;
@@ -273,6 +290,14 @@ int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
     }
   }
   loop->shutdown();
+  if (mag_recorder) {
+    try {
+      write_mag_csv(opt.record_mag, mag_recorder->records());
+      out << "magnetometer: " << mag_recorder->records().size() << " raw samples written to " << opt.record_mag << "\n";
+    } catch (const std::exception& e) {
+      err << "rov-fw: --record-mag: " << e.what() << "\n";
+    }
+  }
   if (topside) topside->stop();
   restore_stop_handlers();
   drivers::install_neutral_on_signal(nullptr);

@@ -13,6 +13,7 @@ struct FwOptions {
   bool json = false;         ///< --check-rt output as JSON
   bool arm = false;          ///< bench use: arm once the estimator is ready (topside arming comes later)
   double duration_s = -1.0;  ///< < 0: until SIGINT/SIGTERM
+  std::string record_mag;    ///< raw magnetometer samples CSV for rov-design magcal ("" = none)
   double check_rt_s = 10.0;  ///< length of the --check-rt measurement
   double rate_hz = 100.0;
   /// Topside UDP command channel (docs/command-channel.md): < 0 off; heartbeat (link-loss failsafe),

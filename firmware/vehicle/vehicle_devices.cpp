@@ -31,7 +31,8 @@ hal::Status VehicleDevices::open_i2c() {
 }
 
 std::vector<DeviceReport> VehicleDevices::open() {
-  std::vector<DeviceReport> r{open_thrusters(), open_imu(), open_depth(), open_leak(), open_dvl()};
+  std::vector<DeviceReport> r{open_thrusters(), open_imu(),  open_depth(),
+                              open_leak(),      open_dvl(), open_magnetometer()};
   for (DeviceReport& d : r) d.required = hw_.is_required(d.name);
   return r;
 }
@@ -113,6 +114,44 @@ DeviceReport VehicleDevices::open_imu() {
   return r;
 }
 
+DeviceReport VehicleDevices::open_magnetometer() {
+  DeviceReport r{"magnetometer", false, false, ""};
+  if (!hw_.magnetometer) {
+    r.detail = "not configured ([hardware.magnetometer] absent)";
+    return r;
+  }
+  std::string tried;
+  if (!hw_.mag_spi_device.empty()) {
+    platform::SpiDevConfig c;
+    c.path = hw_.mag_spi_device;
+    c.mode = 3;  // MMC5983MA: SPI mode 3 (datasheet SPI timing)
+    c.speed_hz = hw_.mag_spi_speed_hz;
+    mag_spi_ = std::make_unique<platform::SpiDev>(c);
+    const hal::Status s = mag_spi_->open();
+    if (s != hal::Status::kOk) {
+      tried = "spi " + hw_.mag_spi_device + ": " + status_text(s) + "; ";
+      mag_spi_.reset();
+    }
+  }
+  hal::I2cBus* i2c = nullptr;
+  if (hw_.mag_probe_i2c) {
+    const hal::Status bus = open_i2c();
+    if (bus == hal::Status::kOk) i2c = i2c_.get();
+    else tried += "i2c " + hw_.i2c_device + ": " + status_text(bus) + "; ";
+  }
+  mag_ = std::make_unique<drivers::AutoMagnetometer>(mag_spi_.get(), i2c, clock_, hw_.mmc, hw_.ak);
+  const hal::Status s = mag_->init();
+  if (s != hal::Status::kOk) {
+    r.detail = tried + "no MMC5983MA/AK09915 started (" + status_text(s) + ")";
+    mag_.reset();
+    return r;
+  }
+  r.ok = true;
+  r.detail = std::string(drivers::to_string(mag_->model())) + " on " +
+             (mag_->model() == drivers::MagModel::kMmc5983ma ? hw_.mag_spi_device : hw_.i2c_device);
+  return r;
+}
+
 DeviceReport VehicleDevices::open_depth() {
   DeviceReport r{"depth", false, false, ""};
   const hal::Status bus = open_i2c();
@@ -188,6 +227,7 @@ LoopDevices VehicleDevices::loop_devices() noexcept {
   d.depth = depth_.get();
   d.leak = leak_.get();
   d.dvl = dvl_.get();
+  d.mag = mag_.get();
   return d;
 }
 

@@ -49,6 +49,7 @@ class VehicleDevices {
  private:
   DeviceReport open_thrusters();
   DeviceReport open_imu();
+  DeviceReport open_magnetometer();
   DeviceReport open_depth();
   DeviceReport open_leak();
   DeviceReport open_dvl();
@@ -65,6 +66,8 @@ class VehicleDevices {
   std::unique_ptr<platform::linux_os::SocketCan> can_;
   std::unique_ptr<drivers::dronecan::DroneCanEsc> esc_can_;
   std::unique_ptr<drivers::Icm20602> imu_;
+  std::unique_ptr<platform::SpiDev> mag_spi_;
+  std::unique_ptr<drivers::AutoMagnetometer> mag_;
   std::unique_ptr<drivers::Ms5837> depth_;
   std::unique_ptr<drivers::LeakProbe> leak_;
   std::unique_ptr<platform::TcpClient> tcp_;
