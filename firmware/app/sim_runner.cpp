@@ -289,6 +289,11 @@ std::string summary_json(const SimRun& run) {
       .raw("loop", loop.str())
       .num("wall_time_s", run.wall_time_s)
       .raw("events", json::array(ev))
+      .raw("magnetometer", json::Object()
+                               .num("accepted", static_cast<double>(run.mag_accepted))
+                               .num("rejected", static_cast<double>(run.mag_rejections))
+                               .raw("gyro_bias_radps", json::vector(run.gyro_bias_final))
+                               .str())
       .str();
 }
 

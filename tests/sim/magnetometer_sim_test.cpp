@@ -78,7 +78,8 @@ TEST(MagnetometerSim, HeadingHeldForTenMinutesWithAGyroZBias) {
       err_without_1min / kDeg, err_without_end / kDeg);
   EXPECT_LT(err_with, 2.0 * kDeg);
   EXPECT_GT(with.mag_accepted, 20000u);
-  // The estimate is the whole z bias: the sim IMU's constant one (taken by the boot calibration) plus the step.
+  // The estimate is the whole z bias: the sim IMU's constant one (taken by the boot calibration) plus the
+  // step.
   EXPECT_NEAR(with.gyro_bias_final.z(), sc.imu_noise.gyro_bias_radps[2] + 0.5 * kDeg, 0.05 * kDeg);
   EXPECT_FALSE(has_event(with, EventCode::kHeadingLost));
   // Without it the bias integrates: ~0.5°/s·(t − 3 s).
@@ -156,6 +157,10 @@ TEST(MagnetometerSim, RecordsRawSamplesForMagcal) {
   std::size_t n = 0;
   while (std::getline(in, line)) ++n;
   EXPECT_NEAR(static_cast<double>(n), 5.0 * 50.0, 3.0);  // 50 Hz for 5 s
+  const std::string summary = summary_json(r);
+  EXPECT_NE(summary.find("\"magnetometer\":{\"accepted\":" + std::to_string(r.mag_accepted)),
+            std::string::npos)
+      << summary;
 
   config::Scenario none = sc;
   none.magnetometer = false;
