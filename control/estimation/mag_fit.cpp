@@ -16,6 +16,9 @@ const char* to_string(MagFitStatus s) noexcept {
       return "degenerate samples (all in a plane or a cone: turn the vehicle in roll and pitch too)";
     case MagFitStatus::kNotAnEllipsoid:
       return "the fitted quadric is not an ellipsoid";
+    case MagFitStatus::kImplausibleField:
+      return "fitted semi-axes outside 5-500 uT: not the Earth field seen under many attitudes (vehicle kept "
+             "still?)";
     case MagFitStatus::kPoorCoverage:
       return "poor attitude coverage (turn the vehicle through roll, pitch and yaw)";
     case MagFitStatus::kPoorFit:
@@ -106,6 +109,10 @@ MagFitResult fit_magnetometer(std::span<const Vec3> raw, const MagFitOptions& op
       qe.eigenvectors() * qe.eigenvalues().cwiseSqrt().asDiagonal() * qe.eigenvectors().transpose();
   r.calibration.hard_iron_ut = b;
   r.calibration.soft_iron = r.radius_ut * q_sqrt;
+  if (semi.minCoeff() < 5.0 || semi.maxCoeff() > 500.0) {
+    r.status = MagFitStatus::kImplausibleField;
+    return r;
+  }
 
   const std::array<Vec3, 14> dirs = cells();
   std::array<std::size_t, 14> count{};

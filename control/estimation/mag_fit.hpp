@@ -7,7 +7,9 @@
 /// Q = M / (1 + bᵀMb). The correction S = R·Q^½ (symmetric) maps the ellipsoid onto a sphere of radius R (the
 /// Earth field strength when known, else the geometric mean of the semi-axes): m = S(r − b).
 /// Fit quality: RMS of (|S(r − b)| − R)/R. Coverage: the share of 14 direction cells (6 faces, 8 corners of a
-/// cube) that hold samples; a recording that only turned in yaw fills about a third and is refused.
+/// cube) that hold samples; a recording that only turned in yaw fills about a third and is refused. Semi-axes
+/// outside 5…500 µT are refused before that: a still vehicle's noise cloud fits a tiny "ellipsoid" that every
+/// direction cell sees.
 #include <cstddef>
 #include <span>
 
@@ -27,6 +29,7 @@ enum class MagFitStatus : uint8_t {
   kTooFewSamples,
   kDegenerate,
   kNotAnEllipsoid,
+  kImplausibleField,
   kPoorCoverage,
   kPoorFit
 };

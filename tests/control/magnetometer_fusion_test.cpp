@@ -68,6 +68,14 @@ TEST(MagFit, RefusesPoorCoverageAndTooFewSamples) {
   EXPECT_LT(yaw.coverage, 0.85);
   const MagFitResult few = fit_magnetometer(samples(iron, 50, 0.2, false, 3));
   EXPECT_EQ(few.status, MagFitStatus::kTooFewSamples);
+  // A vehicle that did not move: a noise cloud around one field vector, whatever ellipsoid fits it is not the
+  // Earth's.
+  std::vector<Vec3> still;
+  std::mt19937_64 rng(8);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  for (int i = 0; i < 3000; ++i)
+    still.push_back(Vec3(25.0, 0.0, 43.3) + 0.2 * Vec3(n01(rng), n01(rng), n01(rng)));
+  EXPECT_NE(fit_magnetometer(still).status, MagFitStatus::kOk);
   // A field that changes during the recording does not lie on one ellipsoid.
   auto raw = samples(iron, 3000, 0.2, false, 4);
   for (std::size_t i = 0; i < raw.size(); i += 2) raw[i] *= 1.3;
