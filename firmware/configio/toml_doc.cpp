@@ -1,6 +1,8 @@
 #include "firmware/configio/toml_doc.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <toml++/toml.h>
@@ -13,7 +15,78 @@ TomlDoc::TomlDoc(TomlDoc&&) noexcept = default;
 TomlDoc& TomlDoc::operator=(TomlDoc&&) noexcept = default;
 TomlDoc::~TomlDoc() = default;
 
+namespace {
+// toml++ 3.3 (Debian 12) reaches __builtin_unreachable() in is_non_ascii_horizontal_whitespace() for some code
+// points (U+00A1…U+0499, most of U+2C5E…U+3057, U+FB26…U+FEFE) wherever it tests for whitespace: between
+// tokens, in keys, in multi-line strings. Undefined behaviour, found by tests/fuzz. This mirrors that function's
+// branches exactly and says whether it would fall through.
+bool tomlpp_unreachable_for(char32_t c) {
+  if (c < 0xA0 || c > 0xFEFF || c == 0xA0 || c == 0x3000 || c == 0xFEFF) return false;
+  const uint64_t child = (static_cast<uint64_t>(c) - 0xA0u) / 0x3FAu;
+  return ((1ull << child) & 0x7FFFFFFFFFFFF75Eull) == 0 && child != 0x05 && child != 0x07;
+}
+
+// Comments never reach that test (every shipped file has its non-ASCII text in comments), so such characters are
+// accepted there and refused anywhere else with an error naming line and column; TOML allows non-ASCII only in
+// strings and comments, and a basic string can still hold them as a \uXXXX escape.
+void refuse_tomlpp_unsafe(std::string_view t, const std::string& name) {
+  enum class In { kCode, kComment, kBasic, kLiteral, kMlBasic, kMlLiteral } in = In::kCode;
+  std::size_t line = 1, line_start = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const auto b = static_cast<unsigned char>(t[i]);
+    if (b == '\n') {
+      ++line;
+      line_start = i + 1;
+      if (in == In::kComment || in == In::kBasic || in == In::kLiteral) in = In::kCode;
+      continue;
+    }
+    if (in == In::kComment) continue;
+    if (b >= 0x80) {
+      const int n = b >= 0xF0 ? 3 : b >= 0xE0 ? 2 : b >= 0xC0 ? 1 : 0;
+      char32_t c = n == 3 ? (b & 0x07u) : n == 2 ? (b & 0x0Fu) : (b & 0x1Fu);
+      if (n == 0 || i + static_cast<std::size_t>(n) >= t.size()) continue;  // malformed: toml++ reports it
+      for (int k = 1; k <= n; ++k) c = (c << 6) | (static_cast<unsigned char>(t[i + k]) & 0x3Fu);
+      if (tomlpp_unreachable_for(c)) {
+        char cp[16];
+        std::snprintf(cp, sizeof cp, "U+%04X", static_cast<unsigned>(c));
+        throw ConfigError(name + ":" + std::to_string(line) + ":" + std::to_string(i - line_start + 1) +
+                          ": character " + cp +
+                          " is accepted only in comments (write it as a \\u escape in a basic string)");
+      }
+      i += static_cast<std::size_t>(n);
+      continue;
+    }
+    const auto next = [&](std::size_t k) { return i + k < t.size() ? t[i + k] : '\0'; };
+    switch (in) {
+      case In::kCode:
+        if (b == '#') in = In::kComment;
+        else if (b == '"') in = next(1) == '"' && next(2) == '"' ? (i += 2, In::kMlBasic) : In::kBasic;
+        else if (b == '\'') in = next(1) == '\'' && next(2) == '\'' ? (i += 2, In::kMlLiteral) : In::kLiteral;
+        break;
+      case In::kBasic:
+      case In::kMlBasic:
+        if (b == '\\') ++i;  // the escaped byte cannot close the string
+        else if (b == '"' && (in == In::kBasic || (next(1) == '"' && next(2) == '"'))) {
+          if (in == In::kMlBasic) i += 2;
+          in = In::kCode;
+        }
+        break;
+      case In::kLiteral:
+      case In::kMlLiteral:
+        if (b == '\'' && (in == In::kLiteral || (next(1) == '\'' && next(2) == '\''))) {
+          if (in == In::kMlLiteral) i += 2;
+          in = In::kCode;
+        }
+        break;
+      case In::kComment:
+        break;
+    }
+  }
+}
+}  // namespace
+
 TomlDoc TomlDoc::parse(std::string_view text, std::string name) {
+  refuse_tomlpp_unsafe(text, name);
   try {
     auto tbl = std::make_unique<toml::table>(toml::parse(text, std::string_view(name)));
     return TomlDoc(std::move(tbl), std::move(name));

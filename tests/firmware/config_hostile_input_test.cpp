@@ -49,4 +49,36 @@ TEST(ConfigHostileInput, ErrorQuotingAnArrayOfSmallNumbersIsWellDefined) {
   }
 }
 
+// toml++ 3.3 reaches __builtin_unreachable() when it tests some non-ASCII code points for whitespace (U+00BA
+// starting a line: found by tests/fuzz). TomlDoc refuses them outside comments, naming line, column and code
+// point.
+TEST(ConfigHostileInput, CharactersThatHitUndefinedBehaviourInTomlppAreRefusedOutsideComments) {
+  for (const char* text :
+       {"\xc2\xba = 1\n", "a = 1\n\xc2\xb5s = 2\n", "a = 1 \xc2\xb0\n", "\"k\xc3\xa9\" = 1\n",
+        "s = \"60 \xc2\xb5s\"\n", "m = \"\"\"\\\n \xc2\xb5\"\"\"\n"}) {
+    try {
+      (void)TomlDoc::parse(text, "u.toml");
+      FAIL() << "accepted: " << text;
+    } catch (const ConfigError& e) {
+      const std::string msg = e.what();
+      EXPECT_EQ(msg.rfind("u.toml:", 0), 0u) << msg;
+      EXPECT_NE(msg.find("is accepted only in comments"), std::string::npos) << msg;
+    }
+  }
+  try {
+    (void)TomlDoc::parse("a = 1\n\xc2\xb5s = 2\n", "u.toml");
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(),
+                 "u.toml:2:1: character U+00B5 is accepted only in comments (write it as a \\u escape in "
+                 "a basic string)");
+  }
+  // Comments (every shipped file's non-ASCII text), other code points and \u escapes are fine.
+  const TomlDoc ok = TomlDoc::parse(
+      "# 400 Hz \xe2\x86\x92 \xc2\xb5s \xc2\xb7 \xc2\xb0\na = \"\\u00b5s \xe2\x86\x92\" # \xc2\xba\nb = '#' "
+      "\n",
+      "ok.toml");
+  EXPECT_EQ(ok.string("a"), "\xc2\xb5s \xe2\x86\x92");
+  EXPECT_EQ(ok.string("b"), "#");
+}
+
 }  // namespace
