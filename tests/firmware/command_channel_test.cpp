@@ -209,28 +209,33 @@ TEST(CommandChannel, BadAddressAndBusyPortThrowWithTheAddress) {
 TEST(CommandMailbox, SeqlockNeverTearsUnderAConcurrentWriter) {
   CommandMailbox mb;
   std::atomic<bool> done{false};
+  std::atomic<uint64_t> reads{0};
+  int last = 0;
   std::thread writer([&] {
     CommandMailbox::SetpointMsg m;
-    for (int k = 1; k <= 200000; ++k) {
+    // At least 200 000 writes, and on until the reader has completed some reads (a loaded machine may not
+    // schedule the reader during the first 200 000; bounded so a broken reader still ends the test).
+    int k = 1;
+    for (; k <= 200000 || (reads.load() < 100 && k <= 50000000); ++k) {
       m.eta_d.fill(k);
       m.nu_d.fill(k);
       mb.publish_setpoint(m);
     }
+    last = k - 1;
     done = true;
   });
-  uint64_t reads = 0;
   while (!done) {
     CommandMailbox::SetpointMsg m;
     if (!mb.latest_setpoint(m)) continue;
-    ++reads;
+    reads.fetch_add(1);
     for (double v : m.eta_d) ASSERT_EQ(v, m.eta_d[0]);
     for (double v : m.nu_d) ASSERT_EQ(v, m.eta_d[0]);
   }
   writer.join();
-  EXPECT_GT(reads, 0u);
+  EXPECT_GT(reads.load(), 0u);
   CommandMailbox::SetpointMsg m;
   ASSERT_TRUE(mb.latest_setpoint(m));
-  EXPECT_EQ(m.eta_d[5], 200000.0);
+  EXPECT_EQ(m.eta_d[5], static_cast<double>(last));
 }
 
 }  // namespace
