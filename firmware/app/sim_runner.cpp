@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -129,6 +130,34 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
     topside = std::make_unique<link::Topside>(tc, *link_clock, &setpoints);
     dev.heartbeat_ns = topside->heartbeat_ns();
   }
+  // A ground station (--mavlink-port, or a test's pilot_script): pilot modes make the set-points.
+  std::unique_ptr<link::PilotInbox> pilot_in;
+  std::unique_ptr<link::PilotOutbox> pilot_out;
+  std::unique_ptr<link::Pilot> pilot;
+  std::unique_ptr<link::MavlinkLink> mavlink;
+  if (opt.mavlink_port >= 0 || opt.pilot_script) {
+    if (topside) throw config::ConfigError("--mavlink-port with --command-port: choose one topside link");
+    if (opt.mavlink_port >= 0 && !opt.realtime)
+      throw config::ConfigError("--mavlink-port " + std::to_string(opt.mavlink_port) +
+                                ": needs --realtime (a ground station talks in wall-clock time)");
+    if (opt.mavlink_port > 65535)
+      throw config::ConfigError("--mavlink-port " + std::to_string(opt.mavlink_port) + ": must be in 0…65535");
+    link::PilotConfig pc = opt.pilot;
+    pc.dvl_present = sc.dvl;
+    pc.fluid_density_kgm3 = vehicle.fluid_density_kgm3;
+    pc.guided_limits = control::limits_from_allocation(control::Model(vehicle), allocator);
+    pilot_in = std::make_unique<link::PilotInbox>();
+    pilot_out = std::make_unique<link::PilotOutbox>();
+    pilot = std::make_unique<link::Pilot>(pc, *pilot_in, *pilot_out, allocator, sc.rate_hz);
+    ctl.slot = pilot->wrap(std::move(ctl.slot));
+    dev.heartbeat_ns = pilot->heartbeat_ns();
+    if (opt.mavlink_port >= 0) {
+      link_clock = std::make_unique<link::OffsetClock>(clock, 0);
+      link::MavlinkConfig mc = opt.mavlink;
+      mc.port = static_cast<uint16_t>(opt.mavlink_port);
+      mavlink = std::make_unique<link::MavlinkLink>(mc, *link_clock, *pilot_in, *pilot_out);
+    }
+  }
   DeviceBackend backend(opt.devices, sc, world, clock, truth, opt.can_ifaces);  // ideal: the Sim* devices stay
   backend.wire(dev);
   // Raw magnetometer samples for rov-design magcal: --record-mag or [sensors] record_mag.
@@ -147,7 +176,8 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   const auto period_ns = static_cast<int64_t>(std::llround(1e9 / sc.rate_hz));
   Scheduler sched(clock, stopwatch, period_ns);
   SetpointSource& source = topside ? topside->setpoints() : scenario_setpoints;
-  auto loop = std::make_unique<Loop>(cfg, dev, std::move(ctl.slot), allocator, source, stopwatch);
+  SetpointSource& loop_source = pilot ? pilot->setpoints() : source;
+  auto loop = std::make_unique<Loop>(cfg, dev, std::move(ctl.slot), allocator, loop_source, stopwatch);
 
   SimRun run;
   run.scenario = sc.name;
@@ -177,6 +207,11 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
     topside->start();
     if (opt.on_command_port) opt.on_command_port(topside->port());
   }
+  if (mavlink) {
+    link_clock->set_origin_ns(t0);
+    mavlink->start();
+    if (opt.on_mavlink_port) opt.on_mavlink_port(mavlink->port());
+  }
   for (uint64_t k = 0; k < steps; ++k) {
     const int64_t t = sched.wait_next();
     const double t_s = static_cast<double>(t - t0) * 1e-9;
@@ -184,7 +219,10 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
       apply_fault(faults[next_fault++], world, truth, link_up);
     if (link_up) heartbeat_ns.store(t - t0, std::memory_order_relaxed);
     if (topside) topside->before_step(*loop);
-    else if (!arm_sent && t_s >= sc.arm_at_s) {
+    else if (pilot) {
+      if (opt.pilot_script) opt.pilot_script(t_s, t - t0, *pilot_in);
+      pilot->before_step(*loop, t - t0);
+    } else if (!arm_sent && t_s >= sc.arm_at_s) {
       loop->request_arm();
       arm_sent = loop->mode() != Mode::kDisarmed || loop->estimator_ready();
     }
@@ -194,6 +232,16 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
     alloc::set_counting(false);
     sched.end_step();
     if (topside) topside->after_step(*loop, t_s);
+    if (pilot) {
+      pilot->after_step(*loop, t_s);
+      link::PilotMessage m;
+      while (!mavlink && pilot_out->messages.pop(m)) {  // no link thread to send them: keep them for the run
+        if (m.kind == link::PilotMessage::Kind::kAck)
+          run.pilot_messages.push_back("ack " + std::to_string(m.command) + " " + std::to_string(m.result));
+        else
+          run.pilot_messages.emplace_back(m.text.data(), strnlen(m.text.data(), m.text.size()));
+      }
+    }
     LogRecord r;
     while (loop->log().pop(r)) {
       r.eta_true = world.plant().state().eta;
@@ -207,6 +255,8 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   run.mag_rejections = loop->estimator_state().mag_rejections;
   run.gyro_bias_final = loop->estimator_state().gyro_bias;
   if (topside) topside->stop();
+  if (mavlink) mavlink->stop();
+  if (pilot) run.final_flight_mode = link::flight_mode_name(pilot->mode());
   run.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   run.heap_allocations_after_start = alloc::count();
   run.step_time = sched.step_time();

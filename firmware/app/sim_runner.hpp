@@ -8,6 +8,8 @@
 
 #include "firmware/app/device_backends.hpp"
 #include "firmware/configio/scenario_config.hpp"
+#include "firmware/link/mavlink_link.hpp"
+#include "firmware/link/pilot.hpp"
 #include "firmware/loop/events.hpp"
 #include "firmware/loop/log_ring.hpp"
 #include "firmware/loop/timing_stats.hpp"
@@ -26,6 +28,15 @@ struct SimOptions {
   std::string command_bind = "127.0.0.1";
   /// Called once the channel is bound, with its port (rov-sim prints it).
   std::function<void(uint16_t port)> on_command_port;
+  /// MAVLink ground-station link (docs/pilot.md): < 0 off; 0 ephemeral; needs realtime. Pilot modes drive
+  /// the loop; the scenario's set-points and arm_at_s are not used.
+  int mavlink_port = -1;
+  link::MavlinkConfig mavlink{};  ///< port is taken from mavlink_port
+  std::function<void(uint16_t port)> on_mavlink_port;
+  /// Tests: a scripted ground station that writes the pilot inbox each step on the loop thread (no UDP,
+  /// simulated time). Enables the pilot modes like mavlink_port; it must stamp in.heartbeat_ns itself.
+  std::function<void(double t_s, int64_t t_ns, link::PilotInbox& in)> pilot_script;
+  link::PilotConfig pilot{};  ///< dvl_present and fluid density come from the scenario
 };
 
 struct SimRun {
@@ -40,6 +51,9 @@ struct SimRun {
   uint64_t deadline_misses = 0, steps = 0, log_dropped = 0;
   uint64_t heap_allocations_after_start = 0;
   double wall_time_s = 0.0;
+  /// pilot_script runs (no MAVLink thread): the STATUSTEXTs and acks the pilot sent, in order.
+  std::vector<std::string> pilot_messages;
+  std::string final_flight_mode;  ///< pilot modes only
   bool realtime = false;
   uint64_t mag_accepted = 0, mag_rejections = 0;  ///< magnetometer samples fused / rejected by the estimator
   control::Vec3 gyro_bias_final = control::Vec3::Zero();

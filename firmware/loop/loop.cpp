@@ -317,6 +317,7 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
   // Mode transitions requested from outside (pilot, scenario).
   if (disarm_requested_) {
     disarm_requested_ = false;
+    arm_requested_ = false;  // a disarm also cancels an arm request still waiting (e.g. for calibration)
     if (mode_ == Mode::kArmed) events_.add(t_s_, EventCode::kDisarmed);
     mode_ = Mode::kDisarmed;
     dev_.thrusters->disarm();

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "control/allocation/allocator.hpp"
+#include "control/trajectory/trajectory.hpp"
 #include "drivers/esc_pwm/esc_pwm.hpp"
 #include "firmware/app/controller_factory.hpp"
 #include "firmware/app/mag_recorder.hpp"
@@ -155,6 +156,8 @@ int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
   BuiltController ctl;
   control::MagFusionParams mag_fusion;
   try {
+    if (opt.mavlink_port > 65535)
+      throw config::ConfigError("--mavlink-port = " + std::to_string(opt.mavlink_port) + ": must be in 0…65535");
     if (opt.command_port > 65535)
       throw config::ConfigError("--command-port = " + std::to_string(opt.command_port) + ": must be in 0…65535");
     if (!(opt.rate_hz >= 1.0 && opt.rate_hz <= 2000.0))
@@ -239,10 +242,33 @@ int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
     topside = std::make_unique<link::Topside>(tc, link_clock, &setpoints);
     dev.heartbeat_ns = topside->heartbeat_ns();
   }
+  // A ground station over MAVLink: pilot modes make the set-points, arming from the ground station.
+  link::PilotInbox pilot_in;
+  link::PilotOutbox pilot_out;
+  std::unique_ptr<link::Pilot> pilot;
+  std::unique_ptr<link::MavlinkLink> mavlink;
+  if (opt.mavlink_port >= 0) {
+    if (topside) {
+      err << "rov-fw: --mavlink-port with --command-port: choose one topside link\n";
+      drivers::install_neutral_on_signal(nullptr);
+      return 2;
+    }
+    link::PilotConfig pc;
+    pc.dvl_present = dev.dvl != nullptr;
+    pc.fluid_density_kgm3 = vehicle.fluid_density_kgm3;
+    pc.guided_limits = control::limits_from_allocation(control::Model(vehicle), allocator);
+    pilot = std::make_unique<link::Pilot>(pc, pilot_in, pilot_out, allocator, opt.rate_hz);
+    ctl.slot = pilot->wrap(std::move(ctl.slot));
+    dev.heartbeat_ns = pilot->heartbeat_ns();
+    link::MavlinkConfig mc = opt.mavlink;
+    mc.port = static_cast<uint16_t>(opt.mavlink_port);
+    mavlink = std::make_unique<link::MavlinkLink>(mc, link_clock, pilot_in, pilot_out);
+  }
   const auto period_ns = static_cast<int64_t>(std::llround(1e9 / opt.rate_hz));
   Scheduler sched(clock, clock, period_ns);
   SetpointSource& source = topside ? topside->setpoints() : static_cast<SetpointSource&>(setpoints);
-  auto loop = std::make_unique<Loop>(cfg, dev, std::move(ctl.slot), allocator, source, clock);
+  SetpointSource& loop_source = pilot ? pilot->setpoints() : source;
+  auto loop = std::make_unique<Loop>(cfg, dev, std::move(ctl.slot), allocator, loop_source, clock);
 
   install_stop_handlers();
   const uint64_t steps =
@@ -265,6 +291,19 @@ int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
     }
     out << "command channel on " << opt.command_bind << ":" << topside->port() << "\n";
   }
+  if (mavlink) {
+    link_clock.set_origin_ns(t0);
+    try {
+      mavlink->start();
+    } catch (const std::exception& e) {
+      err << "rov-fw: " << e.what() << "\n";
+      loop->shutdown();
+      restore_stop_handlers();
+      drivers::install_neutral_on_signal(nullptr);
+      return 1;
+    }
+    out << "mavlink on " << opt.mavlink.bind_address << ":" << mavlink->port() << "\n";
+  }
   for (uint64_t k = 0; k < steps && g_stop == 0; ++k) {
     const int64_t t = sched.wait_next();
     if (arm_pending && loop->estimator_ready()) {
@@ -272,10 +311,12 @@ int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
       arm_pending = false;
     }
     if (topside) topside->before_step(*loop);
+    if (pilot) pilot->before_step(*loop, t - t0);
     sched.begin_step();
     loop->step(t - t0, sched.consecutive_misses());
     sched.end_step();
     if (topside) topside->after_step(*loop, static_cast<double>(t - t0) * 1e-9);
+    if (pilot) pilot->after_step(*loop, static_cast<double>(t - t0) * 1e-9);
     LogRecord r;
     while (loop->log().pop(r)) {
     }
@@ -299,6 +340,7 @@ int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
     }
   }
   if (topside) topside->stop();
+  if (mavlink) mavlink->stop();
   restore_stop_handlers();
   drivers::install_neutral_on_signal(nullptr);
   char buf[200];

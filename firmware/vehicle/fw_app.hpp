@@ -5,6 +5,8 @@
 #include <iosfwd>
 #include <string>
 
+#include "firmware/link/mavlink_link.hpp"
+
 namespace firmware::vehicle {
 
 struct FwOptions {
@@ -20,6 +22,9 @@ struct FwOptions {
   /// arm/disarm, set-points and modes come from it.
   int command_port = -1;
   std::string command_bind = "127.0.0.1";
+  /// MAVLink ground-station link (docs/pilot.md): < 0 off; pilot modes, arming and telemetry.
+  int mavlink_port = -1;
+  link::MavlinkConfig mavlink{};  ///< port is taken from mavlink_port
 };
 
 /// Exit status: 0 clean stop, 1 runtime failure (no thrusters; --arm with a required device missing),

@@ -105,3 +105,25 @@ if(NOT CMAKE_CROSSCOMPILING)
     set_tests_properties(cli.command_channel_e2e PROPERTIES LABELS "cli;realtime" TIMEOUT 60)
   endif()
 endif()
+
+# cli.mavlink_e2e: node-mavlink (npm, pinned 2.3.0, installed once into the build tree) as a ground station on
+# loopback against rov-sim --realtime --mavlink-port 0: heartbeat, depth_hold, arm, MANUAL_CONTROL dive,
+# decoded HEARTBEAT/ATTITUDE/SCALED_PRESSURE, silence → link-loss STATUSTEXT (about 12 s).
+if(NOT CMAKE_CROSSCOMPILING)
+  find_program(ROV_NODE node)
+  find_program(ROV_NPM npm)
+  if(ROV_NODE AND ROV_NPM)
+    set(npm_dir ${CMAKE_BINARY_DIR}/npm)
+    add_test(NAME cli.mavlink_e2e
+             COMMAND bash -c [[set -e
+                              mkdir -p "$1"
+                              if ! grep -qs '"version": "2.3.0"' "$1/node_modules/node-mavlink/package.json"; then
+                                "$2" install --prefix "$1" --no-audit --no-fund --no-save node-mavlink@2.3.0 >/dev/null
+                              fi
+                              cd "$1"
+                              exec "$3" "$4" "$5" "$6" "$7"]]
+                     mavlink_e2e ${npm_dir} ${ROV_NPM} ${ROV_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/mavlink_e2e.mjs
+                     $<TARGET_FILE:rov-sim> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/cli_mavlink_e2e)
+    set_tests_properties(cli.mavlink_e2e PROPERTIES LABELS "cli;realtime" TIMEOUT 120)
+  endif()
+endif()

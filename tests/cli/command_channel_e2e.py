@@ -15,12 +15,23 @@ import sys
 import time
 
 
+OUT = None
+
+
 def fail(msg):
     print("FAIL:", msg)
+    if OUT:  # the vehicle's own account: its events (rov-sim finishes its run on its own)
+        try:
+            time.sleep(0.1)
+            ev = json.load(open(OUT + "/summary.json"))["events"]
+            print("rov-sim events:", [(e["event"], round(e["t"], 2), e["detail"]) for e in ev])
+        except (OSError, ValueError, KeyError):
+            pass
     sys.exit(1)
 
 
 def main():
+    global OUT
     rov_sim, root, out = sys.argv[1:4]
     scenario = root + "/host_sim/scenarios/topside/command_channel.toml"
     proc = subprocess.Popen([rov_sim, "--scenario", scenario, "--out", out, "--realtime", "--no-plots", "-q",
@@ -69,9 +80,17 @@ def main():
         rc = proc.wait(timeout=30)
         if rc != 0:
             fail("rov-sim exit status %d: %s" % (rc, proc.stderr.read()))
+    except SystemExit:
+        OUT = out
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            pass
+        fail("(see above)")
     finally:
         if proc.poll() is None:
             proc.kill()
+    OUT = out
     summary = json.load(open(out + "/summary.json"))
     ev = {e["event"]: e["t"] for e in reversed(summary["events"])}
     print("events:", [(e["event"], round(e["t"], 2)) for e in summary["events"]])

@@ -1,0 +1,88 @@
+#pragma once
+/// MAVLink v2 over UDP for ground stations (QGroundControl, BlueOS, scripts): one thread owns the socket,
+/// parses incoming frames into a PilotInbox and sends telemetry from a PilotOutbox at configured rates.
+/// The loop side (pilot.hpp) never blocks on it. docs/pilot.md.
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <thread>
+
+#include "firmware/link/mavlink_codec.hpp"
+#include "firmware/link/pilot.hpp"
+#include "hal/clock.hpp"
+
+namespace firmware::link {
+
+struct MavlinkRates {
+  double heartbeat_hz = 1.0;
+  double sys_status_hz = 1.0;
+  double attitude_hz = 20.0;
+  double local_position_hz = 10.0;
+  double scaled_pressure_hz = 5.0;
+  double servo_output_hz = 5.0;
+};
+
+struct MavlinkConfig {
+  std::string bind_address = "127.0.0.1";  ///< 0.0.0.0 on the tether
+  uint16_t port = 14551;                   ///< 0 = ephemeral (tests); QGroundControl itself listens on 14550
+  /// Where telemetry goes before a ground station has spoken (e.g. 127.0.0.1:14550 for QGC); empty: wait.
+  /// Afterwards it goes to the sender of the latest ground-station HEARTBEAT.
+  std::string gcs_address;
+  uint16_t gcs_port = 14550;
+  uint8_t sysid = 1, compid = 1;
+  MavlinkRates rates{};
+  int poll_timeout_ms = 5;  ///< bounds telemetry timing and stop() latency
+};
+
+/// "NAME=HZ" (heartbeat, sys_status, attitude, local_position, scaled_pressure, servo_output; 0 = off,
+/// up to 100). False with a reason for anything else.
+bool parse_rate(const std::string& spec, MavlinkRates& rates, std::string& why);
+
+class MavlinkLink {
+ public:
+  /// clock: the loop's clock with the loop's time origin (stamps heartbeats and stick input).
+  MavlinkLink(MavlinkConfig cfg, hal::Clock& clock, PilotInbox& in, PilotOutbox& out);
+  ~MavlinkLink();
+  MavlinkLink(const MavlinkLink&) = delete;
+  MavlinkLink& operator=(const MavlinkLink&) = delete;
+
+  /// Binds and starts the thread; throws std::runtime_error naming address:port on failure.
+  void start();
+  void stop() noexcept;
+  [[nodiscard]] uint16_t port() const noexcept { return bound_port_; }
+
+  [[nodiscard]] uint64_t frames_in() const noexcept { return frames_in_.load(std::memory_order_relaxed); }
+  [[nodiscard]] uint64_t frames_out() const noexcept { return frames_out_.load(std::memory_order_relaxed); }
+  [[nodiscard]] uint64_t dropped(mav::Drop d) const noexcept {
+    return drops_[static_cast<std::size_t>(d)].load(std::memory_order_relaxed);
+  }
+  [[nodiscard]] uint64_t lost() const noexcept { return lost_.load(std::memory_order_relaxed); }
+  /// Valid frames not for us (another target system) or of a type we only send.
+  [[nodiscard]] uint64_t ignored() const noexcept { return ignored_.load(std::memory_order_relaxed); }
+
+ private:
+  void run() noexcept;
+  void on_frame(const mav::Frame& f, const void* from, unsigned from_len) noexcept;
+  void send_telemetry(int64_t now_ns) noexcept;
+  template <class M>
+  void send(const M& m) noexcept;
+
+  MavlinkConfig cfg_;
+  hal::Clock& clock_;
+  PilotInbox& in_;
+  PilotOutbox& out_;
+  int fd_ = -1;
+  uint16_t bound_port_ = 0;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+  mav::Parser parser_;
+  uint8_t seq_ = 0;
+  std::array<uint8_t, 128> dest_{};  ///< sockaddr_storage bytes of the ground station
+  unsigned dest_len_ = 0;
+  std::array<int64_t, 6> next_due_ns_{};
+  std::atomic<uint64_t> frames_in_{0}, frames_out_{0}, lost_{0}, ignored_{0};
+  std::array<std::atomic<uint64_t>, static_cast<std::size_t>(mav::Drop::kCount)> drops_{};
+};
+
+}  // namespace firmware::link

@@ -1,0 +1,376 @@
+#include "firmware/link/pilot.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "control/model/kinematics.hpp"
+#include "firmware/link/mavlink_messages.hpp"
+
+namespace firmware::link {
+
+namespace {
+constexpr double kGravity = 9.80665;
+// Stick buttons (MANUAL_CONTROL.buttons, rising edges): docs/pilot.md.
+constexpr uint16_t kBtnManual = 1u << 0, kBtnDepthHold = 1u << 1, kBtnStabilize = 1u << 2,
+                   kBtnPositionHold = 1u << 3, kBtnDisarm = 1u << 6, kBtnArm = 1u << 7;
+
+double stick(int16_t v, double deadband) noexcept {
+  const double s = std::clamp(static_cast<double>(v) / 1000.0, -1.0, 1.0);
+  if (std::abs(s) <= deadband) return 0.0;
+  return (s - std::copysign(deadband, s)) / (1.0 - deadband);  // continuous at the deadband edge
+}
+}  // namespace
+
+const char* flight_mode_name(FlightMode m) noexcept {
+  switch (m) {
+    case FlightMode::kManual:
+      return "manual";
+    case FlightMode::kStabilize:
+      return "stabilize";
+    case FlightMode::kDepthHold:
+      return "depth_hold";
+    case FlightMode::kPositionHold:
+      return "position_hold";
+    case FlightMode::kGuided:
+      return "guided";
+  }
+  return "unknown";
+}
+
+uint32_t custom_mode(FlightMode m) noexcept {
+  switch (m) {
+    case FlightMode::kManual:
+      return 19;
+    case FlightMode::kStabilize:
+      return 0;
+    case FlightMode::kDepthHold:
+      return 2;
+    case FlightMode::kPositionHold:
+      return 16;
+    case FlightMode::kGuided:
+      return 4;
+  }
+  return 0;
+}
+
+bool flight_mode_from_custom(uint32_t c, FlightMode& out) noexcept {
+  for (FlightMode m : {FlightMode::kManual, FlightMode::kStabilize, FlightMode::kDepthHold,
+                       FlightMode::kPositionHold, FlightMode::kGuided}) {
+    if (custom_mode(m) == c) {
+      out = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool PilotSetpoints::setpoint_at(double, const control::VehicleState& state,
+                                 control::Setpoint& out) noexcept {
+  return p_.make_setpoint(state, out);
+}
+
+control::ControlOutput PilotController::step(const control::ControlInput& in,
+                                             const control::Setpoint& sp) noexcept {
+  if (p_.mode_ == FlightMode::kManual) {
+    was_manual_ = true;
+    control::ControlOutput o;
+    const double g = p_.cfg_.manual_gain;
+    o.tau << p_.sx_ * g * p_.capacity_n_[0], p_.sy_ * g * p_.capacity_n_[1], p_.sz_ * g * p_.capacity_n_[2],
+        0.0, 0.0, p_.sr_ * g * p_.capacity_n_[5];
+    return o;
+  }
+  if (was_manual_) {
+    inner_->reset(in, sp);  // bumpless: the integrators start from here
+    was_manual_ = false;
+  }
+  return inner_->step(in, sp);
+}
+
+Pilot::Pilot(const PilotConfig& cfg, PilotInbox& in, PilotOutbox& out, const control::Allocator& allocator,
+             double rate_hz) noexcept
+    : cfg_(cfg), in_(in), out_(out), dt_s_(1.0 / rate_hz), setpoints_(*this), mode_(cfg.initial_mode) {
+  // Capacity per axis: a unit wrench on axis i needs u = A e_i; the largest |u_j| reaches 1 at 1/max|u_j|.
+  for (int i = 0; i < 6; ++i) {
+    control::Wrench e = control::Wrench::Zero();
+    e(i) = 1.0;
+    const double m = allocator.allocate(e).u.cwiseAbs().maxCoeff();
+    capacity_n_[static_cast<std::size_t>(i)] = m > 0.0 ? 1.0 / m : 0.0;
+  }
+  (void)trajectory_.configure(cfg.guided_limits);  // invalid limits: the generator keeps its defaults
+}
+
+std::unique_ptr<ControllerSlot> Pilot::wrap(std::unique_ptr<ControllerSlot> inner) {
+  return std::make_unique<PilotController>(*this, std::move(inner));
+}
+
+void Pilot::text(uint8_t severity, const char* msg, uint8_t sysid, uint8_t compid) noexcept {
+  PilotMessage m;
+  m.kind = PilotMessage::Kind::kText;
+  m.severity = severity;
+  m.sysid = sysid;
+  m.compid = compid;
+  // STATUSTEXT text: NUL-padded, no terminator when all 50 bytes are used (m.text starts zeroed).
+  for (std::size_t i = 0; i < m.text.size() && msg[i] != '\0'; ++i) m.text[i] = msg[i];
+  if (!out_.messages.push(m)) out_.messages_dropped.fetch_add(1, std::memory_order_relaxed);
+}
+
+void Pilot::ack(uint16_t command, uint8_t result, uint8_t sysid, uint8_t compid) noexcept {
+  if (command == 0) return;
+  PilotMessage m;
+  m.kind = PilotMessage::Kind::kAck;
+  m.command = command;
+  m.result = result;
+  m.sysid = sysid;
+  m.compid = compid;
+  if (!out_.messages.push(m)) out_.messages_dropped.fetch_add(1, std::memory_order_relaxed);
+}
+
+const char* Pilot::arm_refusal(const Loop& loop) const noexcept {
+  if (!loop.estimator_ready()) return "arming refused: sensors calibrating";
+  if (loop.events().contains(EventCode::kLeak)) return "arming refused: leak detected";
+  if (!loop.state().health.attitude_valid) return "arming refused: no attitude";
+  if (loop.mode() == Mode::kFailsafe) return "arming refused: failsafe active";
+  if (mode_ == FlightMode::kPositionHold && !loop.state().health.xy_valid)
+    return "arming refused: position_hold without position";
+  return nullptr;
+}
+
+bool Pilot::set_mode(FlightMode m, const Loop& loop) noexcept {
+  if (m == FlightMode::kPositionHold && (!cfg_.dvl_present || !loop.state().health.xy_valid)) {
+    text(mav::kSeverityWarning, cfg_.dvl_present ? "position_hold refused: no position (DVL not tracking)"
+                                                 : "position_hold refused: no DVL");
+    return false;
+  }
+  if (m != mode_) {
+    mode_ = m;
+    mode_entry_ = true;
+    char buf[50];
+    std::snprintf(buf, sizeof buf, "mode %s", flight_mode_name(m));
+    text(mav::kSeverityInfo, buf);
+  }
+  return true;
+}
+
+void Pilot::handle(const PilotRequest& r, Loop& loop) noexcept {
+  switch (r.kind) {
+    case PilotRequest::Kind::kArm: {
+      if (loop.mode() == Mode::kArmed) {
+        ack(r.command, mav::kResultAccepted, r.sysid, r.compid);
+        return;
+      }
+      if (const char* why = arm_refusal(loop)) {
+        text(mav::kSeverityWarning, why, r.sysid, r.compid);
+        ack(r.command, mav::kResultFailed, r.sysid, r.compid);
+        return;
+      }
+      loop.request_arm();
+      arm_pending_ = true;
+      arm_req_ = r;
+      return;
+    }
+    case PilotRequest::Kind::kDisarm:
+      loop.request_disarm();
+      arm_pending_ = false;
+      ack(r.command, mav::kResultAccepted, r.sysid, r.compid);
+      return;
+    case PilotRequest::Kind::kSetMode: {
+      FlightMode m;
+      if (!flight_mode_from_custom(r.custom_mode, m)) {
+        char buf[50];
+        std::snprintf(buf, sizeof buf, "mode %u unknown", static_cast<unsigned>(r.custom_mode));
+        text(mav::kSeverityWarning, buf, r.sysid, r.compid);
+        ack(r.command, mav::kResultDenied, r.sysid, r.compid);
+        return;
+      }
+      ack(r.command, set_mode(m, loop) ? mav::kResultAccepted : mav::kResultDenied, r.sysid, r.compid);
+      return;
+    }
+  }
+}
+
+void Pilot::before_step(Loop& loop, int64_t t_ns) noexcept {
+  PilotRequest r;
+  while (in_.requests.pop(r)) handle(r, loop);
+
+  ManualInput mi;
+  const bool fresh =
+      in_.manual.read(mi) && static_cast<double>(t_ns - mi.t_ns) * 1e-9 <= cfg_.stick_timeout_s;
+  if (!fresh) {
+    mi = ManualInput{};  // a ground station that went quiet leaves the sticks centred
+    mi.buttons = last_buttons_;
+  }
+  sx_ = stick(mi.x, cfg_.deadband);
+  sy_ = stick(mi.y, cfg_.deadband);
+  sz_ = -stick(static_cast<int16_t>(2 * (std::clamp<int>(mi.z, 0, 1000) - 500)),
+               cfg_.deadband);  // z 1000 = up = −z (NED)
+  sr_ = stick(mi.r, cfg_.deadband);
+  const uint16_t rising = static_cast<uint16_t>(mi.buttons & ~last_buttons_);
+  last_buttons_ = mi.buttons;
+  if (rising & kBtnDisarm) handle(PilotRequest{PilotRequest::Kind::kDisarm}, loop);
+  if (rising & kBtnArm) handle(PilotRequest{PilotRequest::Kind::kArm}, loop);
+  if (rising & kBtnManual) (void)set_mode(FlightMode::kManual, loop);
+  if (rising & kBtnStabilize) (void)set_mode(FlightMode::kStabilize, loop);
+  if (rising & kBtnDepthHold) (void)set_mode(FlightMode::kDepthHold, loop);
+  if (rising & kBtnPositionHold) (void)set_mode(FlightMode::kPositionHold, loop);
+
+  AttitudeTarget at;
+  if (in_.attitude_target.count() != att_count_ && in_.attitude_target.read(at)) {
+    att_count_ = in_.attitude_target.count();
+    if ((at.type_mask & 0x80) == 0 && std::isfinite(at.roll_rad) && std::isfinite(at.pitch_rad) &&
+        std::isfinite(at.yaw_rad)) {
+      hold_(3) = std::clamp(static_cast<double>(at.roll_rad), -cfg_.max_tilt_rad, cfg_.max_tilt_rad);
+      hold_(4) = std::clamp(static_cast<double>(at.pitch_rad), -cfg_.max_tilt_rad, cfg_.max_tilt_rad);
+      hold_(5) = at.yaw_rad;
+    }
+  }
+  PositionTarget pt;
+  if (in_.position_target.count() != pos_count_ && in_.position_target.read(pt)) {
+    pos_count_ = in_.position_target.count();
+    const control::Vec6 base = have_guided_target_ ? guided_target_ : loop.state().eta;
+    control::Vec6 t = base;
+    t(3) = 0.0;
+    t(4) = 0.0;
+    if ((pt.type_mask & 0x1) == 0 && std::isfinite(pt.x_m)) t(0) = pt.x_m;
+    if ((pt.type_mask & 0x2) == 0 && std::isfinite(pt.y_m)) t(1) = pt.y_m;
+    if ((pt.type_mask & 0x4) == 0 && std::isfinite(pt.z_m)) t(2) = pt.z_m;
+    if ((pt.type_mask & 0x400) == 0 && std::isfinite(pt.yaw_rad)) t(5) = pt.yaw_rad;
+    guided_target_ = t;
+    have_guided_target_ = true;
+    guided_target_new_ = true;
+  }
+}
+
+bool Pilot::make_setpoint(const control::VehicleState& state, control::Setpoint& out) noexcept {
+  const control::Vec6& eta = state.eta;
+  if (mode_entry_) {
+    hold_ = eta;
+    hold_(3) = 0.0;  // level
+    hold_(4) = 0.0;
+    for (bool& a : active_) a = false;
+    mode_entry_ = false;
+    if (mode_ == FlightMode::kGuided) {
+      // The trajectory starts where the vehicle is and how it moves (η̇ = J(η)ν).
+      trajectory_.reset(eta, control::jacobian(eta).j * state.nu);
+      trajectory_.set_target(have_guided_target_ ? guided_target_ : hold_);
+      guided_target_new_ = false;
+    }
+  }
+  out = control::Setpoint{};
+  out.eta_d = eta;  // by default no position error: the DoF is not held
+  if (mode_ == FlightMode::kManual) return true;
+  if (mode_ == FlightMode::kGuided) {
+    if (guided_target_new_) trajectory_.set_target(guided_target_);  // replans from the present reference
+    guided_target_new_ = false;
+    out = trajectory_.step(dt_s_);
+    return true;
+  }
+  // Attitude: level (or commanded); heading held, yaw rate from the stick.
+  out.eta_d(3) = hold_(3);
+  out.eta_d(4) = hold_(4);
+  auto axis = [&](int stick_index, int dof, double cmd, double rate, bool held) {
+    const bool on = cmd != 0.0;
+    if (on) {
+      out.nu_d(dof) = cmd * rate;  // follow the stick: no position error, a velocity demand
+    } else if (held) {
+      if (active_[stick_index]) hold_(dof) = eta(dof);  // the stick just centred: hold here
+      out.eta_d(dof) = hold_(dof);
+    }
+    active_[stick_index] = on;
+  };
+  const bool pos = mode_ == FlightMode::kPositionHold;
+  const bool depth = pos || mode_ == FlightMode::kDepthHold;
+  // Stick x/y are body surge/sway demands; in position_hold the world hold point is latched when both centre.
+  out.nu_d(0) = sx_ * cfg_.max_speed_mps;
+  out.nu_d(1) = sy_ * cfg_.max_speed_mps;
+  const bool xy_on = sx_ != 0.0 || sy_ != 0.0;
+  if (pos && !xy_on) {
+    if (active_[0]) hold_.head<2>() = eta.head<2>();
+    out.eta_d.head<2>() = hold_.head<2>();
+  }
+  active_[0] = xy_on;
+  axis(1, 2, sz_, cfg_.max_speed_mps, depth);
+  axis(2, 5, sr_, cfg_.max_yaw_rate_radps, true);
+  return true;
+}
+
+void Pilot::after_step(Loop& loop, double t_s) noexcept {
+  if (arm_pending_) {
+    arm_pending_ = false;
+    if (loop.mode() == Mode::kArmed) {
+      ack(arm_req_.command, mav::kResultAccepted, arm_req_.sysid, arm_req_.compid);
+    } else {
+      loop.request_disarm();  // cancels the request: the loop must not arm later on its own
+      text(mav::kSeverityWarning, "arming refused by the loop", arm_req_.sysid, arm_req_.compid);
+      ack(arm_req_.command, mav::kResultFailed, arm_req_.sysid, arm_req_.compid);
+    }
+  }
+  // New loop events as STATUSTEXT.
+  for (; events_seen_ < loop.events().size(); ++events_seen_) {
+    const Event& e = loop.events()[events_seen_];
+    char buf[50];
+    uint8_t sev = mav::kSeverityInfo;
+    switch (e.code) {
+      case EventCode::kSetpoint:
+      case EventCode::kModeChange:
+        continue;
+      case EventCode::kFailsafe:
+        sev = mav::kSeverityCritical;
+        std::snprintf(buf, sizeof buf, "failsafe %s: %s",
+                      to_string(static_cast<FailsafeAction>(static_cast<int>(e.value))),
+                      to_string(static_cast<EventCode>(e.detail)));
+        break;
+      case EventCode::kThrusterFailed:
+        sev = mav::kSeverityCritical;
+        std::snprintf(buf, sizeof buf, "thruster %d failed", e.detail);
+        break;
+      case EventCode::kLeak:
+      case EventCode::kLinkLost:
+      case EventCode::kLinkSurface:
+      case EventCode::kImuLost:
+      case EventCode::kNavLost:
+      case EventCode::kCrash:
+      case EventCode::kDepthLimit:
+      case EventCode::kOverrunSupervisor:
+      case EventCode::kAllocationRefused:
+      case EventCode::kNonFiniteOutput:
+        sev = mav::kSeverityCritical;
+        std::snprintf(buf, sizeof buf, "%s", to_string(e.code));
+        break;
+      case EventCode::kDepthLost:
+      case EventCode::kNoXyPositionSource:
+      case EventCode::kArmRefused:
+      case EventCode::kGyroCalibrationRefused:
+        sev = mav::kSeverityWarning;
+        std::snprintf(buf, sizeof buf, "%s", to_string(e.code));
+        break;
+      default:
+        std::snprintf(buf, sizeof buf, "%s", to_string(e.code));
+        break;
+    }
+    text(sev, buf);
+  }
+  // Telemetry.
+  Telemetry t;
+  t.t_s = t_s;
+  const control::VehicleState& s = loop.state();
+  for (std::size_t i = 0; i < 6; ++i) {
+    t.eta[i] = s.eta(static_cast<int>(i));
+    t.nu[i] = s.nu(static_cast<int>(i));
+  }
+  for (std::size_t i = 0; i < 8; ++i) t.u[i] = loop.allocation().u(static_cast<int>(i));
+  t.pressure_pa = loop.surface_pressure_pa() + cfg_.fluid_density_kgm3 * kGravity * s.eta(2);
+  t.loop_mode = static_cast<uint8_t>(loop.mode());
+  t.failsafe = static_cast<uint8_t>(loop.failsafe_action());
+  t.flight_mode = static_cast<uint8_t>(mode_);
+  t.armed = loop.mode() == Mode::kArmed ||
+            (loop.mode() == Mode::kFailsafe && loop.failsafe_action() != FailsafeAction::kDisarm);
+  t.attitude_valid = s.health.attitude_valid;
+  t.depth_valid = s.health.depth_valid;
+  t.xy_valid = s.health.xy_valid;
+  t.ready = loop.estimator_ready();
+  out_.telemetry.write(t);
+}
+
+}  // namespace firmware::link

@@ -1,0 +1,187 @@
+#pragma once
+/// Pilot modes (docs/pilot.md): what a ground station's sticks and commands mean, as a set-point source and a
+/// controller wrapper for the same Loop and controllers. The MAVLink thread (mavlink_link.hpp) fills a
+/// PilotInbox and drains a PilotOutbox; everything here runs on the loop thread, allocation- and lock-free.
+#include <array>
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+
+#include "control/allocation/allocator.hpp"
+#include "control/trajectory/trajectory.hpp"
+#include "control/types.hpp"
+#include "firmware/link/lockfree.hpp"
+#include "firmware/loop/controller_slot.hpp"
+#include "firmware/loop/loop.hpp"
+#include "firmware/loop/setpoint_source.hpp"
+
+namespace firmware::link {
+
+/// custom_mode numbers follow ArduSub's (MANUAL 19, STABILIZE 0, ALT_HOLD 2, POSHOLD 16, GUIDED 4) so the
+/// numbers a BlueROV2 pilot knows keep their meaning.
+enum class FlightMode : uint8_t { kManual, kStabilize, kDepthHold, kPositionHold, kGuided };
+[[nodiscard]] const char* flight_mode_name(FlightMode m) noexcept;
+[[nodiscard]] uint32_t custom_mode(FlightMode m) noexcept;
+[[nodiscard]] bool flight_mode_from_custom(uint32_t custom, FlightMode& out) noexcept;
+
+// --- ground → vehicle (written by the link thread)
+// ----------------------------------------------------------
+struct ManualInput {
+  int16_t x = 0, y = 0, z = 500,
+          r = 0;  ///< MANUAL_CONTROL: x/y/r in [-1000, 1000], z in [0, 1000], 500 = centre
+  uint16_t buttons = 0;
+  int64_t t_ns = 0;  ///< receipt time (loop clock)
+};
+struct PositionTarget {
+  float x_m = 0, y_m = 0, z_m = 0, yaw_rad = 0;
+  uint16_t type_mask = 0;  ///< SET_POSITION_TARGET_LOCAL_NED: bits 0-2 ignore x/y/z, bit 10 ignore yaw
+};
+struct AttitudeTarget {
+  float roll_rad = 0, pitch_rad = 0, yaw_rad = 0;
+  uint8_t type_mask = 0;  ///< SET_ATTITUDE_TARGET: bit 7 ignore attitude
+};
+struct PilotRequest {
+  enum class Kind : uint8_t { kArm, kDisarm, kSetMode } kind = Kind::kArm;
+  uint16_t command = 0;  ///< MAV_CMD to acknowledge (0: none, e.g. a stick button)
+  uint32_t custom_mode = 0;
+  uint8_t sysid = 0, compid = 0;
+};
+struct PilotInbox {
+  /// Last ground-station HEARTBEAT (loop clock ns): the loop's link-loss failsafe reads it.
+  std::atomic<int64_t> heartbeat_ns{0};
+  Seqlock<ManualInput> manual;
+  Seqlock<PositionTarget> position_target;
+  Seqlock<AttitudeTarget> attitude_target;
+  SpscQueue<PilotRequest, 16> requests;
+  std::atomic<uint64_t> requests_dropped{0};
+};
+
+// --- vehicle → ground (written by the loop thread)
+// ----------------------------------------------------------
+struct Telemetry {
+  double t_s = 0;
+  std::array<double, 6> eta{}, nu{};
+  std::array<double, 8> u{};  ///< thruster commands, normalised
+  double pressure_pa = 0;     ///< from the depth estimate and the calibrated surface pressure
+  uint8_t loop_mode = 0;      ///< firmware::Mode
+  uint8_t failsafe = 0;       ///< firmware::FailsafeAction
+  uint8_t flight_mode = 0;    ///< FlightMode
+  bool armed = false;         ///< thrusters driven (armed, or a hold/surface failsafe)
+  bool attitude_valid = false, depth_valid = false, xy_valid = false, ready = false;
+};
+struct PilotMessage {
+  enum class Kind : uint8_t { kAck, kText } kind = Kind::kText;
+  uint16_t command = 0;
+  uint8_t result = 0;
+  uint8_t severity = 6;
+  uint8_t sysid = 0, compid = 0;
+  std::array<char, 50> text{};
+};
+struct PilotOutbox {
+  Seqlock<Telemetry> telemetry;
+  SpscQueue<PilotMessage, 32> messages;
+  std::atomic<uint64_t> messages_dropped{0};
+};
+
+struct PilotConfig {
+  bool dvl_present = false;            ///< position_hold needs a DVL
+  double max_speed_mps = 0.5;          ///< full stick, surge/sway/heave
+  double max_yaw_rate_radps = 0.6;     ///< full stick, yaw
+  double manual_gain = 0.5;            ///< manual: fraction of each axis' thrust capacity at full stick
+  double deadband = 0.05;              ///< of full stick
+  double stick_timeout_s = 0.5;        ///< sticks older than this count as centred
+  double max_tilt_rad = 0.35;          ///< commanded roll/pitch limit (SET_ATTITUDE_TARGET)
+  double fluid_density_kgm3 = 1000.0;  ///< SCALED_PRESSURE from the depth estimate
+  FlightMode initial_mode = FlightMode::kStabilize;
+  /// guided: targets are reached through a trajectory within these limits (the owner derives them from the
+  /// allocation's capacity: control::limits_from_allocation).
+  control::TrajectoryLimits guided_limits{};
+};
+
+class Pilot;
+
+/// The set-point for the current flight mode.
+class PilotSetpoints final : public SetpointSource {
+ public:
+  explicit PilotSetpoints(Pilot& p) noexcept : p_(p) {}
+  bool setpoint_at(double t_s, const control::VehicleState& state, control::Setpoint& out) noexcept override;
+
+ private:
+  Pilot& p_;
+};
+
+/// manual: the sticks' body wrench goes straight to the allocation (no feedback); every other mode: the
+/// controller.
+class PilotController final : public ControllerSlot {
+ public:
+  PilotController(Pilot& p, std::unique_ptr<ControllerSlot> inner) noexcept
+      : p_(p), inner_(std::move(inner)) {}
+  [[nodiscard]] control::ControlOutput step(const control::ControlInput& in,
+                                            const control::Setpoint& sp) noexcept override;
+  void reset(const control::ControlInput& in, const control::Setpoint& sp) noexcept override {
+    inner_->reset(in, sp);
+  }
+  [[nodiscard]] const char* name() const noexcept override { return inner_->name(); }
+
+ private:
+  Pilot& p_;
+  std::unique_ptr<ControllerSlot> inner_;
+  bool was_manual_ = false;
+};
+
+class Pilot {
+ public:
+  /// allocator: the thrust capacity per axis for manual mode (the loop keeps its own copy).
+  Pilot(const PilotConfig& cfg, PilotInbox& in, PilotOutbox& out, const control::Allocator& allocator,
+        double rate_hz) noexcept;
+
+  [[nodiscard]] SetpointSource& setpoints() noexcept { return setpoints_; }
+  /// Wraps the loop's controller (manual pass-through). Start-up only.
+  [[nodiscard]] std::unique_ptr<ControllerSlot> wrap(std::unique_ptr<ControllerSlot> inner);
+  [[nodiscard]] const std::atomic<int64_t>* heartbeat_ns() const noexcept { return &in_.heartbeat_ns; }
+
+  /// Loop thread, before Loop::step at time t_ns (the loop's): requests (arm, disarm, mode) and sticks.
+  void before_step(Loop& loop, int64_t t_ns) noexcept;
+  /// Loop thread, after Loop::step: acknowledgements, STATUSTEXT for new events, telemetry.
+  void after_step(Loop& loop, double t_s) noexcept;
+
+  [[nodiscard]] FlightMode mode() const noexcept { return mode_; }
+  /// Switch mode (false + STATUSTEXT when refused: position_hold without a DVL or without a position).
+  bool set_mode(FlightMode m, const Loop& loop) noexcept;
+
+ private:
+  friend class PilotSetpoints;
+  friend class PilotController;
+  bool make_setpoint(const control::VehicleState& state, control::Setpoint& out) noexcept;
+  void text(uint8_t severity, const char* msg, uint8_t sysid = 0, uint8_t compid = 0) noexcept;
+  void ack(uint16_t command, uint8_t result, uint8_t sysid, uint8_t compid) noexcept;
+  [[nodiscard]] const char* arm_refusal(const Loop& loop) const noexcept;
+  void handle(const PilotRequest& r, Loop& loop) noexcept;
+
+  PilotConfig cfg_;
+  PilotInbox& in_;
+  PilotOutbox& out_;
+  double dt_s_;
+  std::array<double, 6> capacity_n_{};  ///< |τ_i| the allocation reaches with max |u| = 1, per axis
+  PilotSetpoints setpoints_;
+
+  FlightMode mode_;
+  bool mode_entry_ = true;  ///< latch the hold pose at the next set-point
+  // Sticks of this step, normalised: surge/sway/yaw in [-1, 1], heave in [-1, 1] positive down.
+  double sx_ = 0, sy_ = 0, sz_ = 0, sr_ = 0;
+  uint16_t last_buttons_ = 0;
+  bool active_[3]{};                            ///< stick out of the deadband last step: x/y, z, yaw
+  control::Vec6 hold_ = control::Vec6::Zero();  ///< latched pose (x, y, z, φ, θ, ψ)
+  uint64_t att_count_ = 0, pos_count_ = 0;
+  bool have_guided_target_ = false, guided_target_new_ = false;
+  control::Vec6 guided_target_ = control::Vec6::Zero();
+  control::TrajectoryGenerator trajectory_;
+
+  // Pending arm acknowledgement (answered after the step that tried).
+  bool arm_pending_ = false;
+  PilotRequest arm_req_{};
+  std::size_t events_seen_ = 0;
+};
+
+}  // namespace firmware::link
