@@ -43,8 +43,11 @@ if(ROV_STATIC)
 endif()
 
 if(ROV_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
-  add_link_options(-fsanitize=address,undefined)
+  # float-cast-overflow is not part of GCC's "undefined" group; the fuzzers found one such bug (docs/fuzzing.md).
+  # The preset builds at -O1 -g1: full speed is not the point, and it halves the compile time of the Eigen units.
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 
 # Project-wide include root: #include "control/model/model.hpp" etc.
