@@ -34,6 +34,7 @@ enum class EventCode : uint8_t {
   kAllocationRefused,
   kHeadingLost,  ///< no accepted magnetometer sample for mag timeout_s: yaw on the gyro alone (detail: rejections)
   kHeadingBack,
+  kLinkBack,  ///< topside heartbeats again after a link loss
 };
 
 [[nodiscard]] const char* to_string(EventCode c) noexcept;

@@ -240,6 +240,13 @@ void Loop::supervise(double dt_s) noexcept {
       link_surfacing_ = true;
       trigger(FailsafeAction::kSurface, EventCode::kLinkSurface, 0);
     }
+    // Heartbeats again: the link can be lost (and fail safe) again later. An active hold/surface stays until the
+    // pilot disarms (docs/failsafes.md: the vehicle does not resume on its own).
+    if (link_lost_ && age_s <= f.link_timeout_s) {
+      link_lost_ = false;
+      link_surfacing_ = false;
+      events_.add(t_s_, EventCode::kLinkBack);
+    }
   }
   // Thruster failures reported by the ESC backend: switch to the precomputed allocation without them.
   const uint8_t failed = dev_.thrusters->failed_mask();
@@ -318,9 +325,20 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
   if (disarm_requested_) {
     disarm_requested_ = false;
     arm_requested_ = false;  // a disarm also cancels an arm request still waiting (e.g. for calibration)
-    if (mode_ == Mode::kArmed) events_.add(t_s_, EventCode::kDisarmed);
+    if (mode_ == Mode::kArmed || mode_ == Mode::kFailsafe) events_.add(t_s_, EventCode::kDisarmed);
     mode_ = Mode::kDisarmed;
     dev_.thrusters->disarm();
+    // The pilot's disarm ends a failsafe action (as in ArduSub): a re-arm flies the pilot's set-points again
+    // instead of holding or surfacing forever. Causes that still stand block the arm (leak latched, sensors lost)
+    // or trip again on the next step (depth limit, crash attitude, link still silent).
+    if (fs_active_) {
+      fs_active_ = false;
+      fs_action_ = FailsafeAction::kWarn;
+      depth_limit_ = false;
+      crashed_ = false;
+      crash_s_ = 0.0;
+      events_.add(t_s_, EventCode::kFailsafeCleared);
+    }
   }
   if (arm_requested_ && mode_ == Mode::kDisarmed) {
     // Arming is refused while a reason to fail safe stands (leak latched, attitude or navigation lost).

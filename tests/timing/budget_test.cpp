@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -43,7 +44,8 @@ class ScriptedClock final : public hal::Clock {
 };
 
 struct Rig {
-  explicit Rig(const std::string& controller, hal::Clock* timebase = nullptr, hal::Clock* stopwatch = nullptr)
+  explicit Rig(const std::string& controller, hal::Clock* timebase = nullptr, hal::Clock* stopwatch = nullptr,
+               const std::atomic<int64_t>* heartbeat_ns = nullptr)
       : vehicle(config::load_vehicle(src("firmware/config/bluerov2_heavy.toml"))),
         world(vehicle, host_sim::EnvironmentParams{}, 0.001),
         nav(world),
@@ -54,6 +56,7 @@ struct Rig {
     (void)sp.add(0.0, s);
     auto ctl = make_controller(src("firmware/config/" + controller), vehicle, src("firmware/config/bluerov2_heavy.toml"));
     LoopDevices dev{&thr, &nav, nullptr, nullptr, nullptr, nullptr};
+    dev.heartbeat_ns = heartbeat_ns;
     sim_clock = std::make_unique<host_sim::SimClock>(world, false);
     tb = timebase ? timebase : sim_clock.get();
     sw = stopwatch ? stopwatch : &real;
@@ -130,6 +133,54 @@ TEST(TimingBudget, SupervisorGoesNeutralAfterConsecutiveDeadlineMisses) {
   EXPECT_EQ(rig.loop->mode(), Mode::kFailsafe);
   EXPECT_EQ(rig.loop->allocation().u.norm(), 0.0);
   EXPECT_EQ(rig.world.plant().state().thrust_n.norm(), 0.0);
+}
+
+// A failsafe must not outlive the pilot's disarm: after link loss → hold → surface, the heartbeat returns, the
+// pilot disarms and re-arms, and the vehicle flies the pilot's set-point again; a second link loss fails safe again.
+TEST(LoopFailsafe, PilotDisarmEndsTheFailsafeAndTheLinkCanBeLostAgain) {
+  std::atomic<int64_t> heartbeat_ns{0};
+  Rig rig("lqi_default.toml", nullptr, nullptr, &heartbeat_ns);
+  Scheduler sched(*rig.tb, *rig.sw, 10'000'000);
+  sched.start();
+  bool beating = true;
+  auto run_s = [&](double seconds) {
+    for (int k = 0; k < static_cast<int>(seconds * 100.0); ++k) {
+      const int64_t t = sched.wait_next();
+      if (beating) heartbeat_ns.store(t);
+      sched.begin_step();
+      rig.loop->step(t, 0);
+      sched.end_step();
+      LogRecord r;
+      while (rig.loop->log().pop(r)) {
+      }
+    }
+  };
+  const FailsafeConfig fs{};
+  run_s(15.0);
+  ASSERT_EQ(rig.loop->mode(), Mode::kArmed);
+  EXPECT_NEAR(rig.world.plant().state().eta(2), 1.0, 0.05);
+  beating = false;
+  run_s(fs.link_timeout_s + fs.link_surface_s + 1.0);
+  ASSERT_EQ(rig.loop->mode(), Mode::kFailsafe);
+  EXPECT_EQ(rig.loop->failsafe_action(), FailsafeAction::kSurface);
+  EXPECT_EQ(rig.loop->setpoint().eta_d(2), 0.0);
+  beating = true;
+  run_s(1.0);
+  EXPECT_TRUE(rig.loop->events().contains(EventCode::kLinkBack));
+  EXPECT_EQ(rig.loop->mode(), Mode::kFailsafe) << "the vehicle must not resume the mission on its own";
+  rig.loop->request_disarm();
+  run_s(0.1);
+  EXPECT_EQ(rig.loop->mode(), Mode::kDisarmed);
+  EXPECT_TRUE(rig.loop->events().contains(EventCode::kFailsafeCleared));
+  rig.loop->request_arm();
+  run_s(20.0);
+  ASSERT_EQ(rig.loop->mode(), Mode::kArmed);
+  EXPECT_EQ(rig.loop->setpoint().eta_d(2), 1.0) << "the pilot's set-point again, not the failsafe's surface";
+  EXPECT_NEAR(rig.world.plant().state().eta(2), 1.0, 0.05);
+  beating = false;
+  run_s(fs.link_timeout_s + 1.0);
+  EXPECT_EQ(rig.loop->mode(), Mode::kFailsafe);
+  EXPECT_EQ(rig.loop->failsafe_action(), FailsafeAction::kHold);
 }
 
 bool under_emulation() {
