@@ -12,6 +12,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "firmware/link/udp_socket.hpp"
+
 namespace firmware::link {
 
 void CommandMailbox::publish_setpoint(const SetpointMsg& sp) noexcept {
@@ -55,25 +57,9 @@ CommandChannel::~CommandChannel() {
 
 void CommandChannel::start() {
   if (thread_.joinable()) return;
-  const std::string where = cfg_.bind_address + ":" + std::to_string(cfg_.port);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(cfg_.port);
-  if (inet_pton(AF_INET, cfg_.bind_address.c_str(), &addr.sin_addr) != 1)
-    throw std::runtime_error("command channel: bind_address '" + cfg_.bind_address +
-                             "' is not an IPv4 dotted-quad address");
-  fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (fd_ < 0) throw std::runtime_error("command channel: socket(): " + std::string(std::strerror(errno)));
-  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
-    const int e = errno;
-    ::close(fd_);
-    fd_ = -1;
-    throw std::runtime_error("command channel: bind " + where + ": " + std::strerror(e));
-  }
-  sockaddr_in bound{};
-  socklen_t len = sizeof bound;
-  ::getsockname(fd_, reinterpret_cast<sockaddr*>(&bound), &len);
-  bound_port_ = ntohs(bound.sin_port);
+  const BoundUdp udp = open_bound_udp("command channel", cfg_.bind_address, cfg_.port);
+  fd_ = udp.fd;
+  bound_port_ = udp.port;
   mailbox_.heartbeat_ns.store(clock_.now_ns(), std::memory_order_relaxed);
   stop_.store(false);
   thread_ = std::thread([this] { run(); });

@@ -14,6 +14,7 @@
 
 #include "control/model/kinematics.hpp"
 #include "firmware/link/mavlink_messages.hpp"
+#include "firmware/link/udp_socket.hpp"
 
 namespace firmware::link {
 
@@ -72,12 +73,6 @@ MavlinkLink::~MavlinkLink() {
 
 void MavlinkLink::start() {
   if (thread_.joinable()) return;
-  const std::string where = cfg_.bind_address + ":" + std::to_string(cfg_.port);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(cfg_.port);
-  if (inet_pton(AF_INET, cfg_.bind_address.c_str(), &addr.sin_addr) != 1)
-    throw std::runtime_error("mavlink: bind address '" + cfg_.bind_address + "' is not an IPv4 dotted quad");
   if (!cfg_.gcs_address.empty()) {
     sockaddr_in gcs{};
     gcs.sin_family = AF_INET;
@@ -88,18 +83,9 @@ void MavlinkLink::start() {
     std::memcpy(dest_.data(), &gcs, sizeof gcs);
     dest_len_ = sizeof gcs;
   }
-  fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (fd_ < 0) throw std::runtime_error("mavlink: socket(): " + std::string(std::strerror(errno)));
-  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
-    const int e = errno;
-    ::close(fd_);
-    fd_ = -1;
-    throw std::runtime_error("mavlink: bind " + where + ": " + std::strerror(e));
-  }
-  sockaddr_in bound{};
-  socklen_t len = sizeof bound;
-  ::getsockname(fd_, reinterpret_cast<sockaddr*>(&bound), &len);
-  bound_port_ = ntohs(bound.sin_port);
+  const BoundUdp udp = open_bound_udp("mavlink", cfg_.bind_address, cfg_.port);
+  fd_ = udp.fd;
+  bound_port_ = udp.port;
   in_.heartbeat_ns.store(clock_.now_ns(), std::memory_order_relaxed);  // link loss counts from start-up
   next_due_ns_.fill(clock_.now_ns());
   stop_.store(false);
