@@ -4,8 +4,13 @@ rov_install_deps() {
   local core=(build-essential cmake pkg-config libeigen3-dev libgtest-dev libgmock-dev googletest libbenchmark-dev
               libtomlplusplus-dev libcli11-dev python3-numpy python3-matplotlib
               qemu-system-x86 busybox-static can-utils cpio xz-utils zstd iproute2  # VM SocketCAN test (tests/vm)
-              g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user valgrind)  # cross builds, callgrind
+              g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user valgrind  # cross builds, callgrind
+              nodejs)  # cli.mavlink_e2e: node-mavlink as an independent ground station (tests/cli)
   local want=("${core[@]}" "$@") missing=()
+  # Debian's nodejs comes without npm (package npm); NodeSource's nodejs carries npm and conflicts with it.
+  if dpkg-query -W -f='${Status}' nodejs 2>/dev/null | grep -q "install ok installed" && ! command -v npm >/dev/null; then
+    want+=(npm)
+  fi
   for p in "${want[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
