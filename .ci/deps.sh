@@ -7,10 +7,6 @@ rov_install_deps() {
               g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user valgrind  # cross builds, callgrind
               nodejs)  # cli.mavlink_e2e: node-mavlink as an independent ground station (tests/cli)
   local want=("${core[@]}" "$@") missing=()
-  # Debian's nodejs comes without npm (package npm); NodeSource's nodejs carries npm and conflicts with it.
-  if dpkg-query -W -f='${Status}' nodejs 2>/dev/null | grep -q "install ok installed" && ! command -v npm >/dev/null; then
-    want+=(npm)
-  fi
   for p in "${want[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
@@ -20,5 +16,13 @@ rov_install_deps() {
     [ "$(id -u)" -eq 0 ] || sudo=sudo
     $sudo apt-get update -qq || true
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+  # Debian's nodejs comes without npm (package npm); NodeSource's nodejs carries npm and conflicts with it.
+  if command -v node >/dev/null && ! command -v npm >/dev/null; then
+    echo "== installing npm (nodejs without it)"
+    local sudo2=""
+    [ "$(id -u)" -eq 0 ] || sudo2=sudo
+    $sudo2 apt-get update -qq || true
+    DEBIAN_FRONTEND=noninteractive $sudo2 apt-get install -y -qq --no-install-recommends npm
   fi
 }

@@ -125,5 +125,7 @@ if(NOT CMAKE_CROSSCOMPILING)
                      mavlink_e2e ${npm_dir} ${ROV_NPM} ${ROV_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/mavlink_e2e.mjs
                      $<TARGET_FILE:rov-sim> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/cli_mavlink_e2e)
     set_tests_properties(cli.mavlink_e2e PROPERTIES LABELS "cli;realtime" TIMEOUT 120)
+  else()
+    message(WARNING "node or npm not found: cli.mavlink_e2e (MAVLink against node-mavlink) is not registered")
   endif()
 endif()
