@@ -45,8 +45,9 @@ endif()
 if(ROV_SANITIZE)
   # float-cast-overflow is not part of GCC's "undefined" group; the fuzzers found one such bug (docs/fuzzing.md).
   # The preset builds at -O1 -g1: full speed is not the point, and it halves the compile time of the Eigen units.
+  # GCC 12's -Wmaybe-uninitialized misfires on libstdc++'s <regex>/std::function under sanitizer instrumentation.
   add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
-                      -fno-sanitize-recover=all)
+                      -fno-sanitize-recover=all -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 
