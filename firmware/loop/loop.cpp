@@ -330,13 +330,10 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
     dev_.thrusters->disarm();
     // The pilot's disarm ends a failsafe action (as in ArduSub): a re-arm flies the pilot's set-points again
     // instead of holding or surfacing forever. Causes that still stand block the arm (leak latched, sensors lost)
-    // or trip again on the next step (depth limit, crash attitude, link still silent).
+    // or trip again once armed (the edge detectors below are reset on arming).
     if (fs_active_) {
       fs_active_ = false;
       fs_action_ = FailsafeAction::kWarn;
-      depth_limit_ = false;
-      crashed_ = false;
-      crash_s_ = 0.0;
       events_.add(t_s_, EventCode::kFailsafeCleared);
     }
   }
@@ -346,6 +343,10 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
       arm_requested_ = false;
       controller_->reset(in, sp_);
       if (dev_.thrusters->arm() == hal::Status::kOk) {
+        // Edge-triggered causes are judged afresh while armed: a depth limit, crash attitude or silent link that
+        // still stands fails safe again on the next step.
+        depth_limit_ = crashed_ = link_lost_ = link_surfacing_ = false;
+        crash_s_ = 0.0;
         mode_ = Mode::kArmed;
         events_.add(t_s_, EventCode::kArmed);
       } else {

@@ -181,6 +181,13 @@ TEST(LoopFailsafe, PilotDisarmEndsTheFailsafeAndTheLinkCanBeLostAgain) {
   run_s(fs.link_timeout_s + 1.0);
   EXPECT_EQ(rig.loop->mode(), Mode::kFailsafe);
   EXPECT_EQ(rig.loop->failsafe_action(), FailsafeAction::kHold);
+  // Disarmed and re-armed (e.g. by a scenario) while the link is still silent: it fails safe again at once.
+  rig.loop->request_disarm();
+  run_s(0.1);
+  rig.loop->request_arm();
+  run_s(0.1);
+  EXPECT_EQ(rig.loop->mode(), Mode::kFailsafe) << "armed with no pilot";
+  EXPECT_EQ(rig.loop->failsafe_action(), FailsafeAction::kHold);
 }
 
 bool under_emulation() {
