@@ -7,29 +7,16 @@
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "firmware/design/commands.hpp"
+#include "tests/firmware/design_cli_support.hpp"
 
 namespace firmware::design {
 namespace {
 
-std::string run_bound(std::vector<std::string> args) {
-  CLI::App app{"rov-design"};
-  app.require_subcommand(1);
-  add_bound_command(app);
-  std::reverse(args.begin(), args.end());
-  std::ostringstream out;
-  std::streambuf* old = std::cout.rdbuf(out.rdbuf());
-  try {
-    app.parse(args);
-  } catch (...) {
-    std::cout.rdbuf(old);
-    throw;
-  }
-  std::cout.rdbuf(old);
-  return out.str();
-}
+std::string run_bound(std::vector<std::string> args) { return run_design({add_bound_command}, std::move(args)); }
 
 double number_after(const std::string& s, const std::string& key) {
   const auto p = s.find("\"" + key + "\":");

@@ -7,33 +7,19 @@
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "firmware/configio/toml_doc.hpp"
 #include "firmware/design/commands.hpp"
+#include "tests/firmware/design_cli_support.hpp"
 
 namespace firmware::design {
 namespace {
 
 // Run `rov-design <args>` with stdout captured. Throws what the command throws (main() turns ConfigError into
 // 2).
-std::string run(std::vector<std::string> args) {
-  CLI::App app{"rov-design"};
-  app.require_subcommand(1);
-  add_allocation_command(app);
-  add_lqr_command(app);
-  std::reverse(args.begin(), args.end());  // CLI11 takes a reversed vector
-  std::ostringstream out;
-  std::streambuf* old = std::cout.rdbuf(out.rdbuf());
-  try {
-    app.parse(args);
-  } catch (...) {
-    std::cout.rdbuf(old);
-    throw;
-  }
-  std::cout.rdbuf(old);
-  return out.str();
-}
+std::string run(std::vector<std::string> args) { return run_design({add_allocation_command, add_lqr_command}, std::move(args)); }
 
 bool has_key(const std::string& json, const std::string& key) {
   return json.find("\"" + key + "\":") != std::string::npos;

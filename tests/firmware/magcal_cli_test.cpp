@@ -13,6 +13,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "control/model/kinematics.hpp"
@@ -20,28 +21,14 @@
 #include "firmware/configio/toml_doc.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/design/commands.hpp"
+#include "tests/firmware/design_cli_support.hpp"
 
 namespace firmware::design {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string run(std::vector<std::string> args) {
-  CLI::App app{"rov-design"};
-  app.require_subcommand(1);
-  add_magcal_command(app);
-  std::reverse(args.begin(), args.end());
-  std::ostringstream out;
-  std::streambuf* old = std::cout.rdbuf(out.rdbuf());
-  try {
-    app.parse(args);
-  } catch (...) {
-    std::cout.rdbuf(old);
-    throw;
-  }
-  std::cout.rdbuf(old);
-  return out.str();
-}
+std::string run(std::vector<std::string> args) { return run_design({add_magcal_command}, std::move(args)); }
 
 const control::Vec3 kHard(-31.0, 14.0, 52.0);
 const control::Mat3 kSoft =
