@@ -47,8 +47,11 @@ if(ROV_SANITIZE)
   # The preset builds at -O1 -g1: full speed is not the point, and it halves the compile time of the Eigen units.
   # GCC 12's -Wmaybe-uninitialized misfires on libstdc++'s <regex>/std::function under sanitizer instrumentation.
   add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
-                      -fno-sanitize-recover=all -Wno-maybe-uninitialized)
+                      -fno-sanitize-recover=all $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+  # For code that must know (GCC defines __SANITIZE_ADDRESS__, clang 14 does not): wall-time budgets skip, the
+  # malloc hook steps aside for ASan's.
+  add_compile_definitions(ROV_SANITIZED)
 endif()
 
 # Project-wide include root: #include "control/model/model.hpp" etc.

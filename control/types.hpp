@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 #include <array>
 #include <cstdint>
+#include <numbers>
 
 namespace control {
 
@@ -71,7 +72,14 @@ struct ControlOutput {
   bool valid = true;  ///< false: the controller could not compute (e.g. non-finite input); the loop goes neutral
 };
 
-/// Wrap an angle to (−π, π].
-[[nodiscard]] double wrap_angle(double a) noexcept;
+/// Wrap an angle to (−π, π] (out-of-range and non-finite angles; wrap_angle() is the one to call).
+[[nodiscard]] double wrap_angle_out_of_range(double a) noexcept;
+
+/// Wrap an angle to (−π, π]. Nearly every angle the loop wraps (errors of a vehicle near its set-point, Euler
+/// angles) is already in range: it is returned as it is, inline, without paying for a call and fmod.
+[[nodiscard]] inline double wrap_angle(double a) noexcept {
+  if (a > -std::numbers::pi && a <= std::numbers::pi) return a;
+  return wrap_angle_out_of_range(a);
+}
 
 }  // namespace control

@@ -9,6 +9,8 @@
 namespace control {
 
 double feasible_scale(const Vec8& a, const Vec8& b) noexcept {
+  // The common case, nothing near saturation: all of b fits, without the eight divisions.
+  if ((a + b).cwiseAbs().maxCoeff() <= 1.0) return 1.0;
   double alpha = 1.0;
   for (int i = 0; i < kThrusters; ++i) {
     // |a_i + α b_i| ≤ 1 with |a_i| ≤ 1: the bound is on the side b_i pushes towards.

@@ -7,12 +7,18 @@
 
 namespace control {
 
-Vec3 euler_from_quaternion(const Eigen::Quaterniond& q) noexcept {
-  const Mat3 r = q.normalized().toRotationMatrix();
+namespace {
+/// ZYX Euler angles from a rotation matrix (body → NED).
+Vec3 euler_from_rotation(const Mat3& r) noexcept {
   const double theta = -std::asin(std::clamp(r(2, 0), -1.0, 1.0));
   const double phi = std::atan2(r(2, 1), r(2, 2));
   const double psi = std::atan2(r(1, 0), r(0, 0));
   return Vec3(phi, theta, psi);
+}
+}  // namespace
+
+Vec3 euler_from_quaternion(const Eigen::Quaterniond& q) noexcept {
+  return euler_from_rotation(q.normalized().toRotationMatrix());
 }
 
 Eigen::Quaterniond quaternion_from_euler(double phi, double theta, double psi) noexcept {
@@ -135,20 +141,30 @@ VehicleState Estimator::update(const ImuMeasurement& imu, const DepthMeasurement
     if (f > 1e-6 && std::abs(f - p_.gravity_mps2) < p_.accel_gate * p_.gravity_mps2) {
       // Mahony: measured "down" in body is −f/|f|; the estimate is Rᵀe_z. Their cross product is the tilt error.
       const Vec3 down_meas = -f_grav / f;
-      const Vec3 down_est = s.q.conjugate() * Vec3::UnitZ();
+      // Rᵀe_z is R's bottom row; for the unit quaternion (w, x, y, z) it is three products, no full rotation.
+      const Eigen::Quaterniond& q = s.q;
+      const Vec3 down_est(2.0 * (q.x() * q.z() - q.w() * q.y()), 2.0 * (q.y() * q.z() + q.w() * q.x()),
+                          1.0 - 2.0 * (q.x() * q.x() + q.y() * q.y()));
       const Vec3 e = down_meas.cross(down_est);
       omega += p_.kp_attitude * e;
       s.gyro_bias -= p_.ki_bias * e * dt_s;
     }
     if (p_.mag.enabled && mag.fresh && mag.field_ut.allFinite())
       omega += fuse_magnetometer(p_.mag, mag, dt_s, s);
-    // q̇ = ½ q ⊗ (0, ω): integrate exactly for constant ω over the step.
-    const double angle = omega.norm() * dt_s;
-    if (angle > 1e-12) s.q = (s.q * Eigen::Quaterniond(Eigen::AngleAxisd(angle, omega.normalized()))).normalized();
+    // q̇ = ½ q ⊗ (0, ω): integrate exactly for constant ω over the step (rotation by |ω|dt about ω/|ω|).
+    const double rate = omega.norm();
+    const double half_angle = 0.5 * rate * dt_s;
+    if (half_angle > 0.5e-12) {
+      const double k = std::sin(half_angle) / rate;
+      const Eigen::Quaterniond dq(std::cos(half_angle), k * omega.x(), k * omega.y(), k * omega.z());
+      s.q = (s.q * dq).normalized();
+    }
     s.rates_radps = imu.gyro_radps - s.gyro_bias;
   }
-  const Vec3 euler = euler_from_quaternion(s.q);
+  // s.q is a unit quaternion on every path (reset, integration, heading alignment): one rotation matrix serves
+  // the Euler angles and the velocity rotations.
   const Mat3 r = s.q.toRotationMatrix();
+  const Vec3 euler = euler_from_rotation(r);
 
   // Depth: α-β filter (prediction with the NED vertical rate, correction with the pressure depth).
   s.z_m += s.z_rate_mps * dt_s;

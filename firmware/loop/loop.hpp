@@ -184,7 +184,6 @@ class Loop {
   std::array<TimingStats, static_cast<std::size_t>(Task::kCount)> task_stats_{};
   std::array<uint64_t, static_cast<std::size_t>(Task::kCount)> task_overruns_{};
   int64_t mark_ns_ = 0;
-  std::size_t task_index_ = 0;
 };
 
 }  // namespace firmware

@@ -20,7 +20,7 @@ void reset() noexcept { g_count.store(0, std::memory_order_relaxed); }
 
 }  // namespace firmware::alloc
 
-#if defined(__SANITIZE_ADDRESS__) || defined(ROV_NO_MALLOC_HOOK)
+#if defined(ROV_SANITIZED) || defined(__SANITIZE_ADDRESS__) || defined(ROV_NO_MALLOC_HOOK)
 #define ROV_COUNT_MALLOC 0
 #else
 #define ROV_COUNT_MALLOC 1

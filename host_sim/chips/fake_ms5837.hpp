@@ -42,7 +42,6 @@ class FakeMs5837 final : public FakeI2cDevice {
   bool pending_d1_ = false;
   int64_t ready_at_ns_ = 0;
   bool result_valid_ = false;
-  uint32_t result_ = 0;
   int zero_reads_ = 0;
   int conversions_ = 0;
   int early_reads_ = 0;

@@ -233,6 +233,7 @@ struct AllocationResult {
 };
 
 inline double feasible_scale(const VectorXd& a, const VectorXd& b) {
+  if ((a + b).cwiseAbs().maxCoeff() <= 1.0) return 1.0;
   double alpha = 1.0;
   for (int i = 0; i < b.size(); ++i) {
     if (b(i) > 0.0) {
@@ -601,8 +602,7 @@ struct EstimatorState {
   double z_m = 0.0, z_rate = 0.0, imu_age = 1e9, depth_age = 1e9, dvl_age = 1e9, dvl_dt = 0.0;
 };
 
-inline VectorXd euler_from_quaternion(const Eigen::Quaterniond& q) {
-  const MatrixXd r = q.normalized().toRotationMatrix();
+inline VectorXd euler_from_rotation(const MatrixXd& r) {
   VectorXd e(3);
   e << std::atan2(r(2, 1), r(2, 2)), -std::asin(std::clamp(r(2, 0), -1.0, 1.0)), std::atan2(r(1, 0), r(0, 0));
   return e;
@@ -642,21 +642,24 @@ class Estimator {
       const double f = f_grav.norm();
       if (f > 1e-6 && std::abs(f - p_.gravity_mps2) < p_.accel_gate * p_.gravity_mps2) {
         const VectorXd down_meas = -f_grav / f;
-        const VectorXd down_est = MatrixXd(s.q.conjugate().toRotationMatrix()) * VectorXd::Unit(3, 2);
+        const Eigen::Quaterniond& q = s.q;
+        VectorXd down_est(3);
+        down_est << 2.0 * (q.x() * q.z() - q.w() * q.y()), 2.0 * (q.y() * q.z() + q.w() * q.x()),
+            1.0 - 2.0 * (q.x() * q.x() + q.y() * q.y());
         const VectorXd e = cross3(down_meas, down_est);
         omega += p_.kp_attitude * e;
         s.gyro_bias -= p_.ki_bias * e * dt_s;
       }
-      const double angle = omega.norm() * dt_s;
-      if (angle > 1e-12) {
-        const VectorXd axis = omega.normalized();
-        s.q = (s.q * Eigen::Quaterniond(Eigen::AngleAxisd(angle, control::Vec3(axis(0), axis(1), axis(2)))))
-                  .normalized();
+      const double rate = omega.norm();
+      const double half_angle = 0.5 * rate * dt_s;
+      if (half_angle > 0.5e-12) {
+        const VectorXd v = omega * (std::sin(half_angle) / rate);
+        s.q = (s.q * Eigen::Quaterniond(std::cos(half_angle), v(0), v(1), v(2))).normalized();
       }
       s.rates = gyro - s.gyro_bias;
     }
-    const VectorXd euler = euler_from_quaternion(s.q);
     const MatrixXd r = s.q.toRotationMatrix();
+    const VectorXd euler = euler_from_rotation(r);
     s.z_m += s.z_rate * dt_s;
     if (depth.fresh && std::isfinite(depth.depth_m)) {
       s.depth_age = 0.0;

@@ -3,6 +3,7 @@
 // compid 190) so field order and CRC_EXTRA are checked against someone else's reading of common.xml.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -324,7 +325,17 @@ TEST(MavlinkCodec, RoundTripEveryMessage) {
   pt.target_component = 2;
   pt.coordinate_frame = kFrameLocalNed;
   const SetPositionTargetLocalNed pt2 = round_trip(pt);
-  EXPECT_EQ(std::memcmp(&pt2, &pt, sizeof pt), 0);
+  // Field by field: the struct has padding bytes after coordinate_frame, which memcmp would compare (and which
+  // are indeterminate; the clang ASan build fills them differently).
+  EXPECT_EQ(pt2.time_boot_ms, 6u);
+  const std::array<float, 11> want{1, 2, 3, 4, 5, 6, 7, 8, 9, 1.25f, -0.5f};
+  const std::array<float, 11> got{pt2.x_m,  pt2.y_m,  pt2.z_m,  pt2.vx_mps,  pt2.vy_mps,        pt2.vz_mps,
+                                  pt2.afx,  pt2.afy,  pt2.afz,  pt2.yaw_rad, pt2.yaw_rate_radps};
+  EXPECT_EQ(got, want);
+  EXPECT_EQ(pt2.type_mask, 0x0ff8);
+  EXPECT_EQ(pt2.target_system, 1);
+  EXPECT_EQ(pt2.target_component, 2);
+  EXPECT_EQ(pt2.coordinate_frame, kFrameLocalNed);
 
   StatusText st;
   st.severity = kSeverityCritical;

@@ -154,7 +154,7 @@ TEST(LoopSim, SixtySecondMissionIsFasterThanOneSecondOfWallTime) {
   std::printf("[ figure ] 60 s mission (LQI, sensors, 100 Hz loop, 1 kHz plant): %.3f s wall, step median %.2f us, "
               "p99 %.2f us\n",
               f.run.wall_time_s, f.run.step_time.quantile_us(0.5), f.run.step_time.quantile_us(0.99));
-#if !defined(ROV_UNDER_EMULATION) && !defined(__SANITIZE_ADDRESS__)  // wall time under qemu or ASan says nothing
+#if !defined(ROV_UNDER_EMULATION) && !defined(ROV_SANITIZED)  // wall time under qemu or ASan says nothing
   EXPECT_LT(f.run.wall_time_s, 1.0);
 #endif
   EXPECT_EQ(f.run.steps, 6000u);

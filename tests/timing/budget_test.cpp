@@ -197,7 +197,7 @@ bool under_emulation() {
 
 TEST(TimingBudget, MeasuredStepTimeStaysFarInsideThePeriodForEveryController) {
   if (under_emulation()) GTEST_SKIP() << "measured-time budget skipped under qemu emulation (ROV_UNDER_EMULATION=1)";
-#ifdef __SANITIZE_ADDRESS__  // GCC defines it for -fsanitize=address
+#ifdef ROV_SANITIZED  // the asan preset (CMake ROV_SANITIZE)
   GTEST_SKIP() << "measured-time budget skipped under ASan+UBSan (instrumented code is several times slower; the "
                   "budget is for the optimised build)";
 #endif
