@@ -59,6 +59,18 @@ add_library(rov_root INTERFACE)
 target_include_directories(rov_root INTERFACE "${CMAKE_SOURCE_DIR}")
 target_link_libraries(rov_root INTERFACE rov_deps rov_warnings)
 
+# Precompiled headers for the targets with many Eigen-using sources: parsing <Eigen/Dense> (and GoogleTest in the
+# test binaries) took about 2 s of CPU per source, some 6 min of a 2-core CI run over the host, sanitizer and
+# cross builds. Only third-party and standard headers go in, so no layering rule changes (control/ still sees no
+# hal/). -DROV_PCH=OFF builds without.
+option(ROV_PCH "Precompile the Eigen/standard (and GoogleTest) headers of the larger targets" ON)
+function(rov_use_pch target)
+  if(ROV_PCH)
+    target_precompile_headers(${target} PRIVATE <Eigen/Dense> <algorithm> <array> <cmath> <cstdint> <string>
+                              <vector> ${ARGN})
+  endif()
+endfunction()
+
 # Helper: a static library made of every .cpp under a folder (tests and helpers add files without touching
 # this file).
 function(rov_glob_library name)

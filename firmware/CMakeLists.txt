@@ -10,6 +10,7 @@ endforeach()
 add_library(rov_firmware STATIC ${fw_lib_srcs})
 target_link_libraries(rov_firmware PUBLIC rov_root rov_control rov_hal rov_drivers rov_platform rov_host_sim
                       Threads::Threads)
+rov_use_pch(rov_firmware)
 
 rov_executable(rov-design SOURCES design/rov_design_main.cpp LINK rov_firmware)
 rov_executable(rov-plant-demo SOURCES apps/rov_plant_demo_main.cpp LINK rov_firmware)

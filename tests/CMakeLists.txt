@@ -39,6 +39,12 @@ function(rov_test_folder folder)
   set(name rov_${folder}_tests)
   add_executable(${name} ${srcs})
   target_link_libraries(${name} PRIVATE rov_test_support ${ARG_LINK} ${ROV_GTEST_MAIN})
+  rov_use_pch(${name} <gtest/gtest.h>)
+  # GCC 12 misreports std::string temporaries joined with + (string(n, c) + "\n") under -Warray-bounds,
+  # -Wstringop-overflow and -Wstringop-overread (GCC bugs 105651, 106199); with the precompiled headers they fire in
+  # a handful of test sources. Test code only; the libraries keep every warning.
+  target_compile_options(${name} PRIVATE
+                         $<$<CXX_COMPILER_ID:GNU>:-Wno-array-bounds -Wno-stringop-overflow -Wno-stringop-overread>)
   if(ROV_STATIC)
     target_link_options(${name} PRIVATE -static)
   endif()
