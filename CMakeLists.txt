@@ -60,9 +60,9 @@ target_include_directories(rov_root INTERFACE "${CMAKE_SOURCE_DIR}")
 target_link_libraries(rov_root INTERFACE rov_deps rov_warnings)
 
 # Precompiled headers for the targets with many Eigen-using sources: parsing <Eigen/Dense> (and GoogleTest in the
-# test binaries) took about 2 s of CPU per source, some 6 min of a 2-core CI run over the host, sanitizer and
-# cross builds. Only third-party and standard headers go in, so no layering rule changes (control/ still sees no
-# hal/). -DROV_PCH=OFF builds without.
+# test binaries) costs 1.5-3 s of CPU per source. Measured in fresh-clone .ci/test runs on the idle 2-core machine:
+# host build + suite 468 -> 400 s, ASan+UBSan build + suite 740 -> 632 s. Only third-party and standard headers go
+# in, so no layering rule changes (control/ still sees no hal/). -DROV_PCH=OFF builds without.
 option(ROV_PCH "Precompile the Eigen/standard (and GoogleTest) headers of the larger targets" ON)
 function(rov_use_pch target)
   if(ROV_PCH)
