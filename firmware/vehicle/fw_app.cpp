@@ -278,32 +278,24 @@ int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
   std::size_t events_printed = 0;
   sched.start();
   const int64_t t0 = clock.now_ns();
-  if (topside) {
+  // Starts the topside link's thread (command channel or MAVLink, never both); if that fails (port taken, ...)
+  // the loop is shut down with the thrusters neutral, as on a normal exit.
+  const auto start_link = [&](auto& link, const char* what, const std::string& bind) {
     link_clock.set_origin_ns(t0);
     try {
-      topside->start();
+      link.start();
     } catch (const std::exception& e) {
       err << "rov-fw: " << e.what() << "\n";
       loop->shutdown();
       restore_stop_handlers();
       drivers::install_neutral_on_signal(nullptr);
-      return 1;
+      return false;
     }
-    out << "command channel on " << opt.command_bind << ":" << topside->port() << "\n";
-  }
-  if (mavlink) {
-    link_clock.set_origin_ns(t0);
-    try {
-      mavlink->start();
-    } catch (const std::exception& e) {
-      err << "rov-fw: " << e.what() << "\n";
-      loop->shutdown();
-      restore_stop_handlers();
-      drivers::install_neutral_on_signal(nullptr);
-      return 1;
-    }
-    out << "mavlink on " << opt.mavlink.bind_address << ":" << mavlink->port() << "\n";
-  }
+    out << what << " on " << bind << ":" << link.port() << "\n";
+    return true;
+  };
+  if (topside && !start_link(*topside, "command channel", opt.command_bind)) return 1;
+  if (mavlink && !start_link(*mavlink, "mavlink", opt.mavlink.bind_address)) return 1;
   for (uint64_t k = 0; k < steps && g_stop == 0; ++k) {
     const int64_t t = sched.wait_next();
     if (arm_pending && loop->estimator_ready()) {
