@@ -1,6 +1,7 @@
 #include "firmware/link/mavlink_codec.hpp"
 
 #include <cstring>
+#include <iterator>
 
 namespace firmware::link::mav {
 
@@ -17,28 +18,35 @@ uint16_t crc_x25(const uint8_t* data, std::size_t n, uint16_t crc) noexcept {
 }
 
 namespace {
-// CRC_EXTRA and lengths per message (common.xml / minimal.xml field lists; CRC_EXTRA as published in the
-// generated MAVLink C headers' MAVLINK_MESSAGE_CRCS). max_len includes the extension fields.
-constexpr std::array<MessageInfo, 12> kMessages{{
-    {0, 50, 9, 9, "HEARTBEAT"},
-    {1, 124, 31, 43, "SYS_STATUS"},
-    {29, 115, 14, 16, "SCALED_PRESSURE"},
-    {30, 39, 28, 28, "ATTITUDE"},
-    {32, 185, 28, 28, "LOCAL_POSITION_NED"},
-    {36, 222, 21, 37, "SERVO_OUTPUT_RAW"},
-    {69, 243, 11, 30, "MANUAL_CONTROL"},
-    {76, 152, 33, 33, "COMMAND_LONG"},
-    {77, 143, 3, 10, "COMMAND_ACK"},
-    {82, 49, 39, 51, "SET_ATTITUDE_TARGET"},
-    {84, 143, 53, 53, "SET_POSITION_TARGET_LOCAL_NED"},
-    {253, 83, 51, 54, "STATUSTEXT"},
-}};
+// Every message of the dialects the parser checks (generated from node-mavlink's mappings; the header of the
+// .inc names the source and version). Sorted by id: find_message bisects.
+constexpr MessageInfo kMessages[] = {
+#include "firmware/link/mavlink_dialect.inc"
+};
+constexpr bool sorted_unique() {
+  for (std::size_t i = 1; i < std::size(kMessages); ++i)
+    if (kMessages[i - 1].id >= kMessages[i].id) return false;
+  return true;
+}
+static_assert(sorted_unique(), "mavlink_dialect.inc must be sorted by id without repeats");
 }  // namespace
 
 const MessageInfo* find_message(uint32_t id) noexcept {
-  for (const MessageInfo& m : kMessages)
-    if (m.id == id) return &m;
-  return nullptr;
+  std::size_t lo = 0, hi = std::size(kMessages);
+  while (lo < hi) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    if (kMessages[mid].id < id) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo < std::size(kMessages) && kMessages[lo].id == id ? &kMessages[lo] : nullptr;
+}
+
+std::size_t message_count() noexcept {
+  return std::size(kMessages);
+}
+
+const MessageInfo& message_at(std::size_t i) noexcept {
+  return kMessages[i < std::size(kMessages) ? i : 0];
 }
 
 const char* drop_name(Drop d) noexcept {
@@ -55,6 +63,8 @@ const char* drop_name(Drop d) noexcept {
       return "signed";
     case Drop::kBadFlags:
       return "bad_flags";
+    case Drop::kTruncated:
+      return "truncated";
     case Drop::kCount:
       break;
   }
@@ -132,7 +142,12 @@ bool Parser::step() noexcept {
   }
   const bool v2 = buf_[0] == kStxV2;
   const std::size_t header = v2 ? kHeaderV2 : kHeaderV1;
-  if (n_ < header) return false;
+  if (n_ < header) {
+    if (!at_end_) return false;
+    ++drops_[static_cast<std::size_t>(Drop::kTruncated)];
+    consume(1);
+    return true;
+  }
   const std::size_t len = buf_[1];
   const uint8_t incompat = v2 ? buf_[2] : 0;
   if (v2 && (incompat & ~kIncompatSigned) != 0) {
@@ -143,7 +158,8 @@ bool Parser::step() noexcept {
   const bool is_signed = (incompat & kIncompatSigned) != 0;
   const std::size_t total = header + len + 2 + (is_signed ? kSignatureLen : 0);
   if (n_ < total) {
-    if (n_ == buf_.size()) {  // cannot happen (kMaxFrame bounds every frame); never stall
+    if (n_ == buf_.size() || at_end_) {  // at a datagram's end no more bytes are coming: a false start
+      ++drops_[static_cast<std::size_t>(Drop::kTruncated)];
       consume(1);
       return true;
     }
@@ -154,8 +170,9 @@ bool Parser::step() noexcept {
                             : buf_[5];
   const MessageInfo* info = find_message(msgid);
   if (info == nullptr) {
-    // Without CRC_EXTRA the frame cannot be checked, so its length cannot be trusted either (it may be a
-    // false start marker inside garbage): resync from the next byte rather than skip `total` bytes.
+    // Not in the dialect table (another dialect, or a false start marker inside garbage): without CRC_EXTRA
+    // its length cannot be trusted, so resync from the next byte. A false frame cannot hold the parser past
+    // the end of its datagram (end_datagram).
     ++drops_[static_cast<std::size_t>(Drop::kUnknownId)];
     consume(1);
     return true;

@@ -31,8 +31,12 @@ struct MessageInfo {
   uint8_t max_len;
   const char* name;
 };
-/// The messages rovctl speaks (mavlink_messages.hpp); null for any other id.
+/// Every message of common.xml and ardupilotmega.xml (with the dialects they include; mavlink_dialect.inc
+/// names them): the parser checks and skips whole any of these, handled or not. Null for any other id.
 [[nodiscard]] const MessageInfo* find_message(uint32_t id) noexcept;
+/// The table behind find_message, in id order (tests walk it).
+[[nodiscard]] std::size_t message_count() noexcept;
+[[nodiscard]] const MessageInfo& message_at(std::size_t i) noexcept;
 
 struct Frame {
   uint8_t version = 2;  ///< 1 or 2
@@ -59,15 +63,18 @@ struct FrameHeader {
 enum class Drop : uint8_t {
   kGarbage = 0,  ///< bytes before a start marker (counted per byte)
   kBadCrc,       ///< checksum mismatch (resync from the byte after the start marker)
-  kUnknownId,    ///< a message id we do not know: its CRC cannot be checked (resync from the next byte)
+  kUnknownId,    ///< an id outside the dialect table: its CRC cannot be checked (resync from the next byte)
   kBadLength,    ///< a v1 frame whose payload length is not its message's
   kSigned,       ///< v2 signed frame (signing not supported)
   kBadFlags,     ///< unknown incompatibility flags
+  kTruncated,    ///< a start marker whose frame did not fit in what was left of its datagram
   kCount
 };
 [[nodiscard]] const char* drop_name(Drop d) noexcept;
 
-/// Streaming parser: bytes in (any split), whole frames out. One per receiving thread.
+/// Frame parser, one per receiving thread. Over UDP every datagram carries whole frames (feed_datagram): bytes
+/// left at a datagram's end cannot start a frame, so a false start marker (a 0xFD/0xFE inside another frame or
+/// garbage) never waits for bytes of later datagrams. feed() is the streaming form for byte links (any split).
 class Parser {
  public:
   /// Feeds bytes; calls on_frame(const Frame&) for each good frame in order.
@@ -75,13 +82,22 @@ class Parser {
   void feed(const uint8_t* data, std::size_t n, F&& on_frame) noexcept {
     for (std::size_t i = 0; i < n; ++i) {
       buf_[n_++] = data[i];
-      while (n_ > 0 && step()) {
-        if (ready_) {
-          ready_ = false;
-          on_frame(static_cast<const Frame&>(frame_));
-        }
-      }
+      drain(on_frame);
     }
+  }
+  /// The end of a datagram: whatever is buffered is parsed as all there is (a start marker whose frame
+  /// does not fit is counted kTruncated and the bytes after it are searched again); the buffer ends empty.
+  template <class F>
+  void end_datagram(F&& on_frame) noexcept {
+    at_end_ = true;
+    drain(on_frame);
+    at_end_ = false;
+  }
+  /// One whole datagram: feed, then end_datagram.
+  template <class F>
+  void feed_datagram(const uint8_t* data, std::size_t n, F&& on_frame) noexcept {
+    feed(data, n, on_frame);
+    end_datagram(on_frame);
   }
 
   [[nodiscard]] uint64_t frames() const noexcept { return frames_; }
@@ -93,12 +109,22 @@ class Parser {
   /// Tries to make progress at the start of the buffer; true if it consumed bytes or produced a frame.
   bool step() noexcept;
   void consume(std::size_t k) noexcept;
+  template <class F>
+  void drain(F& on_frame) noexcept {
+    while (n_ > 0 && step()) {
+      if (ready_) {
+        ready_ = false;
+        on_frame(static_cast<const Frame&>(frame_));
+      }
+    }
+  }
   void track_sequence(const Frame& f) noexcept;
 
   std::array<uint8_t, kMaxFrame> buf_{};
   std::size_t n_ = 0;
   Frame frame_{};
   bool ready_ = false;
+  bool at_end_ = false;  ///< inside end_datagram: no more bytes are coming
   uint64_t frames_ = 0, lost_ = 0;
   std::array<uint64_t, static_cast<std::size_t>(Drop::kCount)> drops_{};
   struct Sender {

@@ -127,8 +127,10 @@ void MavlinkLink::run() noexcept {
         const ssize_t n =
             ::recvfrom(fd_, buf.data(), buf.size(), 0, reinterpret_cast<sockaddr*>(&from), &from_len);
         if (n < 0) break;
-        parser_.feed(buf.data(), static_cast<std::size_t>(n),
-                     [&](const mav::Frame& f) { on_frame(f, &from, from_len); });
+        // One datagram, whole frames: nothing of it is kept for the next one (a false start marker inside an
+        // unhandled frame must not swallow the frames after it).
+        parser_.feed_datagram(buf.data(), static_cast<std::size_t>(n),
+                              [&](const mav::Frame& f) { on_frame(f, &from, from_len); });
         for (std::size_t d = 0; d < drops_.size(); ++d)
           drops_[d].store(parser_.dropped(static_cast<mav::Drop>(d)), std::memory_order_relaxed);
         lost_.store(parser_.lost(), std::memory_order_relaxed);
@@ -249,8 +251,9 @@ void MavlinkLink::on_frame(const mav::Frame& f, const void* from, unsigned from_
       in_.attitude_target.write(t);
       return;
     }
-    default:
-      break;
+    default:  // a valid frame of a message we do not act on (the parser checked it against the dialect table)
+      unhandled_.fetch_add(1, std::memory_order_relaxed);
+      return;
   }
   ignored_.fetch_add(1, std::memory_order_relaxed);
 }

@@ -58,8 +58,10 @@ class MavlinkLink {
     return drops_[static_cast<std::size_t>(d)].load(std::memory_order_relaxed);
   }
   [[nodiscard]] uint64_t lost() const noexcept { return lost_.load(std::memory_order_relaxed); }
-  /// Valid frames not for us (another target system) or of a type we only send.
+  /// Valid frames not for us (another target system, our own sysid, a non-GCS heartbeat) or out of range.
   [[nodiscard]] uint64_t ignored() const noexcept { return ignored_.load(std::memory_order_relaxed); }
+  /// Valid frames of messages the link does not act on (skipped whole).
+  [[nodiscard]] uint64_t unhandled() const noexcept { return unhandled_.load(std::memory_order_relaxed); }
 
  private:
   void run() noexcept;
@@ -81,7 +83,7 @@ class MavlinkLink {
   std::array<uint8_t, 128> dest_{};  ///< sockaddr_storage bytes of the ground station
   unsigned dest_len_ = 0;
   std::array<int64_t, 6> next_due_ns_{};
-  std::atomic<uint64_t> frames_in_{0}, frames_out_{0}, lost_{0}, ignored_{0};
+  std::atomic<uint64_t> frames_in_{0}, frames_out_{0}, lost_{0}, ignored_{0}, unhandled_{0};
   std::array<std::atomic<uint64_t>, static_cast<std::size_t>(mav::Drop::kCount)> drops_{};
 };
 

@@ -106,26 +106,41 @@ if(NOT CMAKE_CROSSCOMPILING)
   endif()
 endif()
 
-# cli.mavlink_e2e: node-mavlink (npm, pinned 2.3.0, installed once into the build tree) as a ground station on
-# loopback against rov-sim --realtime --mavlink-port 0: heartbeat, depth_hold, arm, MANUAL_CONTROL dive,
-# decoded HEARTBEAT/ATTITUDE/SCALED_PRESSURE, silence → link-loss STATUSTEXT (about 12 s).
+# node-mavlink (npm, pinned with the mappings it reads, installed once into the build tree by the fixture
+# cli.npm_node_mavlink) is the independent MAVLink implementation of these tests:
+# - cli.mavlink_dialect_table: firmware/link/mavlink_dialect.inc is what the pinned mappings give;
+# - cli.mavlink_e2e: a ground station on loopback against rov-sim --realtime --mavlink-port 0: heartbeat,
+#   depth_hold, arm, MANUAL_CONTROL dive, decoded HEARTBEAT/ATTITUDE/SCALED_PRESSURE, silence → link-loss
+#   STATUSTEXT (about 12 s);
+# - cli.mavlink_burst_e2e: bursts of every common.xml/ardupilotmega.xml message node-mavlink serialises, then a
+#   DISARM: its COMMAND_ACK latency.
 if(NOT CMAKE_CROSSCOMPILING)
   find_program(ROV_NODE node)
   find_program(ROV_NPM npm)
   if(ROV_NODE AND ROV_NPM)
     set(npm_dir ${CMAKE_BINARY_DIR}/npm)
-    add_test(NAME cli.mavlink_e2e
+    add_test(NAME cli.npm_node_mavlink
              COMMAND bash -c [[set -e
                               mkdir -p "$1"
-                              if ! grep -qs '"version": "2.3.0"' "$1/node_modules/node-mavlink/package.json"; then
-                                "$2" install --prefix "$1" --no-audit --no-fund --no-save node-mavlink@2.3.0 >/dev/null
-                              fi
-                              cd "$1"
-                              exec "$3" "$4" "$5" "$6" "$7"]]
-                     mavlink_e2e ${npm_dir} ${ROV_NPM} ${ROV_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/mavlink_e2e.mjs
-                     $<TARGET_FILE:rov-sim> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/cli_mavlink_e2e)
-    set_tests_properties(cli.mavlink_e2e PROPERTIES LABELS "cli;realtime" TIMEOUT 120)
+                              if ! grep -qs '"version": "2.3.0"' "$1/node_modules/node-mavlink/package.json" ||
+                                 ! grep -qs '"version": "1.0.21-20250824-1"' "$1/node_modules/mavlink-mappings/package.json"; then
+                                "$2" install --prefix "$1" --no-audit --no-fund --no-save node-mavlink@2.3.0 \
+                                  mavlink-mappings@1.0.21-20250824-1 >/dev/null
+                              fi]]
+                     npm_node_mavlink ${npm_dir} ${ROV_NPM})
+    set_tests_properties(cli.npm_node_mavlink PROPERTIES FIXTURES_SETUP node_mavlink TIMEOUT 300)
+    add_test(NAME cli.mavlink_dialect_table
+             COMMAND bash -c [[cd "$1" && exec "$2" "$3" --check "$4"]] mavlink_dialect_table ${npm_dir} ${ROV_NODE}
+                     ${CMAKE_SOURCE_DIR}/firmware/link/mavlink_dialect.mjs ${CMAKE_SOURCE_DIR}/firmware/link/mavlink_dialect.inc)
+    set_tests_properties(cli.mavlink_dialect_table PROPERTIES LABELS "cli" FIXTURES_REQUIRED node_mavlink TIMEOUT 60)
+    foreach(t IN ITEMS mavlink_e2e mavlink_burst_e2e)
+      add_test(NAME cli.${t}
+               COMMAND bash -c [[cd "$1" && exec "$2" "$3" "$4" "$5" "$6"]] ${t} ${npm_dir} ${ROV_NODE}
+                       ${CMAKE_CURRENT_SOURCE_DIR}/${t}.mjs $<TARGET_FILE:rov-sim> ${CMAKE_SOURCE_DIR}
+                       ${CMAKE_BINARY_DIR}/cli_${t})
+      set_tests_properties(cli.${t} PROPERTIES LABELS "cli;realtime" FIXTURES_REQUIRED node_mavlink TIMEOUT 120)
+    endforeach()
   else()
-    message(WARNING "node or npm not found: cli.mavlink_e2e (MAVLink against node-mavlink) is not registered")
+    message(WARNING "node or npm not found: the MAVLink tests against node-mavlink are not registered")
   endif()
 endif()

@@ -65,7 +65,8 @@ TEST(MavlinkCodec, CrcExtraAndLengthsPerMessage) {
     EXPECT_EQ(m->min_len, e.min_len) << m->name;
     EXPECT_EQ(m->max_len, e.max_len) << m->name;
   }
-  EXPECT_EQ(find_message(2), nullptr);
+  EXPECT_EQ(find_message(3), nullptr);        // no message 3 in any dialect
+  EXPECT_EQ(find_message(0xABCDEF), nullptr);  // nor a 24-bit id out of every dialect's range
   // Each encoder writes exactly the message's full length.
   std::array<uint8_t, kMaxPayload> p{};
   EXPECT_EQ(encode(Heartbeat{}, p.data()), 9u);
@@ -507,8 +508,8 @@ TEST(MavlinkCodec, CountsBadCrcUnknownIdsSignedFramesFlagsAndLostSequence) {
   EXPECT_TRUE(parse_all(p, f).empty());
   EXPECT_EQ(p.dropped(Drop::kBadCrc), 1u);
 
-  // Unknown id (SYSTEM_TIME, #2): counted, its bytes skipped, the next frame is read.
-  std::vector<uint8_t> unk{kStxV2, 3, 0, 0, 0, 1, 1, 2, 0, 0, 1, 2, 3, 0xaa, 0xbb};
+  // Unknown id (#3, in no dialect): counted, its bytes skipped, the next frame is read.
+  std::vector<uint8_t> unk{kStxV2, 3, 0, 0, 0, 1, 1, 3, 0, 0, 1, 2, 3, 0xaa, 0xbb};
   const auto hb = frame_of(Heartbeat{}, 1);
   unk.insert(unk.end(), hb.begin(), hb.end());
   EXPECT_EQ(parse_all(p, unk).size(), 1u);
@@ -557,6 +558,138 @@ TEST(MavlinkCodec, RandomBytesNeverCrashAndAreAllAccountedFor) {
   p.feed(junk.data(), junk.size(), [&](const Frame&) { ++frames; });
   EXPECT_EQ(frames, p.frames());
   EXPECT_GT(p.dropped(Drop::kGarbage), 0u);
+}
+
+// A valid v2 frame of any table message with a payload full of start markers (and random bytes), its CRC
+// recomputed; `crc_low` forces retries until the CRC's low byte is that value (-1: any).
+std::vector<uint8_t> marker_frame(const MessageInfo& m, std::mt19937& rng, uint8_t seq, int crc_low = -1) {
+  for (;;) {
+    // A random component id too: a one-byte payload alone gives too few CRCs to hit crc_low.
+    std::vector<uint8_t> f{kStxV2, m.max_len, 0, 0, seq, 255, static_cast<uint8_t>(rng()), static_cast<uint8_t>(m.id),
+                           static_cast<uint8_t>(m.id >> 8), static_cast<uint8_t>(m.id >> 16)};
+    for (std::size_t i = 0; i < m.max_len; ++i) {
+      const uint32_t r = rng() % 4;
+      f.push_back(r == 0 ? kStxV2 : r == 1 ? kStxV1 : static_cast<uint8_t>(rng()));
+    }
+    if (f.back() == 0) f.back() = 1;  // no implied trailing zero
+    uint16_t crc = crc_x25(f.data() + 1, f.size() - 1);
+    crc = crc_accumulate(m.crc_extra, crc);
+    if (crc_low >= 0 && (crc & 0xff) != crc_low) continue;
+    f.push_back(static_cast<uint8_t>(crc));
+    f.push_back(static_cast<uint8_t>(crc >> 8));
+    return f;
+  }
+}
+
+TEST(MavlinkCodec, DialectTableIsSortedAndHoldsCommonAndArdupilotMessages) {
+  ASSERT_GE(message_count(), 290u);
+  for (std::size_t i = 1; i < message_count(); ++i) EXPECT_LT(message_at(i - 1).id, message_at(i).id);
+  for (std::size_t i = 0; i < message_count(); ++i) {
+    const MessageInfo& m = message_at(i);
+    EXPECT_EQ(find_message(m.id), &m) << m.name;
+    EXPECT_GE(m.max_len, m.min_len) << m.name;
+    EXPECT_GE(m.min_len, 1u) << m.name;
+  }
+  // Named samples, CRC_EXTRA as in the generated C headers: what MAVProxy, QGroundControl and Cockpit send.
+  const std::pair<uint32_t, uint8_t> samples[] = {{20, 214},  {21, 159},  {23, 168},  {43, 132},   {44, 221},
+                                                   {65, 118},  {66, 148},  {70, 124},  {75, 158},   {111, 34},
+                                                   {2, 137},   {4, 237},   {11, 89},   {300, 217},  {148, 178},
+                                                   {150, 134}, {152, 208}, {183, 85},   {184, 159},  {11000, 134}};
+  for (const auto& [id, crc] : samples) {
+    const MessageInfo* m = find_message(id);
+    ASSERT_NE(m, nullptr) << id;
+    EXPECT_EQ(m->crc_extra, crc) << m->name;
+  }
+}
+
+// The stall that delayed a DISARM by seconds: a valid frame the link does not handle, holding 0xFE/0xFD
+// bytes, must be skipped whole, and no byte of one datagram may wait for the next. Every table message (and
+// ids of no dialect), each followed by a control frame in the same datagram or in the next one: every control
+// frame comes out while its own datagram is parsed, i.e. within the loop period it arrived in.
+TEST(MavlinkCodec, NoDatagramHoldsBackTheNextOneAndEveryMessageIsSkippedWhole) {
+  std::mt19937 rng(1234);
+  Parser p;
+  CommandLong disarm;
+  disarm.command = kCmdComponentArmDisarm;
+  disarm.target_system = 1;
+  uint8_t seq = 0;
+  uint64_t control_sent = 0, control_got = 0, others = 0;
+  const auto control = [&](std::vector<uint8_t>& dgram) {
+    const auto c = frame_of(disarm, seq++);
+    dgram.insert(dgram.end(), c.begin(), c.end());
+    ++control_sent;
+  };
+  const auto feed = [&](const std::vector<uint8_t>& dgram) {
+    uint64_t got = 0;
+    p.feed_datagram(dgram.data(), dgram.size(), [&](const Frame& f) {
+      if (f.msgid == CommandLong::kId) ++got;
+      else ++others;
+    });
+    return got;
+  };
+  for (int round = 0; round < 3; ++round) {
+    for (std::size_t i = 0; i < message_count(); ++i) {
+      const MessageInfo& m = message_at(i);
+      if (m.id == CommandLong::kId) continue;
+      // round 0: alone in its datagram, the control frame in the next; 1: both in one datagram; 2: the CRC's low
+      // byte is a start marker (MAVProxy's PARAM_REQUEST_LIST) and the control frame follows in the next one.
+      std::vector<uint8_t> d = marker_frame(m, rng, seq++, round == 2 ? (i % 2 ? kStxV1 : kStxV2) : -1);
+      if (round == 1) {
+        control(d);
+        ASSERT_EQ(feed(d), 1u) << m.name << " in the same datagram";
+      } else {
+        ASSERT_EQ(feed(d), 0u);
+        std::vector<uint8_t> c;
+        control(c);
+        ASSERT_EQ(feed(c), 1u) << m.name << " round " << round;
+      }
+      control_got += 1;
+    }
+  }
+  EXPECT_EQ(control_got, control_sent);
+  EXPECT_EQ(others, 3 * (message_count() - 1)) << "every table message is a valid frame, delivered";
+  EXPECT_EQ(p.dropped(Drop::kBadCrc), 0u);
+  EXPECT_EQ(p.dropped(Drop::kGarbage), 0u);
+  EXPECT_EQ(p.dropped(Drop::kTruncated), 0u);
+
+  // Ids in no dialect (their length cannot be trusted, so they are resynchronised through byte by byte): the
+  // datagram's end still bounds them, and a control frame behind one in the same datagram is found.
+  Parser q;
+  for (uint32_t id : {3u, 0x00ABCDu, 0x7FFFFFu & 0x123456u}) {
+    const MessageInfo fake{id, 0, 200, 200, "none"};
+    for (int k = 0; k < 50; ++k) {
+      std::vector<uint8_t> d = marker_frame(fake, rng, seq++);
+      uint64_t got = 0;
+      const auto on = [&](const Frame& f) { got += f.msgid == CommandLong::kId ? 1 : 0; };
+      q.feed_datagram(d.data(), d.size(), on);
+      std::vector<uint8_t> c;
+      control(c);
+      q.feed_datagram(c.data(), c.size(), on);
+      d.clear();
+      d = marker_frame(fake, rng, seq++);
+      control(d);
+      q.feed_datagram(d.data(), d.size(), on);
+      ASSERT_EQ(got, 2u) << "id " << id;
+    }
+  }
+  EXPECT_GT(q.dropped(Drop::kUnknownId), 0u);
+}
+
+TEST(MavlinkCodec, APartialFrameAtADatagramsEndIsDroppedAndCounted) {
+  Parser p;
+  const auto hb = frame_of(Heartbeat{}, 1);
+  std::size_t got = 0;
+  const auto on = [&](const Frame&) { ++got; };
+  p.feed_datagram(hb.data(), hb.size() - 3, on);  // cut short
+  EXPECT_EQ(got, 0u);
+  EXPECT_EQ(p.dropped(Drop::kTruncated), 1u);
+  p.feed_datagram(hb.data(), hb.size(), on);  // the next datagram starts clean
+  EXPECT_EQ(got, 1u);
+  // The streaming form keeps waiting for the rest (a byte link): the same bytes split in two feed() calls.
+  Parser s;
+  s.feed(hb.data(), 5, on);
+  s.feed(hb.data() + 5, hb.size() - 5, on);
+  EXPECT_EQ(got, 2u);
 }
 
 }  // namespace

@@ -1,0 +1,187 @@
+// The inbound-parser stall, end to end against an independent MAVLink implementation (npm node-mavlink): a
+// ground station on loopback sends, one datagram each as ground stations do, every message of common.xml,
+// ardupilotmega.xml and the dialects they include that node-mavlink serialises (random field values, so the
+// frames are full of 0xFD/0xFE bytes; MAVProxy's own PARAM_REQUEST_LIST ends in 0xFE), plus frames of ids in no
+// dialect, then a DISARM or an ARM; the COMMAND_ACK must come back within 100 ms every time, and the
+// vehicle must never see the link as lost while the ground station heartbeats at 1 Hz.
+//
+// usage: node mavlink_burst_e2e.mjs ROV_SIM REPO_ROOT OUT_DIR   (cwd must resolve node-mavlink)
+import { spawn } from 'node:child_process'
+import dgram from 'node:dgram'
+import { createRequire } from 'node:module'
+import { PassThrough } from 'node:stream'
+import path from 'node:path'
+
+const require = createRequire(process.cwd() + '/')
+const mavlink = require('node-mavlink')
+const { MavLinkProtocolV2, MavLinkPacketSplitter, MavLinkPacketParser, minimal, common } = mavlink
+const dialects = ['minimal', 'standard', 'common', 'ardupilotmega', 'uavionix', 'icarous']
+const REGISTRY = Object.assign({}, ...dialects.map((d) => mavlink[d].REGISTRY))
+
+const [rovSim, root, out] = process.argv.slice(2).map((p) => path.resolve(p))
+const fail = (msg) => {
+  console.log('FAIL:', msg)
+  process.exitCode = 1
+  cleanup()
+}
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms))
+const sim = spawn(rovSim, ['--scenario', root + '/host_sim/scenarios/topside/mavlink.toml', '--out', out,
+  '--realtime', '--no-plots', '-q', '--mavlink-port', '0', '--duration', '40'],
+{ cwd: root, stdio: ['ignore', 'inherit', 'pipe'] })
+sim.on('error', (e) => fail('cannot start rov-sim: ' + e.message))
+const sock = dgram.createSocket('udp4')
+const timers = []
+function cleanup() {
+  for (const t of timers) clearInterval(t)
+  try { sock.close() } catch (e) {}
+  if (sim.exitCode === null) sim.kill('SIGTERM')
+}
+const watchdog = setTimeout(() => fail('timeout'), 60000)
+
+const port = await new Promise((resolve, reject) => {
+  let buf = ''
+  sim.stderr.on('data', (d) => {
+    buf += d.toString()
+    const m = buf.match(/mavlink on [0-9.]+:(\d+)/)
+    if (m) resolve(Number(m[1]))
+  })
+  sim.on('exit', (code) => reject(new Error('rov-sim exited ' + code + ': ' + buf)))
+}).catch((e) => { fail(e.message); return 0 })
+if (!port) process.exit()
+
+const proto = new MavLinkProtocolV2(255, 190)
+let seq = 0
+const sendRaw = (buf) => new Promise((r) => sock.send(buf, port, '127.0.0.1', r))
+const send = (msg) => sendRaw(proto.serialize(msg, seq++ & 255))
+
+const seen = { heartbeats: [], acks: [], texts: [] }
+const input = new PassThrough()
+input.pipe(new MavLinkPacketSplitter()).pipe(new MavLinkPacketParser()).on('data', (packet) => {
+  const clazz = REGISTRY[packet.header.msgid]
+  if (!clazz) return
+  const d = packet.protocol.data(packet.payload, clazz)
+  if (clazz === minimal.Heartbeat) seen.heartbeats.push({ t: Date.now(), ...d })
+  else if (clazz === common.CommandAck) seen.acks.push({ t: Date.now(), ...d })
+  else if (clazz === common.StatusText) seen.texts.push({ t: Date.now(), text: d.text })
+})
+sock.on('message', (m) => input.write(m))
+await new Promise((r) => sock.bind(0, '127.0.0.1', r))
+
+const gcsHeartbeat = () => {
+  const hb = new minimal.Heartbeat()
+  hb.type = 6 // MAV_TYPE_GCS
+  hb.autopilot = 8
+  hb.systemStatus = 4
+  hb.mavlinkVersion = 3
+  send(hb)
+}
+const command = (cmd, p1) => {
+  const c = new common.CommandLong()
+  c.targetSystem = 1
+  c.targetComponent = 1
+  c.command = cmd
+  c._param1 = p1
+  return send(c)
+}
+
+// Random field values of each field's type; a target_system field gets another system's id so that no
+// burst frame is a command for the vehicle.
+let rng = 12345
+const rand = () => ((rng = (rng * 1103515245 + 12345) & 0x7fffffff) / 0x7fffffff)
+// Half of the integers are made of 0xFD/0xFE bytes: the start markers a naive parser trips on.
+const intOf = (bits, signed) => {
+  const b = Math.min(bits, 31)
+  if (rand() < 0.5) {
+    let v = 0
+    for (let k = 0; k < Math.ceil(b / 8); ++k) v = v * 256 + (rand() < 0.5 ? 0xfd : 0xfe)
+    v = v % 2 ** b
+    return signed ? v - 2 ** (b - 1) : v
+  }
+  const r = Math.floor(rand() * 2 ** b)
+  return signed ? r - 2 ** (b - 1) : r
+}
+const valueOf = (type) => {
+  const t = type.replace(/\[\d+\]$/, '').replace('_mavlink_version', '')
+  if (t === 'float' || t === 'double') return (rand() - 0.5) * 1e4
+  if (t === 'char') return 'x'
+  if (t === 'uint64_t') return BigInt(intOf(31, false)) * 0xfefdn
+  if (t === 'int64_t') return BigInt(intOf(31, true)) * 0xfdfen
+  const m = t.match(/^(u?)int(\d+)_t$/)
+  return m ? intOf(Number(m[2]), m[1] !== 'u') : 0
+}
+const burstFrames = []
+let skipped = 0
+for (const clazz of Object.values(REGISTRY)) {
+  if (clazz === common.CommandLong || clazz === common.CommandInt || clazz === minimal.Heartbeat) continue
+  try {
+    const msg = new clazz()
+    for (const f of clazz.FIELDS) {
+      if (/target_system/.test(f.source)) msg[f.name] = 77
+      else if (/^char/.test(f.type)) msg[f.name] = 'burst\u00fd\u00fe'.slice(0, f.length)
+      else if (f.length > 0) msg[f.name] = Array.from({ length: f.length }, () => valueOf(f.type))
+      else msg[f.name] = valueOf(f.type)
+    }
+    burstFrames.push(proto.serialize(msg, 0))
+  } catch (e) {
+    ++skipped
+    if (process.env.ROV_VERBOSE) console.log(clazz.MSG_NAME, e.message)
+  }
+}
+// Ids in no dialect, payloads full of start markers (a correct CRC cannot be made without CRC_EXTRA).
+for (const id of [3, 0xabcde, 0x12345]) {
+  const b = Buffer.alloc(10 + 200 + 2, 0xfd)
+  b[0] = 0xfd; b[1] = 200; b[2] = 0; b[3] = 0; b[4] = 0; b[5] = 255; b[6] = 190
+  b[7] = id & 255; b[8] = (id >> 8) & 255; b[9] = id >> 16
+  for (let i = 10; i < 210; i += 3) b[i] = 0xfe
+  burstFrames.push(b)
+}
+const withMarkers = burstFrames.filter((b) => b.subarray(1).some((x) => x === 0xfd || x === 0xfe)).length
+console.log('burst:', burstFrames.length, 'frames,', withMarkers, 'holding 0xFD/0xFE after the start;', skipped,
+  'classes node-mavlink would not serialise')
+
+gcsHeartbeat()
+timers.push(setInterval(gcsHeartbeat, 1000))
+const waitFor = async (what, pred, ms) => {
+  const t0 = Date.now()
+  while (Date.now() - t0 < ms) {
+    if (pred()) return true
+    await sleep(2)
+  }
+  fail('waiting for ' + what)
+  return false
+}
+if (!await waitFor('our HEARTBEAT', () => seen.heartbeats.length > 0, 5000)) process.exit()
+await sleep(1500) // the estimator settles before arming is allowed
+
+const latencies = []
+const ackAfter = async (cmd, p1, label) => {
+  const t0 = Date.now()
+  const n0 = seen.acks.length
+  await command(cmd, p1)
+  if (!await waitFor(label + ' ack', () => seen.acks.slice(n0).some((a) => a.command === cmd), 3000)) return null
+  const a = seen.acks.slice(n0).find((x) => x.command === cmd)
+  latencies.push({ label, ms: a.t - t0, result: a.result })
+  return a
+}
+if (!await ackAfter(400, 1, 'first ARM')) process.exit()
+for (let round = 0; round < 8 && !process.exitCode; ++round) {
+  for (const f of burstFrames) {
+    const b = Buffer.from(f)
+    if (b[0] === 0xfd) b[4] = seq++ & 255
+    await sendRaw(b)
+  }
+  const arm = round % 2 === 1
+  const a = await ackAfter(400, arm ? 1 : 0, (arm ? 'ARM' : 'DISARM') + ' after burst ' + round)
+  if (!a) break
+  if (a.result !== 0) fail(JSON.stringify(latencies.at(-1)) + ' not accepted; STATUSTEXT ' +
+    seen.texts.map((s) => s.text).join(' | '))
+  await sleep(300)
+}
+const worst = Math.max(...latencies.map((l) => l.ms))
+console.log('COMMAND_ACK latencies ms:', latencies.map((l) => l.label + ' ' + l.ms).join(', '))
+console.log('worst', worst, 'ms; STATUSTEXT:', seen.texts.map((s) => s.text).join(' | '))
+if (worst > 100) fail('an ARM/DISARM was acknowledged after ' + worst + ' ms (limit 100)')
+if (seen.texts.some((s) => /link_lost/.test(s.text))) fail('link loss reported while the ground station heartbeats')
+clearTimeout(watchdog)
+cleanup()
+console.log(process.exitCode ? 'FAILED' : 'PASS')
