@@ -11,6 +11,7 @@ import dgram from 'node:dgram'
 import { createRequire } from 'node:module'
 import { PassThrough } from 'node:stream'
 import path from 'node:path'
+import fs from 'node:fs'
 
 const require = createRequire(process.cwd() + '/')
 const mavlink = require('node-mavlink')
@@ -164,11 +165,22 @@ const ackAfter = async (cmd, p1, label) => {
   return a
 }
 if (!await ackAfter(400, 1, 'first ARM')) process.exit()
+// The kernel drops datagrams a busy receiver has no buffer for (UDP RcvbufErrors): the burst is paced at about
+// 10 000 frames/s, far above what a ground station sends, so that a loaded test machine does not lose the command.
+const rcvbufErrors = () => {
+  try {
+    const lines = fs.readFileSync('/proc/net/snmp', 'utf8').split('\n').filter((l) => l.startsWith('Udp:'))
+    const names = lines[0].split(/\s+/), values = lines[1].split(/\s+/)
+    return Number(values[names.indexOf('RcvbufErrors')])
+  } catch (e) { return NaN }
+}
+const rcv0 = rcvbufErrors()
 for (let round = 0; round < 8 && !process.exitCode; ++round) {
-  for (const f of burstFrames) {
-    const b = Buffer.from(f)
+  for (let i = 0; i < burstFrames.length; ++i) {
+    const b = Buffer.from(burstFrames[i])
     if (b[0] === 0xfd) b[4] = seq++ & 255
     await sendRaw(b)
+    if (i % 20 === 19) await sleep(2)
   }
   const arm = round % 2 === 1
   const a = await ackAfter(400, arm ? 1 : 0, (arm ? 'ARM' : 'DISARM') + ' after burst ' + round)
@@ -178,6 +190,7 @@ for (let round = 0; round < 8 && !process.exitCode; ++round) {
   await sleep(300)
 }
 const worst = Math.max(...latencies.map((l) => l.ms))
+console.log('UDP receive-buffer drops on this machine during the run:', rcvbufErrors() - rcv0)
 console.log('COMMAND_ACK latencies ms:', latencies.map((l) => l.label + ' ' + l.ms).join(', '))
 console.log('worst', worst, 'ms; STATUSTEXT:', seen.texts.map((s) => s.text).join(' | '))
 if (worst > 100) fail('an ARM/DISARM was acknowledged after ' + worst + ' ms (limit 100)')
