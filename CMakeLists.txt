@@ -106,6 +106,10 @@ add_subdirectory(hal)
 add_subdirectory(drivers)
 add_subdirectory(platform)
 add_subdirectory(host_sim)
+# The allocation counter (replaces malloc/operator new to count them): test support, also linked by the host
+# program, which reports heap allocations after start. Never by the flight program (the symbol check proves it).
+add_library(rov_alloc_counter STATIC tests/support/alloc_counter.cpp)
+target_link_libraries(rov_alloc_counter PUBLIC rov_root)
 add_subdirectory(firmware)
 
 if(ROV_BUILD_TESTS)

@@ -1,22 +1,72 @@
-# The application: configuration, design tools, loop, modes, wiring. Library code is every .cpp except the
-# *_main.cpp files, which become executables.
-file(GLOB_RECURSE fw_all CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
-set(fw_lib_srcs)
-foreach(f IN LISTS fw_all)
-  if(NOT f MATCHES "_main\\.cpp$")
-    list(APPEND fw_lib_srcs "${f}")
-  endif()
-endforeach()
-add_library(rov_firmware STATIC ${fw_lib_srcs})
-target_link_libraries(rov_firmware PUBLIC rov_root rov_control rov_hal rov_drivers rov_platform rov_host_sim
+# The application, as explicit targets (docs/architecture.md):
+#   rov_vehicle_core — the vehicle program the same on every board: loop, links, configuration, controllers,
+#                      run_vehicle. No simulator, no design code.
+#   rov_vehicle      — the vehicle's board (LinuxBoard) and rov-fw's start-up (run_fw).
+#   rov_sim_app      — the host program: SimBoard, scenarios, runner, scoreboard. The only firmware target that
+#                      links rov_host_sim.
+#   rov_tools_app    — rov-design's commands and rov-can, with the design library.
+add_library(rov_vehicle_core STATIC
+  app/controller_factory.cpp
+  app/mag_recorder.cpp
+  configio/failsafe_config.cpp
+  configio/hardware_config.cpp
+  configio/lqr_config.cpp
+  configio/mag_config.cpp
+  configio/pid_config.cpp
+  configio/toml_doc.cpp
+  configio/vehicle_config.cpp
+  link/command_channel.cpp
+  link/command_parser.cpp
+  link/command_setpoints.cpp
+  link/mavlink_codec.cpp
+  link/mavlink_link.cpp
+  link/mavlink_messages.cpp
+  link/pilot.cpp
+  link/topside.cpp
+  link/udp_socket.cpp
+  loop/events.cpp
+  loop/loop.cpp
+  loop/scheduler.cpp
+  loop/trajectory_setpoints.cpp
+  vehicle/run_vehicle.cpp)
+# rov_design: lqr_config.cpp still designs LQR at start for controllers without a gains file.
+target_link_libraries(rov_vehicle_core PUBLIC rov_root rov_control rov_design rov_hal rov_drivers rov_platform
                       Threads::Threads)
-rov_use_pch(rov_firmware)
+rov_use_pch(rov_vehicle_core)
 
-rov_executable(rov-design SOURCES design/rov_design_main.cpp LINK rov_firmware)
-rov_executable(rov-plant-demo SOURCES apps/rov_plant_demo_main.cpp LINK rov_firmware)
-rov_executable(rov-can SOURCES apps/rov_can_main.cpp LINK rov_firmware)
-rov_executable(rov-sim SOURCES apps/rov_sim_main.cpp LINK rov_firmware)
+add_library(rov_vehicle STATIC vehicle/fw_app.cpp vehicle/linux_board.cpp)
+target_link_libraries(rov_vehicle PUBLIC rov_vehicle_core rov_drivers rov_platform)
+
+add_library(rov_sim_app STATIC
+  app/device_backends.cpp
+  app/metrics.cpp
+  app/scoreboard.cpp
+  app/sim_board.cpp
+  app/sim_can_segment.cpp
+  app/sim_runner.cpp
+  configio/scenario_config.cpp)
+target_link_libraries(rov_sim_app PUBLIC rov_vehicle_core rov_design rov_host_sim rov_alloc_counter)
+rov_use_pch(rov_sim_app)
+
+add_library(rov_tools_app STATIC
+  can_tool/can_tool.cpp
+  design/cmd_allocation.cpp
+  design/cmd_bound.cpp
+  design/cmd_lqr.cpp
+  design/cmd_magcal.cpp
+  design/cmd_model.cpp
+  design/cmd_zn.cpp)
+target_link_libraries(rov_tools_app PUBLIC rov_vehicle_core rov_design rov_sim_app)
+
+rov_executable(rov-fw SOURCES apps/rov_fw_main.cpp LINK rov_vehicle)
+rov_executable(rov-sim SOURCES apps/rov_sim_main.cpp LINK rov_sim_app)
 target_compile_definitions(rov-sim PRIVATE ROV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-rov_executable(rov-scoreboard SOURCES apps/rov_scoreboard_main.cpp LINK rov_firmware)
+rov_executable(rov-scoreboard SOURCES apps/rov_scoreboard_main.cpp LINK rov_sim_app)
 target_compile_definitions(rov-scoreboard PRIVATE ROV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-rov_executable(rov-fw SOURCES apps/rov_fw_main.cpp LINK rov_firmware)
+rov_executable(rov-plant-demo SOURCES apps/rov_plant_demo_main.cpp LINK rov_sim_app)
+rov_executable(rov-design SOURCES design/rov_design_main.cpp LINK rov_tools_app)
+rov_executable(rov-can SOURCES apps/rov_can_main.cpp LINK rov_tools_app)
+
+# Everything, for the test binaries.
+add_library(rov_firmware INTERFACE)
+target_link_libraries(rov_firmware INTERFACE rov_vehicle rov_sim_app rov_tools_app)

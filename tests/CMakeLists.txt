@@ -53,7 +53,7 @@ function(rov_test_folder folder)
                        PROPERTIES LABELS ${folder} ${ROV_TEST_ENV} DISCOVERY_TIMEOUT 120)
 endfunction()
 
-rov_test_folder(control LINK rov_control)
+rov_test_folder(control LINK rov_control rov_design)
 rov_test_folder(host_sim LINK rov_host_sim rov_firmware)
 rov_test_folder(firmware LINK rov_firmware)
 rov_test_folder(drivers LINK rov_drivers rov_firmware)

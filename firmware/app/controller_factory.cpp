@@ -5,7 +5,6 @@
 #include "control/pid/pid_model_based.hpp"
 #include "firmware/configio/lqr_config.hpp"
 #include "firmware/configio/pid_config.hpp"
-#include "firmware/configio/scenario_config.hpp"
 #include "firmware/configio/toml_doc.hpp"
 
 namespace firmware {

@@ -17,15 +17,13 @@
 #include "firmware/app/metrics.hpp"
 #include "firmware/configio/mag_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
-#include "firmware/link/topside.hpp"
+#include "firmware/app/sim_board.hpp"
 #include "firmware/loop/loop.hpp"
-#include "firmware/loop/scheduler.hpp"
 #include "firmware/loop/trajectory_setpoints.hpp"
-#include "firmware/util/alloc_counter.hpp"
+#include "tests/support/alloc_counter.hpp"
 #include "firmware/util/json.hpp"
-#include "host_sim/sim_devices.hpp"
+#include "firmware/vehicle/run_vehicle.hpp"
 #include "host_sim/world.hpp"
-#include "platform/linux/linux_clock.hpp"
 
 namespace firmware {
 
@@ -62,213 +60,148 @@ void apply_fault(const config::FaultEvent& f, host_sim::World& w, const control:
 
 }  // namespace
 
+namespace {
+
+/// What a scenario adds to the vehicle program: its set-points, fault injection at their times, a simulated
+/// topside heartbeat until a link_loss fault, arming at arm_at_s, the scripted ground station of tests, the
+/// plant's truth beside each log record, and allocation counting around each step.
+class ScenarioHooks final : public VehicleHooks {
+ public:
+  ScenarioHooks(const config::Scenario& sc, const SimOptions& opt, SimBoard& board, const control::VehicleParams& truth,
+                SetpointSource& setpoints, SimRun& run)
+      : sc_(sc), opt_(opt), board_(board), truth_(truth), setpoints_(setpoints), run_(run), faults_(sc.faults) {
+    std::stable_sort(faults_.begin(), faults_.end(), [](const auto& a, const auto& b) { return a.t_s < b.t_s; });
+    for (const auto& f : sc.faults) has_link_ = has_link_ || f.kind == "link_loss";
+  }
+  SetpointSource* setpoints() override { return &setpoints_; }
+  const std::atomic<int64_t>* heartbeat() override { return has_link_ ? &heartbeat_ns_ : nullptr; }
+  void link_started(const char* what, uint16_t port) override {
+    const std::string w = what;
+    if (w == "mavlink" && opt_.on_mavlink_port) opt_.on_mavlink_port(port);
+    if (w == "command channel" && opt_.on_command_port) opt_.on_command_port(port);
+  }
+  void starting() override { alloc::reset(); }
+  void before_step(double t_s, int64_t t_ns, Loop&, link::PilotInbox* pilot_in) override {
+    while (next_fault_ < faults_.size() && faults_[next_fault_].t_s <= t_s)
+      apply_fault(faults_[next_fault_++], board_.world(), truth_, link_up_);
+    if (link_up_) heartbeat_ns_.store(t_ns, std::memory_order_relaxed);
+    if (pilot_in != nullptr && opt_.pilot_script) opt_.pilot_script(t_s, t_ns, *pilot_in);
+  }
+  void step_begins() noexcept override { alloc::set_counting(true); }
+  void step_ends() noexcept override { alloc::set_counting(false); }
+  void after_step(double, Loop&, link::PilotOutbox* unsent) override {
+    link::PilotMessage m;
+    while (unsent != nullptr && unsent->messages.pop(m)) {  // no link thread sends them: keep them for the run
+      if (m.kind == link::PilotMessage::Kind::kAck)
+        run_.pilot_messages.push_back("ack " + std::to_string(m.command) + " " + std::to_string(m.result));
+      else
+        run_.pilot_messages.emplace_back(m.text.data(), strnlen(m.text.data(), m.text.size()));
+    }
+  }
+  void record(const LogRecord& rec) override {
+    LogRecord r = rec;
+    r.eta_true = board_.world().plant().state().eta;
+    run_.records.push_back(r);
+    run_.nu_true.push_back(board_.world().plant().state().nu);
+  }
+
+ private:
+  const config::Scenario& sc_;
+  const SimOptions& opt_;
+  SimBoard& board_;
+  const control::VehicleParams& truth_;
+  SetpointSource& setpoints_;
+  SimRun& run_;
+  std::vector<config::FaultEvent> faults_;
+  std::size_t next_fault_ = 0;
+  bool has_link_ = false, link_up_ = true;
+  std::atomic<int64_t> heartbeat_ns_{0};
+};
+
+}  // namespace
+
 SimRun run_scenario(const config::Scenario& sc, const std::string& controller_file, const SimOptions& opt) {
   const control::VehicleParams vehicle = config::load_vehicle(sc.vehicle_file);
   const control::VehicleParams truth = config::apply_truth(vehicle, sc.truth);
   config::validate_vehicle(truth, sc.file + " [truth]");
 
-  host_sim::World world(truth, sc.environment, 1.0 / sc.plant_rate_hz);
-  world.plant().set_state(sc.eta0, sc.nu0);
-  world.plant().set_hull_height(sc.truth.free_surface_hull_m);
-  host_sim::SimImu imu(world, sc.imu_noise, sc.seed * 31 + 2);
-  host_sim::SimDepth depth(world, sc.depth_noise, sc.seed * 31 + 3);
-  host_sim::SimDvl dvl(world, sc.dvl_noise, sc.seed * 31 + 4);
-  host_sim::SimLeak leak(world);
-  host_sim::SimNavigation nav(world);
-  host_sim::SimThrusters thrusters(world);
-  host_sim::SimMagnetometer mag(world, sc.mag_field, sc.seed * 31 + 6);
+  VehicleSetup setup;
+  setup.program = "rov-sim";
+  setup.vehicle = vehicle;
+  setup.controller = make_controller(controller_file, vehicle, sc.vehicle_file);
+  const std::string controller_type = setup.controller.type;
+  setup.loop.rate_hz = sc.rate_hz;
+  setup.loop.estimator = sc.estimator == "sensors" ? EstimatorMode::kSensors : EstimatorMode::kTruth;
+  setup.loop.fluid_density_kgm3 = vehicle.fluid_density_kgm3;
+  setup.loop.start_depth_m = sc.eta0(2);
+  setup.loop.initial_eta = sc.eta0;
+  setup.loop.failsafe = sc.failsafe;
+  setup.loop.estimator_params.mag = config::load_vehicle_magnetometer(sc.vehicle_file).fusion;
+  setup.links.command_port = opt.command_port;
+  setup.links.command_bind = opt.command_bind;
+  setup.links.mavlink_port = opt.mavlink_port;
+  setup.links.mavlink = opt.mavlink;
+  setup.links.scripted_pilot = static_cast<bool>(opt.pilot_script);
+  setup.links.pilot = opt.pilot;
+  check_links(setup.links, opt.realtime);
+  setup.arm_at_s = sc.arm_at_s;
+  const double duration_s = opt.duration_s > 0 ? opt.duration_s : sc.duration_s;
+  setup.steps = static_cast<uint64_t>(std::llround(duration_s * sc.rate_hz));
+  // Raw magnetometer samples for rov-design magcal: --record-mag or [sensors] record_mag.
+  setup.record_mag = !opt.record_mag.empty() ? opt.record_mag : sc.record_mag;
+  setup.record_mag_what = !opt.record_mag.empty() ? "--record-mag" : sc.file + ": sensors.record_mag";
+  setup.record_mag_s = duration_s;
+  setup.record_mag_rate_hz = sc.mag_field.rate_hz;
+  if (!setup.record_mag.empty() && !sc.magnetometer)
+    throw config::ConfigError(sc.file + ": sensors.record_mag = \"" + setup.record_mag +
+                              "\": the scenario has no magnetometer (sensors.magnetometer = true)");
 
-  BuiltController ctl = make_controller(controller_file, vehicle, sc.vehicle_file);
-  const control::Allocator allocator(vehicle);
-  TimelineSetpoints setpoints;
-  for (const auto& s : sc.setpoints) (void)setpoints.add(s.t_s, s.sp);
+  SimBoard board(sc, truth, opt.devices, opt.realtime, opt.can_ifaces);
+  (void)board.open();
+  TimelineSetpoints timeline;
+  for (const auto& s : sc.setpoints) (void)timeline.add(s.t_s, s.sp);
   // [setpoints] trajectory = true: each step becomes a trajectory within the allocation's capacity.
   std::unique_ptr<TrajectorySetpoints> trajectory;
-  if (sc.trajectory)
+  if (sc.trajectory) {
+    const control::Allocator allocator(vehicle);
     trajectory = std::make_unique<TrajectorySetpoints>(
-        setpoints, control::limits_from_allocation(control::Model(vehicle), allocator, sc.trajectory_margin,
-                                                   sc.trajectory_jerk_time_s));
-  SetpointSource& scenario_setpoints = trajectory ? static_cast<SetpointSource&>(*trajectory) : setpoints;
-
-  LoopConfig cfg;
-  cfg.rate_hz = sc.rate_hz;
-  cfg.estimator = sc.estimator == "sensors" ? EstimatorMode::kSensors : EstimatorMode::kTruth;
-  cfg.fluid_density_kgm3 = vehicle.fluid_density_kgm3;
-  cfg.start_depth_m = sc.eta0(2);
-  cfg.initial_eta = sc.eta0;
-  cfg.failsafe = sc.failsafe;
-  cfg.estimator_params.mag = config::load_vehicle_magnetometer(sc.vehicle_file).fusion;
-  LoopDevices dev;
-  dev.thrusters = &thrusters;
-  dev.nav = &nav;
-  dev.imu = &imu;
-  dev.depth = &depth;
-  dev.dvl = sc.dvl ? &dvl : nullptr;
-  dev.leak = &leak;
-  if (sc.magnetometer) dev.mag = &mag;
-  // A simulated topside: heartbeats every step until a link_loss fault (only when the scenario has one, or asks).
-  std::atomic<int64_t> heartbeat_ns{0};
-  bool link_up = true;
-  bool has_link = false;
-  for (const auto& f : sc.faults) has_link = has_link || f.kind == "link_loss";
-  if (has_link) dev.heartbeat_ns = &heartbeat_ns;
-
-  host_sim::SimClock clock(world, opt.realtime);
-  // A real topside instead (--command-port): heartbeat, arming and set-points come from the UDP channel.
-  std::unique_ptr<link::OffsetClock> link_clock;
-  std::unique_ptr<link::Topside> topside;
-  if (opt.command_port >= 0) {
-    if (!opt.realtime)
-      throw config::ConfigError("--command-port " + std::to_string(opt.command_port) +
-                                ": needs --realtime (a topside talks in wall-clock time)");
-    if (opt.command_port > 65535)
-      throw config::ConfigError("--command-port " + std::to_string(opt.command_port) + ": must be in 0…65535");
-    link::TopsideConfig tc;
-    tc.channel.bind_address = opt.command_bind;
-    tc.channel.port = static_cast<uint16_t>(opt.command_port);
-    link_clock = std::make_unique<link::OffsetClock>(clock, 0);
-    topside = std::make_unique<link::Topside>(tc, *link_clock, &setpoints);
-    dev.heartbeat_ns = topside->heartbeat_ns();
+        timeline, control::limits_from_allocation(control::Model(vehicle), allocator, sc.trajectory_margin,
+                                                  sc.trajectory_jerk_time_s));
   }
-  // A ground station (--mavlink-port, or a test's pilot_script): pilot modes make the set-points.
-  std::unique_ptr<link::PilotInbox> pilot_in;
-  std::unique_ptr<link::PilotOutbox> pilot_out;
-  std::unique_ptr<link::Pilot> pilot;
-  std::unique_ptr<link::MavlinkLink> mavlink;
-  if (opt.mavlink_port >= 0 || opt.pilot_script) {
-    if (topside) throw config::ConfigError("--mavlink-port with --command-port: choose one topside link");
-    if (opt.mavlink_port >= 0 && !opt.realtime)
-      throw config::ConfigError("--mavlink-port " + std::to_string(opt.mavlink_port) +
-                                ": needs --realtime (a ground station talks in wall-clock time)");
-    if (opt.mavlink_port > 65535)
-      throw config::ConfigError("--mavlink-port " + std::to_string(opt.mavlink_port) + ": must be in 0…65535");
-    link::PilotConfig pc = opt.pilot;
-    pc.dvl_present = sc.dvl;
-    pc.fluid_density_kgm3 = vehicle.fluid_density_kgm3;
-    pc.guided_limits = control::limits_from_allocation(control::Model(vehicle), allocator);
-    pilot_in = std::make_unique<link::PilotInbox>();
-    pilot_out = std::make_unique<link::PilotOutbox>();
-    pilot = std::make_unique<link::Pilot>(pc, *pilot_in, *pilot_out, allocator, sc.rate_hz);
-    ctl.slot = pilot->wrap(std::move(ctl.slot));
-    dev.heartbeat_ns = pilot->heartbeat_ns();
-    if (opt.mavlink_port >= 0) {
-      link_clock = std::make_unique<link::OffsetClock>(clock, 0);
-      link::MavlinkConfig mc = opt.mavlink;
-      mc.port = static_cast<uint16_t>(opt.mavlink_port);
-      mavlink = std::make_unique<link::MavlinkLink>(mc, *link_clock, *pilot_in, *pilot_out);
-    }
-  }
-  DeviceBackend backend(opt.devices, sc, world, clock, truth, opt.can_ifaces);  // ideal: the Sim* devices stay
-  backend.wire(dev);
-  // Raw magnetometer samples for rov-design magcal: --record-mag or [sensors] record_mag.
-  const std::string record_mag = !opt.record_mag.empty() ? opt.record_mag : sc.record_mag;
-  std::unique_ptr<RecordingMagnetometer> recorder;
-  if (!record_mag.empty()) {
-    if (dev.mag == nullptr)
-      throw config::ConfigError(sc.file + ": sensors.record_mag = \"" + record_mag +
-                                "\": the scenario has no magnetometer (sensors.magnetometer = true)");
-    const double secs = opt.duration_s > 0 ? opt.duration_s : sc.duration_s;
-    recorder = std::make_unique<RecordingMagnetometer>(
-        *dev.mag, static_cast<std::size_t>(secs * std::max(sc.rate_hz, sc.mag_field.rate_hz)) + 16);
-    dev.mag = recorder.get();
-  }
-  platform::linux_os::LinuxClock stopwatch;
-  const auto period_ns = static_cast<int64_t>(std::llround(1e9 / sc.rate_hz));
-  Scheduler sched(clock, stopwatch, period_ns);
-  SetpointSource& source = topside ? topside->setpoints() : scenario_setpoints;
-  SetpointSource& loop_source = pilot ? pilot->setpoints() : source;
-  auto loop = std::make_unique<Loop>(cfg, dev, std::move(ctl.slot), allocator, loop_source, stopwatch);
+  SetpointSource& scenario_setpoints = trajectory ? static_cast<SetpointSource&>(*trajectory) : timeline;
 
   SimRun run;
   run.scenario = sc.name;
-  run.controller_type = ctl.type;
+  run.controller_type = controller_type;
   run.controller_file = controller_file;
   run.vehicle_file = sc.vehicle_file;
   run.estimator = sc.estimator;
   run.rate_hz = sc.rate_hz;
   run.plant_rate_hz = sc.plant_rate_hz;
   run.realtime = opt.realtime;
-  run.duration_s = opt.duration_s > 0 ? opt.duration_s : sc.duration_s;
-  const auto steps = static_cast<uint64_t>(std::llround(run.duration_s * sc.rate_hz));
-  run.records.reserve(steps + 1);
-  run.nu_true.reserve(steps + 1);
+  run.duration_s = duration_s;
+  run.records.reserve(setup.steps + 1);
+  run.nu_true.reserve(setup.steps + 1);
 
-  std::vector<config::FaultEvent> faults = sc.faults;
-  std::size_t next_fault = 0;
-  std::stable_sort(faults.begin(), faults.end(), [](const auto& a, const auto& b) { return a.t_s < b.t_s; });
-  bool arm_sent = false;
-
+  ScenarioHooks hooks(sc, opt, board, truth, scenario_setpoints, run);
   const auto wall0 = std::chrono::steady_clock::now();
-  alloc::reset();
-  sched.start();
-  const int64_t t0 = clock.now_ns();
-  if (topside) {
-    link_clock->set_origin_ns(t0);
-    topside->start();
-    if (opt.on_command_port) opt.on_command_port(topside->port());
-  }
-  if (mavlink) {
-    link_clock->set_origin_ns(t0);
-    mavlink->start();
-    if (opt.on_mavlink_port) opt.on_mavlink_port(mavlink->port());
-  }
-  for (uint64_t k = 0; k < steps; ++k) {
-    const int64_t t = sched.wait_next();
-    const double t_s = static_cast<double>(t - t0) * 1e-9;
-    while (next_fault < faults.size() && faults[next_fault].t_s <= t_s)
-      apply_fault(faults[next_fault++], world, truth, link_up);
-    if (link_up) heartbeat_ns.store(t - t0, std::memory_order_relaxed);
-    if (topside) topside->before_step(*loop);
-    else if (pilot) {
-      if (opt.pilot_script) opt.pilot_script(t_s, t - t0, *pilot_in);
-      pilot->before_step(*loop, t - t0);
-    } else if (!arm_sent && t_s >= sc.arm_at_s) {
-      loop->request_arm();
-      arm_sent = loop->mode() != Mode::kDisarmed || loop->estimator_ready();
-    }
-    sched.begin_step();
-    alloc::set_counting(true);
-    loop->step(t - t0, sched.consecutive_misses());
-    alloc::set_counting(false);
-    sched.end_step();
-    if (topside) topside->after_step(*loop, t_s);
-    if (pilot) {
-      pilot->after_step(*loop, t_s);
-      link::PilotMessage m;
-      while (!mavlink && pilot_out->messages.pop(m)) {  // no link thread to send them: keep them for the run
-        if (m.kind == link::PilotMessage::Kind::kAck)
-          run.pilot_messages.push_back("ack " + std::to_string(m.command) + " " + std::to_string(m.result));
-        else
-          run.pilot_messages.emplace_back(m.text.data(), strnlen(m.text.data(), m.text.size()));
-      }
-    }
-    LogRecord r;
-    while (loop->log().pop(r)) {
-      r.eta_true = world.plant().state().eta;
-      run.records.push_back(r);
-      run.nu_true.push_back(world.plant().state().nu);
-    }
-  }
-  loop->shutdown();
-  if (recorder) write_mag_csv(record_mag, recorder->records());
-  run.mag_accepted = loop->estimator_state().mag_accepted;
-  run.mag_rejections = loop->estimator_state().mag_rejections;
-  run.gyro_bias_final = loop->estimator_state().gyro_bias;
-  if (topside) topside->stop();
-  if (mavlink) mavlink->stop();
-  if (pilot) run.final_flight_mode = link::flight_mode_name(pilot->mode());
+  std::ostringstream quiet;
+  const VehicleRun v = run_vehicle(board, std::move(setup), hooks, quiet);
+  if (!v.mag_error.empty()) throw std::runtime_error(v.mag_error);
   run.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   run.heap_allocations_after_start = alloc::count();
-  run.step_time = sched.step_time();
-  run.jitter = sched.jitter();
-  run.deadline_misses = sched.deadline_misses();
-  run.steps = sched.steps();
-  run.log_dropped = loop->log().dropped();
-  for (std::size_t i = 0; i < loop->events().size(); ++i) run.events.push_back(loop->events()[i]);
-  for (int i = 0; i < static_cast<int>(Task::kCount); ++i) {
-    run.task_times.emplace_back(to_string(static_cast<Task>(i)), loop->task_time(static_cast<Task>(i)));
-    run.task_overruns.push_back(loop->task_overruns(static_cast<Task>(i)));
-  }
+  run.mag_accepted = v.estimator.mag_accepted;
+  run.mag_rejections = v.estimator.mag_rejections;
+  run.gyro_bias_final = v.estimator.gyro_bias;
+  run.final_flight_mode = v.final_flight_mode;
+  run.step_time = v.step_time;
+  run.jitter = v.jitter;
+  run.deadline_misses = v.deadline_misses;
+  run.steps = v.steps;
+  run.log_dropped = v.log_dropped;
+  run.events = v.events;
+  run.task_times = v.task_times;
+  run.task_overruns = v.task_overruns;
   return run;
 }
 

@@ -1,9 +1,11 @@
 #include "firmware/configio/hardware_config.hpp"
 
+#include <arpa/inet.h>
 #include <toml++/toml.h>
 
-#include <arpa/inet.h>
 #include <algorithm>
+
+#include "firmware/configio/failsafe_config.hpp"
 
 namespace firmware::config {
 
@@ -132,7 +134,7 @@ void parse_dvl(const TomlDoc& doc, HardwareConfig& c) {
 HardwareConfig parse_hardware_config(const TomlDoc& doc) {
   HardwareConfig c;
   c.file = doc.file();
-  doc.check_known("", {"hardware"});
+  doc.check_known("", {"hardware", "failsafe"});
   if (!doc.has("hardware")) doc.fail("hardware", "required table [hardware] is missing");
   doc.check_known("hardware", {"name", "required", "i2c", "spi", "gpio", "leak", "thrusters", "pca9685",
                                "esc", "dronecan", "ms5837", "imu", "dvl", "rt", "magnetometer"});
@@ -288,6 +290,7 @@ HardwareConfig parse_hardware_config(const TomlDoc& doc) {
   c.rt.cpu = static_cast<int>(int_in(doc, "hardware.rt.cpu", -1, -1, 1023));
   c.rt.prefault_stack_bytes =
       static_cast<std::size_t>(int_in(doc, "hardware.rt.prefault_stack_kb", 0, 0, 8192)) * 1024u;
+  parse_failsafe(doc, "failsafe", c.failsafe);
   return c;
 }
 

@@ -16,6 +16,7 @@
 #include "drivers/ms5837/ms5837.hpp"
 #include "drivers/pca9685/pca9685.hpp"
 #include "firmware/configio/toml_doc.hpp"
+#include "firmware/loop/failsafe_config.hpp"
 #include "platform/linux/rt_setup.hpp"
 
 namespace firmware::config {
@@ -62,6 +63,8 @@ struct HardwareConfig {
   /// Devices without which the firmware refuses to arm (subset of kDeviceNames); others are optional.
   std::vector<std::string> required{"thrusters", "imu", "depth"};
   platform::linux_os::RtRequest rt{};
+  /// The vehicle's `[failsafe]` table (same schema as a scenario's; docs/failsafes.md).
+  FailsafeConfig failsafe{};
 
   [[nodiscard]] bool is_required(const std::string& device) const;
 };

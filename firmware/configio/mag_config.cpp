@@ -12,10 +12,9 @@
 
 namespace firmware::config {
 
-namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-control::Mat3 mat3(const TomlDoc& d, const std::string& key) {
+control::Mat3 parse_mat3(const TomlDoc& d, const std::string& key) {
   const Eigen::MatrixXd m = d.matrix(key, 3, 3);
   control::Mat3 r;
   for (int i = 0; i < 3; ++i)
@@ -35,7 +34,7 @@ void check_soft_iron(const TomlDoc& d, const std::string& key, const control::Ma
     d.fail(key, "axis ratio over 5: that is not soft iron, recalibrate");
 }
 
-double in_range(const TomlDoc& d, const std::string& key, double fallback, double lo, double hi) {
+double number_in_range(const TomlDoc& d, const std::string& key, double fallback, double lo, double hi) {
   const double v = d.number_or(key, fallback);
   if (!(v >= lo && v <= hi)) {
     char rule[96];
@@ -44,8 +43,6 @@ double in_range(const TomlDoc& d, const std::string& key, double fallback, doubl
   }
   return v;
 }
-}  // namespace
-
 VehicleMagnetometer parse_vehicle_magnetometer(const TomlDoc& d) {
   VehicleMagnetometer v;
   if (!d.has("magnetometer")) return v;
@@ -61,51 +58,29 @@ VehicleMagnetometer parse_vehicle_magnetometer(const TomlDoc& d) {
       d.fail("magnetometer.hard_iron_ut", "an offset over 2000 µT saturates every sensor: recalibrate");
   }
   if (d.has("magnetometer.soft_iron")) {
-    f.calibration.soft_iron = mat3(d, "magnetometer.soft_iron");
+    f.calibration.soft_iron = parse_mat3(d, "magnetometer.soft_iron");
     check_soft_iron(d, "magnetometer.soft_iron", f.calibration.soft_iron);
   }
-  f.declination_rad = in_range(d, "magnetometer.declination_deg", 0.0, -180.0, 180.0) * kDeg;
+  f.declination_rad = number_in_range(d, "magnetometer.declination_deg", 0.0, -180.0, 180.0) * kDeg;
   f.expected_norm_ut = d.number_or("magnetometer.field_ut", 0.0);
   if (f.expected_norm_ut != 0.0 && !(f.expected_norm_ut >= 10.0 && f.expected_norm_ut <= 100.0))
     d.fail("magnetometer.field_ut", "must be 0 (learn at run time) or an Earth field in [10, 100] µT");
   if (d.has("magnetometer.inclination_deg"))
-    f.expected_inclination_rad = in_range(d, "magnetometer.inclination_deg", 0.0, -90.0, 90.0) * kDeg;
+    f.expected_inclination_rad = number_in_range(d, "magnetometer.inclination_deg", 0.0, -90.0, 90.0) * kDeg;
   (void)d.number_or("magnetometer.fit_residual_pct", 0.0);
   (void)d.integer_or("magnetometer.samples", 0);
-  f.kp_heading = in_range(d, "magnetometer.kp_heading", f.kp_heading, 0.0, 10.0);
-  f.ki_bias = in_range(d, "magnetometer.ki_bias", f.ki_bias, 0.0, 10.0);
-  f.norm_tolerance = in_range(d, "magnetometer.norm_tolerance", f.norm_tolerance, 0.005, 1.0);
+  f.kp_heading = number_in_range(d, "magnetometer.kp_heading", f.kp_heading, 0.0, 10.0);
+  f.ki_bias = number_in_range(d, "magnetometer.ki_bias", f.ki_bias, 0.0, 10.0);
+  f.norm_tolerance = number_in_range(d, "magnetometer.norm_tolerance", f.norm_tolerance, 0.005, 1.0);
   f.inclination_tolerance_rad =
-      in_range(d, "magnetometer.inclination_tolerance_deg", f.inclination_tolerance_rad / kDeg, 0.1, 90.0) *
+      number_in_range(d, "magnetometer.inclination_tolerance_deg", f.inclination_tolerance_rad / kDeg, 0.1, 90.0) *
       kDeg;
-  f.timeout_s = in_range(d, "magnetometer.timeout_s", f.timeout_s, 0.1, 3600.0);
+  f.timeout_s = number_in_range(d, "magnetometer.timeout_s", f.timeout_s, 0.1, 3600.0);
   return v;
 }
 
 VehicleMagnetometer load_vehicle_magnetometer(const std::string& path) {
   return parse_vehicle_magnetometer(TomlDoc::load(path));
-}
-
-void parse_scenario_magnetometer(const TomlDoc& d, Scenario& s) {
-  s.magnetometer = d.boolean_or("sensors.magnetometer", false);
-  s.mag_chip = d.string_or("sensors.mag_chip", "mmc5983ma");
-  if (s.mag_chip != "mmc5983ma" && s.mag_chip != "ak09915")
-    d.fail("sensors.mag_chip", "must be \"mmc5983ma\" or \"ak09915\"");
-  auto& m = s.mag_field;
-  m.strength_ut = in_range(d, "sensors.mag_field_ut", m.strength_ut, 10.0, 100.0);
-  m.inclination_deg = in_range(d, "sensors.mag_inclination_deg", m.inclination_deg, -89.0, 89.0);
-  m.declination_deg = in_range(d, "sensors.mag_declination_deg", m.declination_deg, -180.0, 180.0);
-  if (d.has("sensors.mag_hard_iron_ut")) {
-    m.hard_iron_ut = d.vec<3>("sensors.mag_hard_iron_ut");
-    if (m.hard_iron_ut.norm() > 500.0) d.fail("sensors.mag_hard_iron_ut", "must be under 500 µT in norm");
-  }
-  if (d.has("sensors.mag_soft_iron")) {
-    m.soft_iron = mat3(d, "sensors.mag_soft_iron");
-    check_soft_iron(d, "sensors.mag_soft_iron", m.soft_iron);
-  }
-  m.noise_std_ut = in_range(d, "sensors.mag_noise_std_ut", m.noise_std_ut, 0.0, 10.0);
-  m.rate_hz = in_range(d, "sensors.mag_rate_hz", m.rate_hz, 1.0, 200.0);
-  s.record_mag = d.string_or("sensors.record_mag", "");
 }
 
 std::string magnetometer_table_toml(const MagCalibrationRecord& r) {

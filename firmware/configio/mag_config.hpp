@@ -1,11 +1,10 @@
 #pragma once
 /// Magnetometer configuration: the vehicle file's [magnetometer] table (calibration from `rov-design magcal`,
-/// declination, reference field, fusion gains) and the scenario's [sensors] magnetometer keys. Keys in
+/// declination, reference field, fusion gains). Keys in
 /// docs/config.md, the law in docs/magnetometer.md.
 #include <string>
 
 #include "control/estimation/estimator.hpp"
-#include "firmware/configio/scenario_config.hpp"
 #include "firmware/configio/toml_doc.hpp"
 
 namespace firmware::config {
@@ -18,8 +17,11 @@ struct VehicleMagnetometer {
 [[nodiscard]] VehicleMagnetometer parse_vehicle_magnetometer(const TomlDoc& doc);
 [[nodiscard]] VehicleMagnetometer load_vehicle_magnetometer(const std::string& vehicle_path);
 
-/// [sensors] magnetometer keys of a scenario (called by parse_scenario).
-void parse_scenario_magnetometer(const TomlDoc& d, Scenario& s);
+/// Checked readers shared with the scenario's simulated iron: a 3×3 matrix (three rows of three), a
+/// soft-iron matrix (symmetric positive definite, well conditioned), a number within [lo, hi].
+[[nodiscard]] control::Mat3 parse_mat3(const TomlDoc& d, const std::string& key);
+void check_soft_iron(const TomlDoc& d, const std::string& key, const control::Mat3& m);
+[[nodiscard]] double number_in_range(const TomlDoc& d, const std::string& key, double fallback, double lo, double hi);
 
 /// What magcal writes: a [magnetometer] table.
 struct MagCalibrationRecord {

@@ -2,28 +2,13 @@
 
 #include <filesystem>
 
+#include "firmware/configio/failsafe_config.hpp"
 #include "firmware/configio/mag_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 
 namespace firmware::config {
 
 namespace fs = std::filesystem;
-
-std::string resolve_path(const std::string& path, const std::string& relative_to_file) {
-  if (path.empty()) return path;
-  // error_code overloads: a name the OS refuses (ENAMETOOLONG, EACCES, ...) counts as not found here, so the
-  // caller's error names the key instead of a std::filesystem_error escaping the loader.
-  std::error_code ec;
-  const fs::path p(path);
-  if (p.is_absolute() || fs::exists(p, ec)) return path;
-  fs::path dir = fs::absolute(fs::path(relative_to_file), ec).parent_path();
-  for (int i = 0; i < 8 && !dir.empty(); ++i) {
-    if (fs::exists(dir / p, ec)) return (dir / p).lexically_normal().string();
-    if (dir == dir.parent_path()) break;
-    dir = dir.parent_path();
-  }
-  return path;  // the caller's open fails and names it
-}
 
 namespace {
 control::Vec6 vec6_or(const TomlDoc& d, const std::string& key, const control::Vec6& fallback) {
@@ -202,38 +187,26 @@ Scenario parse_scenario(const TomlDoc& d) {
   return s;
 }
 
-void parse_failsafe(const TomlDoc& d, const std::string& t, FailsafeConfig& f) {
-  d.check_known(t, {"leak", "imu_lost", "depth_lost", "nav_lost", "depth_limit", "crash", "link_lost",
-                    "sensor_timeout_s", "stuck_samples", "max_depth_m", "crash_attitude_deg", "crash_time_s",
-                    "link_timeout_s", "link_surface_s"});
-  auto action = [&](const char* key, FailsafeAction& a) {
-    const std::string k = t + "." + key;
-    if (!d.has(k)) return;
-    const std::string v = d.string(k);
-    if (v == "warn") a = FailsafeAction::kWarn;
-    else if (v == "hold") a = FailsafeAction::kHold;
-    else if (v == "surface") a = FailsafeAction::kSurface;
-    else if (v == "disarm") a = FailsafeAction::kDisarm;
-    else d.fail(k, "must be \"warn\", \"hold\", \"surface\" or \"disarm\"");
-  };
-  action("leak", f.leak);
-  action("imu_lost", f.imu_lost);
-  action("depth_lost", f.depth_lost);
-  action("nav_lost", f.nav_lost);
-  action("depth_limit", f.depth_limit);
-  action("crash", f.crash);
-  action("link_lost", f.link_lost);
-  f.sensor_timeout_s = positive(d, t + ".sensor_timeout_s", f.sensor_timeout_s);
-  const long long stuck = d.integer_or(t + ".stuck_samples", f.stuck_samples);
-  if (stuck < 2 || stuck > 100000) d.fail(t + ".stuck_samples", "must be in [2, 100000]");
-  f.stuck_samples = static_cast<uint32_t>(stuck);
-  f.max_depth_m = positive(d, t + ".max_depth_m", f.max_depth_m);
-  const double deg = positive(d, t + ".crash_attitude_deg", f.crash_attitude_rad * 180.0 / 3.14159265358979323846);
-  if (deg > 180) d.fail(t + ".crash_attitude_deg", "must be <= 180");
-  f.crash_attitude_rad = deg * 3.14159265358979323846 / 180.0;
-  f.crash_time_s = positive(d, t + ".crash_time_s", f.crash_time_s);
-  f.link_timeout_s = positive(d, t + ".link_timeout_s", f.link_timeout_s);
-  f.link_surface_s = non_negative(d, t + ".link_surface_s", f.link_surface_s);
+void parse_scenario_magnetometer(const TomlDoc& d, Scenario& s) {
+  s.magnetometer = d.boolean_or("sensors.magnetometer", false);
+  s.mag_chip = d.string_or("sensors.mag_chip", "mmc5983ma");
+  if (s.mag_chip != "mmc5983ma" && s.mag_chip != "ak09915")
+    d.fail("sensors.mag_chip", "must be \"mmc5983ma\" or \"ak09915\"");
+  auto& m = s.mag_field;
+  m.strength_ut = number_in_range(d, "sensors.mag_field_ut", m.strength_ut, 10.0, 100.0);
+  m.inclination_deg = number_in_range(d, "sensors.mag_inclination_deg", m.inclination_deg, -89.0, 89.0);
+  m.declination_deg = number_in_range(d, "sensors.mag_declination_deg", m.declination_deg, -180.0, 180.0);
+  if (d.has("sensors.mag_hard_iron_ut")) {
+    m.hard_iron_ut = d.vec<3>("sensors.mag_hard_iron_ut");
+    if (m.hard_iron_ut.norm() > 500.0) d.fail("sensors.mag_hard_iron_ut", "must be under 500 µT in norm");
+  }
+  if (d.has("sensors.mag_soft_iron")) {
+    m.soft_iron = parse_mat3(d, "sensors.mag_soft_iron");
+    check_soft_iron(d, "sensors.mag_soft_iron", m.soft_iron);
+  }
+  m.noise_std_ut = number_in_range(d, "sensors.mag_noise_std_ut", m.noise_std_ut, 0.0, 10.0);
+  m.rate_hz = number_in_range(d, "sensors.mag_rate_hz", m.rate_hz, 1.0, 200.0);
+  s.record_mag = d.string_or("sensors.record_mag", "");
 }
 
 Scenario load_scenario(const std::string& path) { return parse_scenario(TomlDoc::load(path)); }

@@ -70,14 +70,10 @@ struct Scenario {
   FailsafeConfig failsafe{};  ///< [failsafe]: actions and limits (defaults in docs/failsafes.md)
 };
 
-/// Parse a [failsafe] table (shared by scenarios and the vehicle's hardware config).
-void parse_failsafe(const TomlDoc& d, const std::string& table, FailsafeConfig& f);
-
-/// Resolve a path written in a scenario: as given (absolute or relative to the working directory), else relative
-/// to the scenario's folder and each of its parents (so "firmware/config/x.toml" works from the repo root).
-[[nodiscard]] std::string resolve_path(const std::string& path, const std::string& relative_to_file);
 
 [[nodiscard]] Scenario parse_scenario(const TomlDoc& doc);
+/// [sensors] magnetometer keys of a scenario (called by parse_scenario).
+void parse_scenario_magnetometer(const TomlDoc& d, Scenario& s);
 [[nodiscard]] Scenario load_scenario(const std::string& path);
 
 /// The plant's vehicle: the controller's vehicle with the scenario's truth overrides applied.

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <toml++/toml.h>
@@ -272,6 +273,22 @@ void TomlDoc::check_known(std::string_view table_key, std::initializer_list<std:
       fail(full, "unknown key (known here: " + list + ")");
     }
   }
+}
+
+std::string resolve_path(const std::string& path, const std::string& relative_to_file) {
+  if (path.empty()) return path;
+  // error_code overloads: a name the OS refuses (ENAMETOOLONG, EACCES, ...) counts as not found here, so the
+  // caller's error names the key instead of a std::filesystem_error escaping the loader.
+  std::error_code ec;
+  const std::filesystem::path p(path);
+  if (p.is_absolute() || std::filesystem::exists(p, ec)) return path;
+  std::filesystem::path dir = std::filesystem::absolute(std::filesystem::path(relative_to_file), ec).parent_path();
+  for (int i = 0; i < 8 && !dir.empty(); ++i) {
+    if (std::filesystem::exists(dir / p, ec)) return (dir / p).lexically_normal().string();
+    if (dir == dir.parent_path()) break;
+    dir = dir.parent_path();
+  }
+  return path;  // the caller's open fails and names it
 }
 
 }  // namespace firmware::config

@@ -75,4 +75,9 @@ class TomlDoc {
   std::string file_;
 };
 
+/// Resolve a path written in a configuration file (a scenario, a controller): as given (absolute or relative
+/// to the working directory), else relative to the file's folder and each of its parents (so
+/// "firmware/config/x.toml" works from the repo root).
+[[nodiscard]] std::string resolve_path(const std::string& path, const std::string& relative_to_file);
+
 }  // namespace firmware::config

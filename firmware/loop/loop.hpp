@@ -11,6 +11,7 @@
 #include "control/estimation/estimator.hpp"
 #include "firmware/loop/controller_slot.hpp"
 #include "firmware/loop/events.hpp"
+#include "firmware/loop/failsafe_config.hpp"
 #include "firmware/loop/log_ring.hpp"
 #include "firmware/loop/setpoint_source.hpp"
 #include "firmware/loop/timing_stats.hpp"
@@ -27,28 +28,6 @@ enum class EstimatorMode : uint8_t { kTruth, kSensors };
 /// Tasks of one step, each timed separately (ArduPilot-style {task, budget}).
 enum class Task : uint8_t { kSensors = 0, kEstimate, kSetpoint, kControl, kAllocate, kOutput, kLog, kCount };
 [[nodiscard]] const char* to_string(Task t) noexcept;
-
-/// What a failsafe does (docs/failsafes.md). warn: event only; hold: keep the pose of the moment; surface: climb to
-/// z = 0 with the attitude level; disarm: thrusters neutral and disarmed.
-enum class FailsafeAction : uint8_t { kWarn, kHold, kSurface, kDisarm };
-[[nodiscard]] const char* to_string(FailsafeAction a) noexcept;
-
-struct FailsafeConfig {
-  FailsafeAction leak = FailsafeAction::kSurface;         ///< latched
-  FailsafeAction imu_lost = FailsafeAction::kDisarm;      ///< no attitude: nothing can be controlled
-  FailsafeAction depth_lost = FailsafeAction::kWarn;      ///< depth control is dropped (degrade), vehicle floats
-  FailsafeAction nav_lost = FailsafeAction::kDisarm;      ///< truth mode: the full-state source is gone
-  FailsafeAction depth_limit = FailsafeAction::kSurface;
-  FailsafeAction crash = FailsafeAction::kDisarm;
-  FailsafeAction link_lost = FailsafeAction::kHold;       ///< then surface after link_surface_s
-  double sensor_timeout_s = 0.5;   ///< stale, non-finite, stuck or out of range for longer → lost
-  uint32_t stuck_samples = 50;     ///< bit-identical consecutive samples that mean "stuck"
-  double max_depth_m = 100.0;
-  double crash_attitude_rad = 0.5236;  ///< 30°
-  double crash_time_s = 2.0;
-  double link_timeout_s = 3.0;
-  double link_surface_s = 10.0;    ///< after link loss: hold this long, then surface
-};
 
 struct LoopConfig {
   double rate_hz = 100.0;

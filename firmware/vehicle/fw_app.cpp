@@ -10,19 +10,14 @@
 #include <ostream>
 #include <sstream>
 
-#include "control/allocation/allocator.hpp"
-#include "control/trajectory/trajectory.hpp"
-#include "drivers/esc_pwm/esc_pwm.hpp"
 #include "firmware/app/controller_factory.hpp"
-#include "firmware/app/mag_recorder.hpp"
 #include "firmware/configio/hardware_config.hpp"
 #include "firmware/configio/mag_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
-#include "firmware/link/topside.hpp"
-#include "firmware/loop/loop.hpp"
 #include "firmware/loop/scheduler.hpp"
 #include "firmware/util/json.hpp"
-#include "firmware/vehicle/vehicle_devices.hpp"
+#include "firmware/vehicle/linux_board.hpp"
+#include "firmware/vehicle/run_vehicle.hpp"
 #include "platform/linux/linux_clock.hpp"
 #include "platform/linux/rt_setup.hpp"
 
@@ -151,17 +146,21 @@ std::string check_rt(const std::string& hardware_file, double rate_hz, double du
 }
 
 int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
+  return run_fw(opt, [](const config::HardwareConfig& hw) { return std::make_unique<LinuxBoard>(hw); }, out, err);
+}
+
+int run_fw(const FwOptions& opt, const BoardFactory& make_board, std::ostream& out, std::ostream& err) {
   config::HardwareConfig hw;
-  control::VehicleParams vehicle;
-  BuiltController ctl;
-  control::MagFusionParams mag_fusion;
+  VehicleSetup setup;
+  setup.program = "rov-fw";
   try {
-    if (opt.mavlink_port > 65535)
-      throw config::ConfigError("--mavlink-port = " + std::to_string(opt.mavlink_port) + ": must be in 0…65535");
-    if (opt.command_port > 65535)
-      throw config::ConfigError("--command-port = " + std::to_string(opt.command_port) + ": must be in 0…65535");
     if (!(opt.rate_hz >= 1.0 && opt.rate_hz <= 2000.0))
       throw config::ConfigError("--rate-hz = " + std::to_string(opt.rate_hz) + ": must be in 1…2000");
+    setup.links.command_port = opt.command_port;
+    setup.links.command_bind = opt.command_bind;
+    setup.links.mavlink_port = opt.mavlink_port;
+    setup.links.mavlink = opt.mavlink;
+    check_links(setup.links, true);
     if (opt.check_rt) {
       if (!(opt.check_rt_s > 0.0 && opt.check_rt_s <= 3600.0))
         throw config::ConfigError("--check-rt-seconds = " + std::to_string(opt.check_rt_s) +
@@ -174,22 +173,24 @@ int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
     if (opt.controller_file.empty())
       throw config::ConfigError("--controller = <missing>: required unless --check-rt");
     hw = config::load_hardware_config(opt.hardware_file);
-    vehicle = config::load_vehicle(opt.vehicle_file);
-    ctl = make_controller(opt.controller_file, vehicle, opt.vehicle_file);
-    mag_fusion = config::load_vehicle_magnetometer(opt.vehicle_file).fusion;  // calibration, declination, gains
+    setup.vehicle = config::load_vehicle(opt.vehicle_file);
+    setup.controller = make_controller(opt.controller_file, setup.vehicle, opt.vehicle_file);
+    // calibration, declination, gains
+    setup.loop.estimator_params.mag = config::load_vehicle_magnetometer(opt.vehicle_file).fusion;
   } catch (const config::ConfigError& e) {
     err << "rov-fw: " << e.what() << "\n";
     return 2;
   }
+  std::unique_ptr<Board> board = make_board(hw);
 
-  out << "rov-fw: hardware " << (hw.name.empty() ? hw.file : hw.name) << ", thrusters over "
-      << config::to_string(hw.backend) << ", controller " << ctl.type << ", " << opt.rate_hz << " Hz\n";
-  out << "real-time settings:\n" << platform::linux_os::apply_rt(hw.rt).to_string();
+  out << "rov-fw: board " << board->name() << ", hardware " << (hw.name.empty() ? hw.file : hw.name)
+      << ", thrusters over " << config::to_string(hw.backend) << ", controller " << setup.controller.type << ", "
+      << opt.rate_hz << " Hz\n";
+  const std::string rt = board->apply_rt();
+  out << "real-time settings:\n" << (rt.empty() ? "  none on this board\n" : rt);
 
-  platform::linux_os::LinuxClock clock;
-  VehicleDevices devices(hw, clock);
   std::string missing_required;
-  for (const DeviceReport& d : devices.open()) {
+  for (const DeviceReport& d : board->open()) {
     if (d.ok) {
       out << "device " << d.name << ": ok: " << d.detail << "\n";
     } else if (d.required) {
@@ -199,150 +200,61 @@ int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
       err << "rov-fw: warning: device " << d.name << ": missing (optional): " << d.detail << "\n";
     }
   }
-  if (devices.thrusters() == nullptr) {
+  if (board->devices().thrusters == nullptr) {
     err << "rov-fw: cannot run without thrusters\n";
     return 1;
   }
-  drivers::install_neutral_on_signal(devices.thrusters());
   if (!missing_required.empty() && opt.arm) {
     err << "rov-fw: arming refused: required device(s) missing: " << missing_required << "\n";
-    drivers::install_neutral_on_signal(nullptr);
     return 1;
   }
   if (!missing_required.empty())
     err << "rov-fw: running disarmed: required device(s) missing: " << missing_required << "\n";
 
-  const control::Allocator allocator(vehicle);
-  TimelineSetpoints setpoints;  // none: hold the pose at arming, unless a topside sends set-points
-  LoopConfig cfg;
-  cfg.rate_hz = opt.rate_hz;
-  cfg.estimator = EstimatorMode::kSensors;
-  cfg.fluid_density_kgm3 = vehicle.fluid_density_kgm3;
-  cfg.estimator_params.mag = mag_fusion;
-  LoopDevices dev = devices.loop_devices();
-  // --record-mag: raw samples for rov-design magcal, buffered (no allocation in the loop), written at the end.
-  std::unique_ptr<RecordingMagnetometer> mag_recorder;
-  if (!opt.record_mag.empty()) {
-    if (dev.mag == nullptr) {
-      err << "rov-fw: --record-mag = " << opt.record_mag << ": no magnetometer opened ([hardware.magnetometer])\n";
-      drivers::install_neutral_on_signal(nullptr);
-      return 2;
-    }
-    const double secs = opt.duration_s > 0 ? opt.duration_s : 600.0;  // until a signal: the first 10 min
-    mag_recorder = std::make_unique<RecordingMagnetometer>(*dev.mag, static_cast<std::size_t>(secs * opt.rate_hz) + 16);
-    dev.mag = mag_recorder.get();
-  }
-  // The topside: heartbeat (link-loss failsafe), arming and set-points over UDP.
-  link::OffsetClock link_clock(clock, 0);
-  std::unique_ptr<link::Topside> topside;
-  if (opt.command_port >= 0) {
-    link::TopsideConfig tc;
-    tc.channel.bind_address = opt.command_bind;
-    tc.channel.port = static_cast<uint16_t>(opt.command_port);
-    topside = std::make_unique<link::Topside>(tc, link_clock, &setpoints);
-    dev.heartbeat_ns = topside->heartbeat_ns();
-  }
-  // A ground station over MAVLink: pilot modes make the set-points, arming from the ground station.
-  link::PilotInbox pilot_in;
-  link::PilotOutbox pilot_out;
-  std::unique_ptr<link::Pilot> pilot;
-  std::unique_ptr<link::MavlinkLink> mavlink;
-  if (opt.mavlink_port >= 0) {
-    if (topside) {
-      err << "rov-fw: --mavlink-port with --command-port: choose one topside link\n";
-      drivers::install_neutral_on_signal(nullptr);
-      return 2;
-    }
-    link::PilotConfig pc;
-    pc.dvl_present = dev.dvl != nullptr;
-    pc.fluid_density_kgm3 = vehicle.fluid_density_kgm3;
-    pc.guided_limits = control::limits_from_allocation(control::Model(vehicle), allocator);
-    pilot = std::make_unique<link::Pilot>(pc, pilot_in, pilot_out, allocator, opt.rate_hz);
-    ctl.slot = pilot->wrap(std::move(ctl.slot));
-    dev.heartbeat_ns = pilot->heartbeat_ns();
-    link::MavlinkConfig mc = opt.mavlink;
-    mc.port = static_cast<uint16_t>(opt.mavlink_port);
-    mavlink = std::make_unique<link::MavlinkLink>(mc, link_clock, pilot_in, pilot_out);
-  }
-  const auto period_ns = static_cast<int64_t>(std::llround(1e9 / opt.rate_hz));
-  Scheduler sched(clock, clock, period_ns);
-  SetpointSource& source = topside ? topside->setpoints() : static_cast<SetpointSource&>(setpoints);
-  SetpointSource& loop_source = pilot ? pilot->setpoints() : source;
-  auto loop = std::make_unique<Loop>(cfg, dev, std::move(ctl.slot), allocator, loop_source, clock);
+  setup.loop.rate_hz = opt.rate_hz;
+  setup.loop.estimator = EstimatorMode::kSensors;
+  setup.loop.fluid_density_kgm3 = setup.vehicle.fluid_density_kgm3;
+  setup.loop.failsafe = hw.failsafe;
+  setup.arm_at_s = opt.arm && missing_required.empty() ? 0.0 : -1.0;
+  setup.steps = opt.duration_s > 0 ? static_cast<uint64_t>(std::llround(opt.duration_s * opt.rate_hz)) : UINT64_MAX;
+  setup.record_mag = opt.record_mag;
+  setup.record_mag_s = opt.duration_s > 0 ? opt.duration_s : 600.0;  // until a signal: the first 10 min
+  setup.print_events = true;
+  setup.stop = &g_stop;
 
+  VehicleHooks no_hooks;
+  VehicleRun run;
+  board->neutral_on_signal(true);
   install_stop_handlers();
-  const uint64_t steps =
-      opt.duration_s > 0 ? static_cast<uint64_t>(std::llround(opt.duration_s * opt.rate_hz)) : UINT64_MAX;
-  bool arm_pending = opt.arm && missing_required.empty();
-  Mode last_mode = loop->mode();
-  std::size_t events_printed = 0;
-  sched.start();
-  const int64_t t0 = clock.now_ns();
-  // Starts the topside link's thread (command channel or MAVLink, never both); if that fails (port taken, ...)
-  // the loop is shut down with the thrusters neutral, as on a normal exit.
-  const auto start_link = [&](auto& link, const char* what, const std::string& bind) {
-    link_clock.set_origin_ns(t0);
-    try {
-      link.start();
-    } catch (const std::exception& e) {
-      err << "rov-fw: " << e.what() << "\n";
-      loop->shutdown();
-      restore_stop_handlers();
-      drivers::install_neutral_on_signal(nullptr);
-      return false;
-    }
-    out << what << " on " << bind << ":" << link.port() << "\n";
-    return true;
-  };
-  if (topside && !start_link(*topside, "command channel", opt.command_bind)) return 1;
-  if (mavlink && !start_link(*mavlink, "mavlink", opt.mavlink.bind_address)) return 1;
-  for (uint64_t k = 0; k < steps && g_stop == 0; ++k) {
-    const int64_t t = sched.wait_next();
-    if (arm_pending && loop->estimator_ready()) {
-      loop->request_arm();
-      arm_pending = false;
-    }
-    if (topside) topside->before_step(*loop);
-    if (pilot) pilot->before_step(*loop, t - t0);
-    sched.begin_step();
-    loop->step(t - t0, sched.consecutive_misses());
-    sched.end_step();
-    if (topside) topside->after_step(*loop, static_cast<double>(t - t0) * 1e-9);
-    if (pilot) pilot->after_step(*loop, static_cast<double>(t - t0) * 1e-9);
-    LogRecord r;
-    while (loop->log().pop(r)) {
-    }
-    // Outside the step: report mode changes and events (allocation here is off the control path).
-    if (loop->mode() != last_mode) {
-      last_mode = loop->mode();
-      out << "mode " << to_string(last_mode) << " at t=" << static_cast<double>(t - t0) * 1e-9 << " s\n";
-    }
-    for (; events_printed < loop->events().size(); ++events_printed) {
-      const Event& e = loop->events()[events_printed];
-      out << "event t=" << e.t_s << " " << to_string(e.code) << " (" << e.detail << ", " << e.value << ")\n";
-    }
+  try {
+    run = run_vehicle(*board, std::move(setup), no_hooks, out);
+  } catch (const config::ConfigError& e) {
+    restore_stop_handlers();
+    board->neutral_on_signal(false);
+    err << "rov-fw: " << e.what() << "\n";
+    return 2;
+  } catch (const LinkStartError& e) {
+    restore_stop_handlers();
+    board->neutral_on_signal(false);
+    err << "rov-fw: " << e.what() << "\n";
+    return 1;
   }
-  loop->shutdown();
-  if (mag_recorder) {
-    try {
-      write_mag_csv(opt.record_mag, mag_recorder->records());
-      out << "magnetometer: " << mag_recorder->records().size() << " raw samples written to " << opt.record_mag << "\n";
-    } catch (const std::exception& e) {
-      err << "rov-fw: --record-mag: " << e.what() << "\n";
-    }
-  }
-  if (topside) topside->stop();
-  if (mavlink) mavlink->stop();
   restore_stop_handlers();
-  drivers::install_neutral_on_signal(nullptr);
+  board->neutral_on_signal(false);
+  if (!opt.record_mag.empty()) {
+    if (run.mag_error.empty())
+      out << "magnetometer: " << run.mag_samples_written << " raw samples written to " << opt.record_mag << "\n";
+    else
+      err << "rov-fw: --record-mag: " << run.mag_error << "\n";
+  }
   char buf[200];
   std::snprintf(
       buf, sizeof buf,
       "rov-fw: stopped%s after %llu steps: thrusters neutral; step us median %.2f p99 %.2f max %.2f; "
       "deadline misses %llu\n",
-      g_stop != 0 ? " by signal" : "", static_cast<unsigned long long>(sched.steps()),
-      sched.step_time().quantile_us(0.5), sched.step_time().quantile_us(0.99), sched.step_time().max_us(),
-      static_cast<unsigned long long>(sched.deadline_misses()));
+      run.stopped_by_signal ? " by signal" : "", static_cast<unsigned long long>(run.steps),
+      run.step_time.quantile_us(0.5), run.step_time.quantile_us(0.99), run.step_time.max_us(),
+      static_cast<unsigned long long>(run.deadline_misses));
   out << buf;
   return 0;
 }

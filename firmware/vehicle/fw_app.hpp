@@ -1,10 +1,15 @@
 #pragma once
-/// rov-fw: the on-vehicle executable. Opens the devices the [hardware] file names, reports each by name,
-/// applies the real-time settings, and runs the same Loop + Scheduler as rov-sim on the Linux monotonic clock
-/// in estimator mode "sensors". Thrusters are neutral on every exit path.
+/// rov-fw: the on-vehicle executable. Loads the hardware (with its [failsafe] table), vehicle and controller
+/// files, opens the board's devices and reports each by name, applies the real-time settings, and runs the
+/// vehicle program (run_vehicle, the same as rov-sim's) in estimator mode "sensors". Thrusters are neutral on
+/// every exit path.
+#include <functional>
 #include <iosfwd>
+#include <memory>
 #include <string>
 
+#include "firmware/board/board.hpp"
+#include "firmware/configio/hardware_config.hpp"
 #include "firmware/link/mavlink_link.hpp"
 
 namespace firmware::vehicle {
@@ -27,9 +32,16 @@ struct FwOptions {
   link::MavlinkConfig mavlink{};  ///< port is taken from mavlink_port
 };
 
-/// Exit status: 0 clean stop, 1 runtime failure (no thrusters; --arm with a required device missing),
-/// 2 bad input/config (ConfigError).
+/// Makes the board from the loaded `[hardware]` file: LinuxBoard on the vehicle; tests fly the same program on
+/// a SimBoard.
+using BoardFactory = std::function<std::unique_ptr<Board>(const config::HardwareConfig&)>;
+
+/// Exit status: 0 clean stop, 1 runtime failure (no thrusters; --arm with a required device missing; a link
+/// that cannot start), 2 bad input/config (ConfigError).
 [[nodiscard]] int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err);
+/// The same program on the board `make_board` builds.
+[[nodiscard]] int run_fw(const FwOptions& opt, const BoardFactory& make_board, std::ostream& out,
+                         std::ostream& err);
 
 /// --check-rt: apply_rt(), then the scheduler alone at rate_hz for duration_s; returns the report text or
 /// JSON.

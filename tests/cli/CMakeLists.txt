@@ -57,7 +57,7 @@ math(EXPR n_expected "${n_control} + ${n_loop}")
 list(TRANSFORM loop_control_srcs REPLACE "\\." "\\\\.")
 list(JOIN loop_control_srcs "|" control_regex)
 set(control_objs "$<FILTER:$<TARGET_OBJECTS:rov_control>,INCLUDE,rov_control\\.dir/(${control_regex})\\.o$>")
-set(loop_objs "$<FILTER:$<TARGET_OBJECTS:rov_firmware>,INCLUDE,rov_firmware\\.dir/loop/[^/]+\\.cpp\\.o$>")
+set(loop_objs "$<FILTER:$<TARGET_OBJECTS:rov_vehicle_core>,INCLUDE,rov_vehicle_core\\.dir/loop/[^/]+\\.cpp\\.o$>")
 add_test(NAME cli.no_alloc_symbols
          COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/check_no_alloc_symbols.sh" "${CMAKE_NM}" ${n_expected}
                  ${control_objs} ${loop_objs}
@@ -77,6 +77,34 @@ add_test(NAME cli.no_alloc_symbols.canary
                  "$<TARGET_OBJECTS:rov_alloc_canary>"
          COMMAND_EXPAND_LISTS)
 set_tests_properties(cli.no_alloc_symbols.canary PROPERTIES LABELS cli)
+
+# --- the flight program's symbols --------------------------------------------------------------------------
+# cli.flight_symbols: rov-fw holds no simulator, scenario, scoreboard, CARE/design or allocation-counter code and
+# defines no malloc/free/operator new; its canary (a program that links those) must fail the same check.
+add_test(NAME cli.flight_symbols
+         COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/check_flight_symbols.sh" "${CMAKE_NM}" "$<TARGET_FILE:rov-fw>")
+set_tests_properties(cli.flight_symbols PROPERTIES LABELS cli)
+add_executable(rov-flight-symbols-canary flight_symbols_canary.cpp)
+target_link_libraries(rov-flight-symbols-canary PRIVATE rov_root rov_design rov_host_sim rov_alloc_counter)
+# A static binary carries glibc's malloc: there the counter's own symbols are the evidence (ROV_NO_MALLOC_HOOK).
+if(ROV_STATIC)
+  set(expect_malloc 0)
+else()
+  set(expect_malloc 1)
+endif()
+add_test(NAME cli.flight_symbols.canary
+         COMMAND bash -c [[expect_malloc=$1
+                          shift
+                          out=$("$@")
+                          rc=$?
+                          printf '%s\nexit %d\n' "$out" $rc
+                          [ $rc -eq 1 ] && grep -q "FORBIDDEN.*control::solve_care" <<<"$out" &&
+                          grep -q "FORBIDDEN.*host_sim::World" <<<"$out" &&
+                          grep -q "FORBIDDEN.*firmware::alloc::" <<<"$out" &&
+                          { [ "$expect_malloc" = 0 ] || grep -q "FORBIDDEN defines malloc" <<<"$out"; }]]
+                 canary ${expect_malloc} "${CMAKE_CURRENT_SOURCE_DIR}/check_flight_symbols.sh" "${CMAKE_NM}"
+                 "$<TARGET_FILE:rov-flight-symbols-canary>")
+set_tests_properties(cli.flight_symbols.canary PROPERTIES LABELS cli)
 
 # --- instruction budget under callgrind --------------------------------------------------------------------
 # Host builds only: valgrind runs host binaries (not aarch64 ones under qemu), the budgets are for optimised

@@ -8,7 +8,7 @@
 
 #include "control/allocation/allocator.hpp"
 #include "firmware/configio/scenario_config.hpp"
-#include "firmware/util/alloc_counter.hpp"
+#include "tests/support/alloc_counter.hpp"
 
 namespace firmware {
 namespace {

@@ -8,7 +8,7 @@
 #include "control/allocation/allocator.hpp"
 #include "control/lqr/lqr.hpp"
 #include "firmware/configio/lqr_config.hpp"
-#include "firmware/util/alloc_counter.hpp"
+#include "tests/support/alloc_counter.hpp"
 #include "host_sim/plant.hpp"
 
 namespace {

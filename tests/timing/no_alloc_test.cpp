@@ -9,7 +9,7 @@
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/loop/loop.hpp"
 #include "firmware/loop/scheduler.hpp"
-#include "firmware/util/alloc_counter.hpp"
+#include "tests/support/alloc_counter.hpp"
 #include "host_sim/sim_devices.hpp"
 #include "platform/linux/linux_clock.hpp"
 

@@ -1,6 +1,8 @@
-#include "firmware/vehicle/vehicle_devices.hpp"
+#include "firmware/vehicle/linux_board.hpp"
 
 #include <cstdio>
+
+#include "platform/linux/rt_setup.hpp"
 
 namespace firmware::vehicle {
 
@@ -10,15 +12,14 @@ std::string status_text(hal::Status s) {
 }
 }  // namespace
 
-VehicleDevices::VehicleDevices(const config::HardwareConfig& hw, hal::Clock& clock)
-    : hw_(hw), clock_(clock) {}
+LinuxBoard::LinuxBoard(const config::HardwareConfig& hw) : hw_(hw) {}
 
-VehicleDevices::~VehicleDevices() {
+LinuxBoard::~LinuxBoard() {
   // Members go in reverse order: the ESC drivers (whose destructors send neutral) before their buses.
   if (thrusters_ != nullptr) thrusters_->neutral();
 }
 
-hal::Status VehicleDevices::open_i2c() {
+hal::Status LinuxBoard::open_i2c() {
   if (!i2c_status_) {
     platform::I2cDevConfig c;
     c.path = hw_.i2c_device;
@@ -30,14 +31,14 @@ hal::Status VehicleDevices::open_i2c() {
   return *i2c_status_;
 }
 
-std::vector<DeviceReport> VehicleDevices::open() {
+std::vector<DeviceReport> LinuxBoard::open() {
   std::vector<DeviceReport> r{open_thrusters(), open_imu(),  open_depth(),
                               open_leak(),      open_dvl(), open_magnetometer()};
   for (DeviceReport& d : r) d.required = hw_.is_required(d.name);
   return r;
 }
 
-DeviceReport VehicleDevices::open_thrusters() {
+DeviceReport LinuxBoard::open_thrusters() {
   DeviceReport r{"thrusters", false, false, ""};
   if (hw_.backend == config::ThrusterBackend::kDroneCan) {
     can_ = std::make_unique<platform::linux_os::SocketCan>();
@@ -90,7 +91,7 @@ DeviceReport VehicleDevices::open_thrusters() {
   return r;
 }
 
-DeviceReport VehicleDevices::open_imu() {
+DeviceReport LinuxBoard::open_imu() {
   DeviceReport r{"imu", false, false, ""};
   platform::SpiDevConfig c;
   c.path = hw_.spi_device;
@@ -114,7 +115,7 @@ DeviceReport VehicleDevices::open_imu() {
   return r;
 }
 
-DeviceReport VehicleDevices::open_magnetometer() {
+DeviceReport LinuxBoard::open_magnetometer() {
   DeviceReport r{"magnetometer", false, false, ""};
   if (!hw_.magnetometer) {
     r.detail = "not configured ([hardware.magnetometer] absent)";
@@ -152,7 +153,7 @@ DeviceReport VehicleDevices::open_magnetometer() {
   return r;
 }
 
-DeviceReport VehicleDevices::open_depth() {
+DeviceReport LinuxBoard::open_depth() {
   DeviceReport r{"depth", false, false, ""};
   const hal::Status bus = open_i2c();
   if (bus != hal::Status::kOk) {
@@ -173,7 +174,7 @@ DeviceReport VehicleDevices::open_depth() {
   return r;
 }
 
-DeviceReport VehicleDevices::open_leak() {
+DeviceReport LinuxBoard::open_leak() {
   DeviceReport r{"leak", false, false, ""};
   platform::GpioChardevConfig g;
   g.chip_path = hw_.gpio_chip;
@@ -192,7 +193,7 @@ DeviceReport VehicleDevices::open_leak() {
   return r;
 }
 
-DeviceReport VehicleDevices::open_dvl() {
+DeviceReport LinuxBoard::open_dvl() {
   DeviceReport r{"dvl", false, false, ""};
   if (!hw_.dvl_host) {
     r.detail = "not configured ([hardware.dvl] absent)";
@@ -220,7 +221,15 @@ DeviceReport VehicleDevices::open_dvl() {
   return r;
 }
 
-LoopDevices VehicleDevices::loop_devices() noexcept {
+std::string LinuxBoard::apply_rt() {
+  return platform::linux_os::apply_rt(hw_.rt).to_string();
+}
+
+void LinuxBoard::neutral_on_signal(bool on) noexcept {
+  drivers::install_neutral_on_signal(on ? thrusters_ : nullptr);
+}
+
+LoopDevices LinuxBoard::devices() noexcept {
   LoopDevices d;
   d.thrusters = thrusters_;
   d.imu = imu_.get();

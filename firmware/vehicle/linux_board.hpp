@@ -1,7 +1,8 @@
 #pragma once
-/// The vehicle's devices as the `[hardware]` section names them: Linux buses (i2c-dev, spidev, GPIO chardev,
-/// SocketCAN, TCP) and the real drivers on them. open() tries every device, never throws for a missing one,
-/// and reports each by name; the caller decides (required vs optional) whether the firmware may arm.
+/// The vehicle's board: the devices the `[hardware]` section names on Linux buses (i2c-dev, spidev, GPIO
+/// chardev, SocketCAN, TCP) with the real drivers on them, the Linux monotonic clock and the real-time settings
+/// of `[hardware.rt]`. open() tries every device, never throws for a missing one, and reports each by name; the
+/// caller decides (required vs optional) whether the firmware may arm.
 #include <memory>
 #include <optional>
 #include <string>
@@ -14,37 +15,33 @@
 #include "drivers/leak/leak_probe.hpp"
 #include "drivers/ms5837/ms5837.hpp"
 #include "drivers/pca9685/pca9685.hpp"
+#include "firmware/board/board.hpp"
 #include "firmware/configio/hardware_config.hpp"
-#include "firmware/loop/loop.hpp"
-#include "hal/clock.hpp"
 #include "platform/linux/gpio_chardev.hpp"
 #include "platform/linux/i2c_dev.hpp"
+#include "platform/linux/linux_clock.hpp"
 #include "platform/linux/socketcan.hpp"
 #include "platform/linux/spidev.hpp"
 #include "platform/linux/tcp_client.hpp"
 
 namespace firmware::vehicle {
 
-struct DeviceReport {
-  std::string name;  ///< one of config::kDeviceNames
-  bool ok = false;
-  bool required = false;
-  std::string detail;  ///< what was opened, or what failed (path, status)
-};
-
-class VehicleDevices {
+class LinuxBoard final : public Board {
  public:
-  VehicleDevices(const config::HardwareConfig& hw, hal::Clock& clock);
-  ~VehicleDevices();
-  VehicleDevices(const VehicleDevices&) = delete;
-  VehicleDevices& operator=(const VehicleDevices&) = delete;
+  explicit LinuxBoard(const config::HardwareConfig& hw);
+  ~LinuxBoard() override;
+  LinuxBoard(const LinuxBoard&) = delete;
+  LinuxBoard& operator=(const LinuxBoard&) = delete;
 
+  [[nodiscard]] const char* name() const noexcept override { return "linux"; }
+  [[nodiscard]] hal::Clock& clock() noexcept override { return clock_; }
+  [[nodiscard]] hal::Clock& stopwatch() noexcept override { return clock_; }
+  [[nodiscard]] bool wall_clock() const noexcept override { return true; }
   /// Opens every device (start-up only: may wait for the drivers' resets). One report per device name.
-  [[nodiscard]] std::vector<DeviceReport> open();
-
-  /// Devices that opened (null for those that did not). The loop needs `thrusters` non-null.
-  [[nodiscard]] LoopDevices loop_devices() noexcept;
-  [[nodiscard]] hal::ThrusterOutput* thrusters() noexcept { return thrusters_; }
+  [[nodiscard]] std::vector<DeviceReport> open() override;
+  [[nodiscard]] LoopDevices devices() noexcept override;
+  [[nodiscard]] std::string apply_rt() override;
+  void neutral_on_signal(bool on) noexcept override;
 
  private:
   DeviceReport open_thrusters();
@@ -56,7 +53,7 @@ class VehicleDevices {
   [[nodiscard]] hal::Status open_i2c();
 
   config::HardwareConfig hw_;
-  hal::Clock& clock_;
+  platform::linux_os::LinuxClock clock_;
   std::optional<hal::Status> i2c_status_;
   std::unique_ptr<platform::I2cDev> i2c_;
   std::unique_ptr<platform::SpiDev> spi_;

@@ -1,4 +1,4 @@
-#include "firmware/util/alloc_counter.hpp"
+#include "tests/support/alloc_counter.hpp"
 
 #include <atomic>
 #include <cstdlib>

@@ -1,0 +1,186 @@
+#include "firmware/vehicle/run_vehicle.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <ostream>
+#include <tuple>
+
+#include "control/allocation/allocator.hpp"
+#include "control/model/model.hpp"
+#include "control/trajectory/trajectory.hpp"
+#include "firmware/app/mag_recorder.hpp"
+#include "firmware/configio/toml_doc.hpp"
+#include "firmware/link/topside.hpp"
+#include "firmware/loop/scheduler.hpp"
+#include "firmware/loop/setpoint_source.hpp"
+
+namespace firmware {
+
+namespace {
+/// No set-points: the loop holds the pose it had at arming.
+class NoSetpoints final : public SetpointSource {
+ public:
+  bool setpoint_at(double, const control::VehicleState&, control::Setpoint&) noexcept override { return false; }
+};
+}  // namespace
+
+void check_links(const LinkOptions& lo, bool wall_clock) {
+  const bool command = lo.command_port >= 0, mav = lo.mavlink_port >= 0;
+  if (command && (mav || lo.scripted_pilot))
+    throw config::ConfigError("--mavlink-port with --command-port: choose one topside link");
+  for (const auto& [on, port, name] : {std::tuple{command, lo.command_port, "--command-port"},
+                                       std::tuple{mav, lo.mavlink_port, "--mavlink-port"}}) {
+    if (!on) continue;
+    if (port > 65535)
+      throw config::ConfigError(std::string(name) + " = " + std::to_string(port) + ": must be in 0…65535");
+    if (!wall_clock)
+      throw config::ConfigError(std::string(name) + " = " + std::to_string(port) +
+                                ": needs --realtime (a topside talks in wall-clock time)");
+  }
+}
+
+VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, std::ostream& out) {
+  LinkOptions& lo = setup.links;
+  check_links(lo, board.wall_clock());
+  const bool command = lo.command_port >= 0, mav = lo.mavlink_port >= 0, pilot_modes = mav || lo.scripted_pilot;
+
+  LoopDevices dev = board.devices();
+  std::unique_ptr<RecordingMagnetometer> mag_recorder;
+  if (!setup.record_mag.empty()) {
+    if (dev.mag == nullptr)
+      throw config::ConfigError(setup.record_mag_what + " = \"" + setup.record_mag + "\": no magnetometer on board " +
+                                board.name());
+    const double hz = std::max(setup.loop.rate_hz, setup.record_mag_rate_hz);
+    mag_recorder = std::make_unique<RecordingMagnetometer>(*dev.mag, static_cast<std::size_t>(setup.record_mag_s * hz) + 16);
+    dev.mag = mag_recorder.get();
+  }
+  if (const std::atomic<int64_t>* hb = hooks.heartbeat()) dev.heartbeat_ns = hb;
+
+  const control::Allocator allocator(setup.vehicle);
+  NoSetpoints none;
+  SetpointSource* base_source = hooks.setpoints();
+  if (base_source == nullptr) base_source = &none;
+
+  hal::Clock& clock = board.clock();
+  link::OffsetClock link_clock(clock, 0);
+  // The command channel: heartbeat (link-loss failsafe), arming and set-points over UDP.
+  std::unique_ptr<link::Topside> topside;
+  if (command) {
+    link::TopsideConfig tc;
+    tc.channel.bind_address = lo.command_bind;
+    tc.channel.port = static_cast<uint16_t>(lo.command_port);
+    topside = std::make_unique<link::Topside>(tc, link_clock, base_source);
+    dev.heartbeat_ns = topside->heartbeat_ns();
+  }
+  // A ground station: pilot modes make the set-points, arming from the ground station.
+  link::PilotInbox pilot_in;
+  link::PilotOutbox pilot_out;
+  std::unique_ptr<link::Pilot> pilot;
+  std::unique_ptr<link::MavlinkLink> mavlink;
+  if (pilot_modes) {
+    link::PilotConfig pc = lo.pilot;
+    pc.dvl_present = dev.dvl != nullptr;
+    pc.fluid_density_kgm3 = setup.vehicle.fluid_density_kgm3;
+    pc.guided_limits = control::limits_from_allocation(control::Model(setup.vehicle), allocator);
+    pilot = std::make_unique<link::Pilot>(pc, pilot_in, pilot_out, allocator, setup.loop.rate_hz);
+    setup.controller.slot = pilot->wrap(std::move(setup.controller.slot));
+    dev.heartbeat_ns = pilot->heartbeat_ns();
+    if (mav) {
+      link::MavlinkConfig mc = lo.mavlink;
+      mc.port = static_cast<uint16_t>(lo.mavlink_port);
+      mavlink = std::make_unique<link::MavlinkLink>(mc, link_clock, pilot_in, pilot_out);
+    }
+  }
+  SetpointSource& loop_source = pilot ? pilot->setpoints() : topside ? topside->setpoints() : *base_source;
+  const auto period_ns = static_cast<int64_t>(std::llround(1e9 / setup.loop.rate_hz));
+  Scheduler sched(clock, board.stopwatch(), period_ns);
+  auto loop = std::make_unique<Loop>(setup.loop, dev, std::move(setup.controller.slot), allocator, loop_source,
+                                     board.stopwatch());
+
+  // Arming by time (rov-fw --arm, a scenario's arm_at_s) only when no topside owns it.
+  bool arm_sent = setup.arm_at_s < 0 || topside || pilot;
+  Mode last_mode = loop->mode();
+  std::size_t events_printed = 0;
+  hooks.starting();
+  sched.start();
+  const int64_t t0 = clock.now_ns();
+  link_clock.set_origin_ns(t0);
+  // A link that cannot start (port taken, ...) ends the run as any exit does: loop shut down, thrusters neutral.
+  const auto start_link = [&](auto& link, const char* what, const std::string& bind) {
+    try {
+      link.start();
+    } catch (const std::exception& e) {
+      loop->shutdown();
+      throw LinkStartError(e.what());
+    }
+    if (setup.print_events) out << what << " on " << bind << ":" << link.port() << "\n" << std::flush;
+    hooks.link_started(what, link.port());
+  };
+  if (topside) start_link(*topside, "command channel", lo.command_bind);
+  if (mavlink) start_link(*mavlink, "mavlink", lo.mavlink.bind_address);
+
+  VehicleRun run;
+  for (uint64_t k = 0; k < setup.steps; ++k) {
+    if (setup.stop != nullptr && *setup.stop != 0) {
+      run.stopped_by_signal = true;
+      break;
+    }
+    const int64_t t = sched.wait_next();
+    const double t_s = static_cast<double>(t - t0) * 1e-9;
+    hooks.before_step(t_s, t - t0, *loop, pilot ? &pilot_in : nullptr);
+    if (!arm_sent && t_s >= setup.arm_at_s) {
+      loop->request_arm();  // the loop keeps the request until calibration is done
+      arm_sent = loop->mode() != Mode::kDisarmed || loop->estimator_ready();
+    }
+    if (topside) topside->before_step(*loop);
+    if (pilot) pilot->before_step(*loop, t - t0);
+    sched.begin_step();
+    hooks.step_begins();
+    loop->step(t - t0, sched.consecutive_misses());
+    hooks.step_ends();
+    sched.end_step();
+    if (topside) topside->after_step(*loop, t_s);
+    if (pilot) pilot->after_step(*loop, t_s);
+    hooks.after_step(t_s, *loop, pilot && !mavlink ? &pilot_out : nullptr);
+    LogRecord r;
+    while (loop->log().pop(r)) hooks.record(r);
+    if (setup.print_events) {  // outside the step: allocation here is off the control path
+      if (loop->mode() != last_mode) {
+        last_mode = loop->mode();
+        out << "mode " << to_string(last_mode) << " at t=" << t_s << " s\n";
+      }
+      for (; events_printed < loop->events().size(); ++events_printed) {
+        const Event& e = loop->events()[events_printed];
+        out << "event t=" << e.t_s << " " << to_string(e.code) << " (" << e.detail << ", " << e.value << ")\n";
+      }
+    }
+  }
+  loop->shutdown();
+  if (mag_recorder) {
+    try {
+      write_mag_csv(setup.record_mag, mag_recorder->records());
+      run.mag_samples_written = mag_recorder->records().size();
+    } catch (const std::exception& e) {
+      run.mag_error = e.what();
+    }
+  }
+  if (topside) topside->stop();
+  if (mavlink) mavlink->stop();
+  if (pilot) run.final_flight_mode = link::flight_mode_name(pilot->mode());
+  run.estimator = loop->estimator_state();
+  run.step_time = sched.step_time();
+  run.jitter = sched.jitter();
+  run.deadline_misses = sched.deadline_misses();
+  run.steps = sched.steps();
+  run.log_dropped = loop->log().dropped();
+  for (std::size_t i = 0; i < loop->events().size(); ++i) run.events.push_back(loop->events()[i]);
+  for (int i = 0; i < static_cast<int>(Task::kCount); ++i) {
+    run.task_times.emplace_back(to_string(static_cast<Task>(i)), loop->task_time(static_cast<Task>(i)));
+    run.task_overruns.push_back(loop->task_overruns(static_cast<Task>(i)));
+  }
+  return run;
+}
+
+}  // namespace firmware
