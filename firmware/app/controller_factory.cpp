@@ -1,5 +1,8 @@
 #include "firmware/app/controller_factory.hpp"
 
+#include <cmath>
+#include <filesystem>
+
 #include "control/lqr/lqr.hpp"
 #include "control/pid/pid_linear.hpp"
 #include "control/pid/pid_model_based.hpp"
@@ -30,7 +33,8 @@ class StatefulSlot final : public ControllerSlot {
 }  // namespace
 
 BuiltController make_controller(const std::string& controller_file, const control::VehicleParams& model,
-                                const std::string& vehicle_file) {
+                                const std::string& vehicle_file, bool allow_design_at_start,
+                                double loop_rate_hz) {
   const config::TomlDoc doc = config::TomlDoc::load(controller_file);
   // [controller] type names the law; an LQR file without it is lqr, or lqi when it has an [lqi] table.
   std::string type;
@@ -54,16 +58,38 @@ BuiltController make_controller(const std::string& controller_file, const contro
     return b;
   }
   if (type == "lqr" || type == "lqi") {
+    if (!(loop_rate_hz > 0.0) || !std::isfinite(loop_rate_hz))
+      throw config::ConfigError(controller_file + ": loop rate " + std::to_string(loop_rate_hz) +
+                                " Hz: must be finite and > 0");
     doc.check_known("", {"controller", "lqr", "lqi"});
     doc.check_known("controller", {"type", "name", "description", "gains_file"});
     const config::LqrConfig c = config::parse_lqr_config(doc);
     control::LqrGains gains;
     if (doc.has("controller.gains_file")) {
-      // Precomputed by `rov-design lqr --write`; refused when designed from another vehicle file.
-      const std::string gf = doc.string("controller.gains_file");
-      gains = config::load_lqr_gains(config::resolve_path(gf, controller_file), vehicle_file).gains;
+      // Precomputed by `rov-design lqr`; refused when stale (vehicle or controller file changed), designed
+      // for another W/B/added mass, or not stable on this vehicle at this loop rate.
+      b.gains_file = config::resolve_path(doc.string("controller.gains_file"), controller_file);
+      gains =
+          config::load_flight_gains(b.gains_file, controller_file, vehicle_file, model, loop_rate_hz).gains;
     } else {
+      if (!allow_design_at_start) {
+        const std::filesystem::path stem = std::filesystem::path(controller_file).stem();
+        const std::string out =
+            (std::filesystem::path(controller_file).parent_path() / (stem.string() + "_gains.toml")).string();
+        doc.fail("controller.gains_file",
+                 "required: the vehicle flies precomputed LQR/LQI gains only (no design at start); make them "
+                 "with `" +
+                     config::lqr_gains_command(vehicle_file, controller_file, out) +
+                     "` and name the file here: [controller] gains_file = \"" + stem.string() +
+                     "_gains.toml\"");
+      }
       gains = control::pack_gains(config::design_lqr(model, c, doc), c.integral_limit);
+      b.designed_at_start = true;
+      // The CARE makes the continuous loop stable; the loop sampled at loop_rate_hz is checked here.
+      for (const config::LqrGainStability& s : config::lqr_gains_stability(gains, model, loop_rate_hz)) {
+        const std::string why = config::lqr_instability(s, loop_rate_hz);
+        if (!why.empty()) doc.fail("lqr.design_points_rad", why);
+      }
     }
     if (type == "lqi") {
       if (!gains.has_lqi) doc.fail("controller.type", "type lqi needs an [lqi] table (integral weights)");

@@ -1,7 +1,10 @@
 #pragma once
-/// Builds the controller a controller file names ([controller] type = pid_linear | pid_model_based | lqr | lqi).
-/// Start-up only: LQR/LQI gains are designed here (CARE solved before the loop) unless the file names a gains
-/// file; nothing of the design runs in the loop.
+/// Builds the controller a controller file names ([controller] type = pid_linear | pid_model_based | lqr |
+/// lqi). Start-up only. LQR/LQI gains come from the gains file the controller file names ([controller]
+/// gains_file, written by `rov-design lqr`), checked against the vehicle and controller files, the design's
+/// W/B/added mass and closed-loop stability (config::load_flight_gains); without one they are designed here
+/// (CARE solved before the loop) when the caller allows it. Nothing of the design or the checks runs in the
+/// loop.
 #include <memory>
 #include <string>
 
@@ -14,10 +17,29 @@ struct BuiltController {
   std::unique_ptr<ControllerSlot> slot;
   std::string type;  ///< pid_linear | pid_model_based | lqr | lqi
   std::string file;
+  /// LQR/LQI: true when the gains were designed here (no gains file), false when loaded from gains_file.
+  /// PID: false (nothing is designed).
+  bool designed_at_start = false;
+  std::string gains_file;  ///< the gains file loaded (resolved path); empty when none was
 };
 
-/// `model`: the controller's own vehicle (the plant may differ). Throws config::ConfigError naming file and key.
-[[nodiscard]] BuiltController make_controller(const std::string& controller_file, const control::VehicleParams& model,
-                                              const std::string& vehicle_file);
+/// `allow_design_at_start` values: the simulator may design LQR/LQI gains at start; the vehicle flies only
+/// gains files made (and checked) offline.
+inline constexpr bool kDesignAtStartAllowed = true;
+inline constexpr bool kGainsFileRequired = false;
+
+/// Loop rate the gains' sampled closed loop is checked at when the caller does not give its own.
+inline constexpr double kDefaultLoopRateHz = 100.0;
+
+/// `model`: the controller's own vehicle, loaded from `vehicle_file` (the plant may differ).
+/// `allow_design_at_start` false (kGainsFileRequired): an LQR/LQI controller file without [controller]
+/// gains_file is refused, naming the file and the rov-design command that makes one.
+/// `loop_rate_hz`: the rate the controller runs at; LQR/LQI gains whose loop sampled at it is unstable are
+/// refused. Throws config::ConfigError naming file and key.
+[[nodiscard]] BuiltController make_controller(const std::string& controller_file,
+                                              const control::VehicleParams& model,
+                                              const std::string& vehicle_file,
+                                              bool allow_design_at_start = kDesignAtStartAllowed,
+                                              double loop_rate_hz = kDefaultLoopRateHz);
 
 }  // namespace firmware

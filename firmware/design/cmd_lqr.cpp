@@ -66,10 +66,18 @@ void run_lqr(const LqrArgs& a) {
   f.vehicle_file = a.vehicle;
   f.vehicle_hash = config::file_hash(a.vehicle);
   f.controller_file = a.controller;
+  f.controller_hash = config::file_hash(a.controller);
   f.weight_n = p.weight_n;
   f.buoyancy_n = p.buoyancy_n;
   f.added_mass = !a.no_added_mass;
   if (!a.out.empty()) config::write_text_file(a.out, config::lqr_gains_toml(f));
+  const control::VehicleParams as_filed = config::load_vehicle(a.vehicle);
+  if (!a.out.empty() &&
+      (p.weight_n != as_filed.weight_n || p.buoyancy_n != as_filed.buoyancy_n || a.no_added_mass))
+    std::cerr << "rov-design lqr: note: " << a.out
+              << " is designed with --weight-n/--buoyancy-n/--no-added-mass;"
+              << " the firmware refuses it with " << a.vehicle
+              << " (the design's W, B, added mass must be the vehicle file's)\n";
   if (!a.header.empty()) config::write_text_file(a.header, config::lqr_gains_header(f, "lqr_gains"));
 
   const control::LqrPointDesign& d0 = designs.front();

@@ -45,7 +45,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   expect_config_error_only([&] { (void)cfg::parse_vehicle(*doc); });
   expect_config_error_only([&] { (void)cfg::parse_pid_config(*doc); });
   expect_config_error_only([&] { (void)cfg::parse_lqr_config(*doc); });
-  expect_config_error_only([&] { (void)cfg::parse_lqr_gains(*doc, ""); });
+  expect_config_error_only([&] { (void)cfg::parse_lqr_gains(*doc, "", ""); });
   expect_config_error_only([&] { (void)cfg::parse_hardware_config(*doc); });
   return 0;
 }

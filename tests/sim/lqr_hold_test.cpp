@@ -2,6 +2,8 @@
 // error and single thruster failures.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -149,6 +151,38 @@ TEST(LqrSim, StepAllocateAndMaskSwitchAllocateNothing) {
   }
   EXPECT_EQ(firmware::alloc::count(), 0u);
   EXPECT_TRUE(std::isfinite(sum));
+}
+
+// The sampled closed-loop check of loaded gains (firmware::config::lqr_gains_stability, 100 Hz zero-order
+// hold) against the nonlinear plant at the same rate: the default LQI scaled by 3 passes it (spectral radius
+// 0.9955) and holds, scaled by 5 fails it (1.13) and the loop does not settle (it grows into thruster
+// saturation).
+TEST(LqrSim, TheSampledStabilityCheckAgreesWithThePlant) {
+  const VehicleParams p = bluerov2_heavy_defaults();
+  Setpoint sp;
+  sp.eta_d << 0.0, 0.0, 1.0, 0.0, 0.0, 0.0;
+  const Vec6 eta0 = (Vec6() << 0.02, -0.02, 1.02, 0.01, -0.01, 0.01).finished();
+  for (double factor : {3.0, 5.0}) {
+    LqrGains g = default_gains();
+    for (int i = 0; i < g.count; ++i) {
+      g.points[static_cast<std::size_t>(i)].k *= factor;
+      g.points[static_cast<std::size_t>(i)].k_lqi *= factor;
+    }
+    double radius = 0.0;
+    for (const auto& s : firmware::config::lqr_gains_stability(g, p, 100.0))
+      radius = std::max(radius, s.s.spectral_radius());
+    Lqi lqi(g, p);
+    const SimRun r = simulate(lqi, p, eta0, sp, 20.0);
+    const double err = r.finite ? r.final_error.cwiseAbs().maxCoeff() : INFINITY;
+    std::printf("K x %g: sampled spectral radius %.4f, final pose error %.3g, max |u| %.3f\n", factor, radius,
+                err, r.max_u);
+    if (radius < 1.0) {
+      EXPECT_LT(err, 1e-3) << "K x " << factor;
+    } else {
+      EXPECT_GT(err, 1e-2) << "K x " << factor;
+      EXPECT_GT(r.max_u, 0.99) << "K x " << factor;  // grown into saturation
+    }
+  }
 }
 
 }  // namespace

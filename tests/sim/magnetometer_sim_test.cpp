@@ -121,6 +121,17 @@ TEST(MagnetometerSim, DisturbedFieldIsRejectedWithoutAHeadingJump) {
   }
   config::Scenario open_sc = sc;
   open_sc.vehicle_file = vehicle;
+  // The shipped gains file belongs to the shipped vehicle file; for this copy the controller designs at
+  // start.
+  const std::string controller =
+      (std::filesystem::temp_directory_path() / "mag_sim_wide_open_lqi.toml").string();
+  {
+    std::ifstream in(sc.controller_files.at(0));
+    std::ofstream out(controller);
+    for (std::string line; std::getline(in, line);)
+      if (!line.starts_with("gains_file")) out << line << "\n";
+  }
+  open_sc.controller_files = {controller};
   const SimRun open = run(open_sc);
   std::printf("without rejection: heading error during the disturbance %.2f deg\n",
               max_heading_error(open, 60.0, 90.0) / kDeg);
