@@ -9,6 +9,7 @@ add_library(rov_control STATIC
   estimation/estimator.cpp
   lqr/linearize.cpp
   lqr/lqr.cpp
+  lqr/lqr_stability.cpp
   model/kinematics.cpp
   model/model.cpp
   pid/pid_core.cpp

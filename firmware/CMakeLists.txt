@@ -4,12 +4,14 @@
 #   rov_vehicle      — the vehicle's board (LinuxBoard) and rov-fw's start-up (run_fw).
 #   rov_sim_app      — the host program: SimBoard, scenarios, runner, scoreboard. The only firmware target that
 #                      links rov_host_sim.
+#   rov_design_config — LQR design from a controller file at start (the CARE): rov-sim and the tools only.
 #   rov_tools_app    — rov-design's commands and rov-can, with the design library.
 add_library(rov_vehicle_core STATIC
   app/controller_factory.cpp
   app/mag_recorder.cpp
   configio/failsafe_config.cpp
   configio/hardware_config.cpp
+  configio/ipv4.cpp
   configio/lqr_config.cpp
   configio/mag_config.cpp
   configio/pid_config.cpp
@@ -29,10 +31,12 @@ add_library(rov_vehicle_core STATIC
   loop/scheduler.cpp
   loop/trajectory_setpoints.cpp
   vehicle/run_vehicle.cpp)
-# rov_design: lqr_config.cpp still designs LQR at start for controllers without a gains file.
-target_link_libraries(rov_vehicle_core PUBLIC rov_root rov_control rov_design rov_hal rov_drivers rov_platform
-                      Threads::Threads)
+target_link_libraries(rov_vehicle_core PUBLIC rov_root rov_control rov_hal rov_drivers rov_platform Threads::Threads)
 rov_use_pch(rov_vehicle_core)
+
+# LQR design from a controller file at start (the CARE): the simulator's and the tools' LqrDesigner.
+add_library(rov_design_config STATIC configio/lqr_design_config.cpp)
+target_link_libraries(rov_design_config PUBLIC rov_vehicle_core rov_design)
 
 add_library(rov_vehicle STATIC vehicle/fw_app.cpp vehicle/linux_board.cpp)
 target_link_libraries(rov_vehicle PUBLIC rov_vehicle_core rov_drivers rov_platform)
@@ -45,7 +49,7 @@ add_library(rov_sim_app STATIC
   app/sim_can_segment.cpp
   app/sim_runner.cpp
   configio/scenario_config.cpp)
-target_link_libraries(rov_sim_app PUBLIC rov_vehicle_core rov_design rov_host_sim rov_alloc_counter)
+target_link_libraries(rov_sim_app PUBLIC rov_vehicle_core rov_design_config rov_host_sim rov_alloc_counter)
 rov_use_pch(rov_sim_app)
 
 add_library(rov_tools_app STATIC
@@ -56,7 +60,7 @@ add_library(rov_tools_app STATIC
   design/cmd_magcal.cpp
   design/cmd_model.cpp
   design/cmd_zn.cpp)
-target_link_libraries(rov_tools_app PUBLIC rov_vehicle_core rov_design rov_sim_app)
+target_link_libraries(rov_tools_app PUBLIC rov_vehicle_core rov_design_config rov_sim_app)
 
 rov_executable(rov-fw SOURCES apps/rov_fw_main.cpp LINK rov_vehicle)
 rov_executable(rov-sim SOURCES apps/rov_sim_main.cpp LINK rov_sim_app)

@@ -32,7 +32,7 @@ class StatefulSlot final : public ControllerSlot {
 }  // namespace
 
 BuiltController make_controller(const std::string& controller_file, const control::VehicleParams& model,
-                                const std::string& vehicle_file, bool allow_design_at_start,
+                                const std::string& vehicle_file, LqrDesigner designer,
                                 double loop_rate_hz) {
   const config::TomlDoc doc = config::TomlDoc::load(controller_file);
   // [controller] type names the law; an LQR file without it is lqr, or lqi when it has an [lqi] table.
@@ -71,7 +71,7 @@ BuiltController make_controller(const std::string& controller_file, const contro
       gains =
           config::load_flight_gains(b.gains_file, controller_file, vehicle_file, model, loop_rate_hz).gains;
     } else {
-      if (!allow_design_at_start) {
+      if (designer == nullptr) {
         const std::filesystem::path stem = std::filesystem::path(controller_file).stem();
         const std::string out =
             (std::filesystem::path(controller_file).parent_path() / (stem.string() + "_gains.toml")).string();
@@ -82,7 +82,7 @@ BuiltController make_controller(const std::string& controller_file, const contro
                      "` and name the file here: [controller] gains_file = \"" + stem.string() +
                      "_gains.toml\"");
       }
-      gains = control::pack_gains(config::design_lqr(model, c, doc), c.integral_limit);
+      gains = designer(model, c, doc);
       b.designed_at_start = true;
       // The CARE makes the continuous loop stable; the loop sampled at loop_rate_hz is checked here.
       for (const config::LqrGainStability& s : config::lqr_gains_stability(gains, model, loop_rate_hz)) {

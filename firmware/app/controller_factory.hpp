@@ -8,7 +8,9 @@
 #include <memory>
 #include <string>
 
+#include "control/lqr/lqr_gains.hpp"
 #include "control/vehicle_params.hpp"
+#include "firmware/configio/lqr_config.hpp"
 #include "firmware/loop/controller_slot.hpp"
 
 namespace firmware {
@@ -23,23 +25,25 @@ struct BuiltController {
   std::string gains_file;  ///< the gains file loaded (resolved path); empty when none was
 };
 
-/// `allow_design_at_start` values: the simulator may design LQR/LQI gains at start; the vehicle flies only
-/// gains files made (and checked) offline.
-inline constexpr bool kDesignAtStartAllowed = true;
-inline constexpr bool kGainsFileRequired = false;
+/// Designs LQR/LQI gains at start from the controller file's weights: the simulator and the tools pass
+/// kDesignAtStartAllowed (config::design_lqr_gains, lqr_design_config.hpp: the CARE, design library); the
+/// vehicle passes kGainsFileRequired and flies only gains files made (and checked) offline.
+using LqrDesigner = control::LqrGains (*)(const control::VehicleParams& model, const config::LqrConfig& cfg,
+                                          const config::TomlDoc& doc);
+inline constexpr LqrDesigner kGainsFileRequired = nullptr;
 
 /// Loop rate the gains' sampled closed loop is checked at when the caller does not give its own.
 inline constexpr double kDefaultLoopRateHz = 100.0;
 
 /// `model`: the controller's own vehicle, loaded from `vehicle_file` (the plant may differ).
-/// `allow_design_at_start` false (kGainsFileRequired): an LQR/LQI controller file without [controller]
-/// gains_file is refused, naming the file and the rov-design command that makes one.
+/// `designer` null (kGainsFileRequired): an LQR/LQI controller file without [controller] gains_file is
+/// refused, naming the file and the rov-design command that makes one.
 /// `loop_rate_hz`: the rate the controller runs at; LQR/LQI gains whose loop sampled at it is unstable are
 /// refused. Throws config::ConfigError naming file and key.
 [[nodiscard]] BuiltController make_controller(const std::string& controller_file,
                                               const control::VehicleParams& model,
                                               const std::string& vehicle_file,
-                                              bool allow_design_at_start = kDesignAtStartAllowed,
+                                              LqrDesigner designer,
                                               double loop_rate_hz = kDefaultLoopRateHz);
 
 }  // namespace firmware

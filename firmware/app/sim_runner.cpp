@@ -13,6 +13,7 @@
 #include "control/allocation/allocator.hpp"
 #include "control/trajectory/trajectory.hpp"
 #include "firmware/app/controller_factory.hpp"
+#include "firmware/configio/lqr_design_config.hpp"
 #include "firmware/app/mag_recorder.hpp"
 #include "firmware/app/metrics.hpp"
 #include "firmware/configio/mag_config.hpp"
@@ -128,7 +129,8 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   VehicleSetup setup;
   setup.program = "rov-sim";
   setup.vehicle = vehicle;
-  setup.controller = make_controller(controller_file, vehicle, sc.vehicle_file);
+  setup.controller = make_controller(controller_file, vehicle, sc.vehicle_file, kDesignAtStartAllowed, sc.rate_hz);
+  const bool designed_at_start = setup.controller.designed_at_start;
   const std::string controller_type = setup.controller.type;
   setup.loop.rate_hz = sc.rate_hz;
   setup.loop.estimator = sc.estimator == "sensors" ? EstimatorMode::kSensors : EstimatorMode::kTruth;
@@ -174,6 +176,7 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   run.scenario = sc.name;
   run.controller_type = controller_type;
   run.controller_file = controller_file;
+  run.gains_designed_at_start = designed_at_start;
   run.vehicle_file = sc.vehicle_file;
   run.estimator = sc.estimator;
   run.rate_hz = sc.rate_hz;
@@ -264,6 +267,7 @@ std::string summary_json(const SimRun& run) {
       .str("scenario", run.scenario)
       .str("controller", run.controller_type)
       .str("controller_file", run.controller_file)
+      .boolean("gains_designed_at_start", run.gains_designed_at_start)
       .str("vehicle_file", run.vehicle_file)
       .str("estimator", run.estimator)
       .num("duration_s", run.duration_s)
@@ -287,7 +291,8 @@ std::string summary_table(const SimRun& run) {
   char buf[256];
   o << "scenario " << run.scenario << "  controller " << run.controller_type << "  estimator " << run.estimator
     << "  " << run.duration_s << " s at " << run.rate_hz << " Hz (plant " << run.plant_rate_hz << " Hz)"
-    << (run.realtime ? "  real time" : "") << "\n";
+    << (run.realtime ? "  real time" : "")
+    << (run.gains_designed_at_start ? "  (gains designed at start: no gains file)" : "") << "\n";
   std::snprintf(buf, sizeof buf, "%-6s %10s %10s %12s %11s %11s %10s\n", "dof", "target", "final", "ss_error",
                 "overshoot%", "settle_s", "iae");
   o << buf;

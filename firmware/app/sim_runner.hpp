@@ -41,6 +41,8 @@ struct SimOptions {
 
 struct SimRun {
   std::string scenario, controller_type, controller_file, vehicle_file, estimator;
+  /// LQR/LQI designed at start (no gains file): an experiment; the vehicle flies only gains files.
+  bool gains_designed_at_start = false;
   double rate_hz = 100.0, plant_rate_hz = 1000.0, duration_s = 0.0;
   std::vector<LogRecord> records;  ///< eta_true filled from the plant
   std::vector<control::Vec6> nu_true;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "firmware/link/mavlink_cli.hpp"
 #include "firmware/vehicle/fw_app.hpp"
 
 int main(int argc, char** argv) {
@@ -33,41 +34,23 @@ int main(int argc, char** argv) {
                  "serve the topside UDP command channel on this port (heartbeat/arm/disarm/setpoint/mode, "
                  "docs/command-channel.md; default off)");
   app.add_option("--command-bind", opt.command_bind, "command channel bind address (default 127.0.0.1)");
-  app.add_option("--mavlink-port", opt.mavlink_port,
-                 "MAVLink v2 ground-station link on this UDP port (pilot modes, arming, telemetry; docs/pilot.md; "
-                 "default off)");
-  app.add_option("--mavlink-bind", opt.mavlink.bind_address, "MAVLink bind address (default 127.0.0.1)");
-  std::string gcs;
-  app.add_option("--mavlink-gcs", gcs, "send telemetry to this ground station (IPv4:PORT) before it speaks");
-  std::vector<std::string> rates;
-  app.add_option("--mavlink-rate", rates, "telemetry rate NAME=HZ, repeatable (docs/pilot.md)");
+  firmware::link::MavlinkCli mavlink;
+  firmware::link::add_mavlink_options(
+      app, mavlink,
+      "MAVLink v2 ground-station link on this UDP port (pilot modes, arming, telemetry; docs/pilot.md; default off)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
   }
-  for (const auto& r : rates) {
-    std::string why;
-    if (!firmware::link::parse_rate(r, opt.mavlink.rates, why)) {
-      std::cerr << "rov-fw: --mavlink-rate " << why << "\n";
-      return 2;
-    }
+  std::string why;
+  if (!firmware::link::finish_mavlink_options(mavlink, why)) {
+    std::cerr << "rov-fw: " << why << "\n";
+    return 2;
   }
-  if (!gcs.empty()) {
-    const auto colon = gcs.rfind(':');
-    int port = -1;
-    try {
-      if (colon != std::string::npos) port = std::stoi(gcs.substr(colon + 1));
-    } catch (const std::exception&) {
-    }
-    if (colon == std::string::npos || port < 1 || port > 65535) {
-      std::cerr << "rov-fw: --mavlink-gcs " << gcs << ": expected IPv4:PORT\n";
-      return 2;
-    }
-    opt.mavlink.gcs_address = gcs.substr(0, colon);
-    opt.mavlink.gcs_port = static_cast<uint16_t>(port);
-  }
+  opt.mavlink_port = mavlink.port;
+  opt.mavlink = mavlink.config;
   try {
     return firmware::vehicle::run_fw(opt, std::cout, std::cerr);
   } catch (const std::exception& e) {

@@ -9,6 +9,7 @@
 #include "firmware/app/sim_runner.hpp"
 #include "firmware/configio/scenario_config.hpp"
 #include "firmware/configio/toml_doc.hpp"
+#include "firmware/link/mavlink_cli.hpp"
 
 #ifndef ROV_SOURCE_DIR
 #define ROV_SOURCE_DIR "."
@@ -30,10 +31,7 @@ int main(int argc, char** argv) {
   double duration = -1.0;
   std::string devices = "ideal";
   int command_port = -1;
-  int mavlink_port = -1;
-  std::vector<std::string> mavlink_rates;
-  firmware::link::MavlinkConfig mavlink;
-  std::string mavlink_gcs;
+  firmware::link::MavlinkCli mavlink;
   std::string command_bind = "127.0.0.1";
   app.add_option("--scenario", scenario_file, "scenario TOML (host_sim/scenarios/*.toml)")->required();
   app.add_option("--vehicle", vehicle, "vehicle TOML (overrides the scenario's)");
@@ -55,17 +53,9 @@ int main(int argc, char** argv) {
                  "heartbeat, arm/disarm, set-points and modes come from it (docs/command-channel.md)")
       ->check(CLI::Range(0, 65535));
   app.add_option("--command-bind", command_bind, "command channel bind address (default 127.0.0.1)");
-  app.add_option("--mavlink-port", mavlink_port,
-                 "MAVLink v2 ground-station link on this UDP port (0 = ephemeral; needs --realtime): pilot modes, "
-                 "arming and telemetry (docs/pilot.md)")
-      ->check(CLI::Range(0, 65535));
-  app.add_option("--mavlink-bind", mavlink.bind_address, "MAVLink bind address (default 127.0.0.1)");
-  app.add_option("--mavlink-gcs", mavlink_gcs,
-                 "send telemetry to this ground station (IPv4:PORT, e.g. 127.0.0.1:14550 for QGroundControl) "
-                 "before it speaks");
-  app.add_option("--mavlink-rate", mavlink_rates,
-                 "telemetry rate NAME=HZ (heartbeat, sys_status, attitude, local_position, scaled_pressure, "
-                 "servo_output; 0 = off), repeatable");
+  firmware::link::add_mavlink_options(app, mavlink,
+                                      "MAVLink v2 ground-station link on this UDP port (0 = ephemeral; needs "
+                                      "--realtime): pilot modes, arming and telemetry (docs/pilot.md)");
   std::string record_mag;
   app.add_option("--record-mag", record_mag,
                  "write the raw magnetometer samples to this CSV (input of rov-design magcal; the scenario needs "
@@ -104,27 +94,12 @@ int main(int argc, char** argv) {
     opt.can_ifaces = {can_iface, can_esc_iface};
     opt.command_port = command_port;
     opt.command_bind = command_bind;
-    for (const auto& r : mavlink_rates) {
-      std::string why;
-      if (!firmware::link::parse_rate(r, mavlink.rates, why))
-        throw firmware::config::ConfigError("--mavlink-rate " + why);
-    }
-    if (!mavlink_gcs.empty()) {
-      const auto colon = mavlink_gcs.rfind(':');
-      int gport = -1;
-      try {
-        if (colon != std::string::npos) gport = std::stoi(mavlink_gcs.substr(colon + 1));
-      } catch (const std::exception&) {
-      }
-      if (colon == std::string::npos || gport < 1 || gport > 65535)
-        throw firmware::config::ConfigError("--mavlink-gcs " + mavlink_gcs + ": expected IPv4:PORT");
-      mavlink.gcs_address = mavlink_gcs.substr(0, colon);
-      mavlink.gcs_port = static_cast<uint16_t>(gport);
-    }
-    opt.mavlink_port = mavlink_port;
-    opt.mavlink = mavlink;
+    std::string why;
+    if (!firmware::link::finish_mavlink_options(mavlink, why)) throw firmware::config::ConfigError(why);
+    opt.mavlink_port = mavlink.port;
+    opt.mavlink = mavlink.config;
     opt.on_mavlink_port = [&](uint16_t port) {
-      std::cerr << "rov-sim: mavlink on " << mavlink.bind_address << ":" << port << std::endl;
+      std::cerr << "rov-sim: mavlink on " << mavlink.config.bind_address << ":" << port << std::endl;
     };
     opt.on_command_port = [&](uint16_t port) {
       // One line on stderr (stdout may be --json), flushed: scripts wait for it before talking to the channel.

@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "firmware/configio/failsafe_config.hpp"
+#include "firmware/configio/ipv4.hpp"
 
 namespace firmware::config {
 
@@ -108,25 +109,12 @@ void parse_required(const TomlDoc& doc, HardwareConfig& c) {
 void parse_dvl(const TomlDoc& doc, HardwareConfig& c) {
   if (!doc.has("hardware.dvl")) return;
   doc.check_known("hardware.dvl", {"address"});
-  const std::string addr = doc.string("hardware.dvl.address");
-  const auto colon = addr.rfind(':');
-  const std::string host = colon == std::string::npos ? addr : addr.substr(0, colon);
-  in_addr probe{};
-  // Numeric IPv4 only: the TCP client never resolves names (resolution can block).
-  if (host.empty() || inet_pton(AF_INET, host.c_str(), &probe) != 1)
-    doc.fail("hardware.dvl.address",
-             "must be a numeric IPv4 address with an optional :port (e.g. "
-             "\"192.168.2.95:16171\")");
-  long port = 16171;
-  if (colon != std::string::npos) {
-    const std::string p = addr.substr(colon + 1);
-    const bool digits = !p.empty() && p.size() <= 5 &&
-                        std::all_of(p.begin(), p.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
-    port = digits ? std::stol(p) : -1;
-    if (port < 1 || port > 65535) doc.fail("hardware.dvl.address", "port must be 1…65535");
-  }
+  std::string host, why;
+  uint16_t port = 0;
+  if (!parse_ipv4_port(doc.string("hardware.dvl.address"), 16171, host, port, why))
+    doc.fail("hardware.dvl.address", why);
   c.dvl_host = host;
-  c.dvl_port = static_cast<uint16_t>(port);
+  c.dvl_port = port;
 }
 
 }  // namespace

@@ -108,38 +108,6 @@ LqrConfig load_lqr_config(const std::string& path) {
   return parse_lqr_config(TomlDoc::load(path));
 }
 
-std::vector<control::LqrPointDesign> design_lqr(const control::VehicleParams& p, const LqrConfig& cfg,
-                                                const TomlDoc& doc) {
-  const control::Model model(p);
-  const control::Allocator alloc(p);
-  std::vector<control::LqrPointDesign> out;
-  for (std::size_t i = 0; i < cfg.design_points_rad.size(); ++i) {
-    const auto [roll, pitch] = cfg.design_points_rad[i];
-    const std::string where =
-        " (design point " + std::to_string(i) + ": roll " + fmt(roll) + ", pitch " + fmt(pitch) + ")";
-    control::Vec6 eta0 = control::Vec6::Zero();
-    eta0(control::kRoll) = roll;
-    eta0(control::kPitch) = pitch;
-    // The operating point must be one the thrusters can hold: its trim g(η₀) within |u| ≤ 1.
-    const control::AllocationResult trim = alloc.allocate(model.g(eta0));
-    if (trim.saturated)
-      doc.fail("lqr.design_points_rad",
-               "the thrusters cannot hold this attitude: its trim tau0 = g(eta0) needs " +
-                   fmt(trim.u.cwiseAbs().maxCoeff() / trim.scale[0]) + " of full thrust" + where);
-    control::LqrPointDesign d = control::design_lqr_point(model, roll, pitch, cfg.weights);
-    auto refuse = [&](const control::CareResult& r, const std::string& weight_key) {
-      const std::string key = r.status == control::CareStatus::kNotStabilizable
-                                  ? std::string("lqr.design_points_rad")
-                                  : weight_key;
-      doc.fail(key, r.message + where);
-    };
-    if (!d.lqr.ok()) refuse(d.lqr, "lqr.q");
-    if (d.lqi_requested && !d.lqi.ok()) refuse(d.lqi, "lqi.q_integral");
-    out.push_back(std::move(d));
-  }
-  return out;
-}
-
 std::string lqr_gains_toml(const LqrGainsFile& f) {
   std::ostringstream o;
   o << "# LQR/LQI gains written by `rov-design lqr`; do not edit (rerun the design). The firmware refuses it "

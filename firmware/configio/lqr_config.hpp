@@ -30,11 +30,6 @@ inline constexpr double kMaxDesignPitchRad = 1.4;
 [[nodiscard]] LqrConfig parse_lqr_config(const TomlDoc& doc);
 [[nodiscard]] LqrConfig load_lqr_config(const std::string& path);
 
-/// Design every point of the config for vehicle p; refuses (ConfigError naming the key of `doc`) operating
-/// points the thrusters cannot hold, weights that make the problem ill-posed, or a CARE that does not solve.
-[[nodiscard]] std::vector<control::LqrPointDesign> design_lqr(const control::VehicleParams& p,
-                                                              const LqrConfig& cfg, const TomlDoc& doc);
-
 /// What a gains file holds besides the gains: where they came from, so a stale file is refused.
 struct LqrGainsFile {
   control::LqrGains gains;

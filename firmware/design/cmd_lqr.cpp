@@ -8,6 +8,7 @@
 
 #include "control/lqr/lqr_design.hpp"
 #include "firmware/configio/lqr_config.hpp"
+#include "firmware/configio/lqr_design_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/design/commands.hpp"
 #include "firmware/util/json.hpp"

@@ -19,6 +19,7 @@
 #include "control/pid/pid_linear.hpp"
 #include "control/pid/pid_model_based.hpp"
 #include "firmware/configio/lqr_config.hpp"
+#include "firmware/configio/lqr_design_config.hpp"
 #include "firmware/configio/toml_doc.hpp"
 
 namespace {

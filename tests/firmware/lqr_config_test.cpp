@@ -11,6 +11,7 @@
 
 #include "firmware/app/controller_factory.hpp"
 #include "firmware/configio/lqr_config.hpp"
+#include "firmware/configio/lqr_design_config.hpp"
 #include "firmware/configio/scenario_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/design/commands.hpp"
@@ -323,7 +324,7 @@ TEST(LqrFlightGains, AGainsFileOfAnotherControllerIsRefused) {
                              " --out " + kDefaultGains},
                         ctl);
   try {
-    (void)firmware::make_controller(ctl, load_vehicle(kVehicle), kVehicle);
+    (void)firmware::make_controller(ctl, load_vehicle(kVehicle), kVehicle, firmware::kDesignAtStartAllowed);
     ADD_FAILURE() << "make_controller flew another controller's gains";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("gains.controller_hash"), std::string::npos) << e.what();
@@ -457,7 +458,7 @@ TEST(LqrFlightGains, DesignAtStartIsRefusedWhenNotAllowed) {
         << msg;
   }
   // The simulator's default: designed at start, and it says so.
-  const firmware::BuiltController b = firmware::make_controller(ctl, vehicle, kVehicle);
+  const firmware::BuiltController b = firmware::make_controller(ctl, vehicle, kVehicle, firmware::kDesignAtStartAllowed);
   EXPECT_TRUE(b.designed_at_start);
   EXPECT_TRUE(b.gains_file.empty());
   // PID controllers have nothing to design or load.

@@ -10,6 +10,7 @@
 #include "control/allocation/allocator.hpp"
 #include "control/lqr/lqr.hpp"
 #include "firmware/configio/lqr_config.hpp"
+#include "firmware/configio/lqr_design_config.hpp"
 #include "tests/support/alloc_counter.hpp"
 #include "host_sim/plant.hpp"
 

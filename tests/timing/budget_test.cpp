@@ -10,6 +10,7 @@
 
 #include "control/allocation/allocator.hpp"
 #include "firmware/app/controller_factory.hpp"
+#include "firmware/configio/lqr_design_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/loop/loop.hpp"
 #include "firmware/loop/scheduler.hpp"
@@ -54,7 +55,7 @@ struct Rig {
     control::Setpoint s;
     s.eta_d << 1, 2, 1, 0, 0, 0;
     (void)sp.add(0.0, s);
-    auto ctl = make_controller(src("firmware/config/" + controller), vehicle, src("firmware/config/bluerov2_heavy.toml"));
+    auto ctl = make_controller(src("firmware/config/" + controller), vehicle, src("firmware/config/bluerov2_heavy.toml"), kDesignAtStartAllowed);
     LoopDevices dev{&thr, &nav, nullptr, nullptr, nullptr, nullptr};
     dev.heartbeat_ns = heartbeat_ns;
     sim_clock = std::make_unique<host_sim::SimClock>(world, false);

@@ -6,6 +6,7 @@
 
 #include "control/allocation/allocator.hpp"
 #include "firmware/app/controller_factory.hpp"
+#include "firmware/configio/lqr_design_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/loop/loop.hpp"
 #include "firmware/loop/scheduler.hpp"
@@ -63,7 +64,7 @@ RunResult run_steps(const std::string& controller, EstimatorMode mode, int steps
   s2.eta_d << -1, 0, 2, 0.2, 0, -0.5;
   (void)sp.add(40.0, s2);
   const control::Allocator alloc(vehicle);
-  auto ctl = make_controller(src("firmware/config/" + controller), vehicle, vf);
+  auto ctl = make_controller(src("firmware/config/" + controller), vehicle, vf, kDesignAtStartAllowed);
   host_sim::SimClock clock(world, false);
   platform::linux_os::LinuxClock stopwatch;
   Scheduler sched(clock, stopwatch, 10'000'000);
