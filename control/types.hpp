@@ -5,7 +5,9 @@
 /// - World frame: NED (x north, y east, z down). Body frame: x forward, y right (starboard), z down.
 /// - η = [x y z φ θ ψ] (world position, ZYX Euler angles roll/pitch/yaw), ν = [u v w p q r] (body velocity).
 /// - SI units; thruster commands are normalised to [−1, 1] (1 = max_thrust_n forward along the thruster axis).
-/// - Fixed-size Eigen only: nothing in control/ allocates.
+/// - Fixed-size Eigen on the loop path: the model, controllers, allocation, estimator and trajectories do not
+///   allocate after construction. Design-time code (lqr_design, care, tuning, mag_fit: the rov_design library)
+///   and the load-time stability check (lqr_stability) use dynamic-size Eigen and allocate.
 #include <Eigen/Dense>
 #include <array>
 #include <cstdint>

@@ -29,6 +29,7 @@ add_library(rov_vehicle_core STATIC
   loop/events.cpp
   loop/loop.cpp
   loop/scheduler.cpp
+  loop/supervisor.cpp
   loop/trajectory_setpoints.cpp
   vehicle/run_vehicle.cpp)
 target_link_libraries(rov_vehicle_core PUBLIC rov_root rov_control rov_hal rov_drivers rov_platform Threads::Threads)

@@ -42,7 +42,9 @@ class Imu {
   [[nodiscard]] virtual Status read(ImuSample& out) noexcept = 0;
 };
 
-/// Pressure sensor. depth_m is from the driver's own surface calibration and fluid density (positive down).
+/// Pressure sensor. depth_m is the driver's own figure (its configured surface pressure and fluid density,
+/// positive down); the loop does not use it: it calibrates the surface pressure at start and converts
+/// pressure_pa itself (control::depth_from_pressure_m).
 struct DepthSample {
   double pressure_pa = 0.0;
   double temperature_c = 0.0;

@@ -6,6 +6,7 @@
 #include <limits>
 #include <thread>
 
+#include "control/physics.hpp"
 #include "control/model/kinematics.hpp"
 
 namespace host_sim {
@@ -15,7 +16,6 @@ int64_t wall_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
-constexpr double kGravity = 9.80665;
 }  // namespace
 
 SimClock::SimClock(World& world, bool realtime) noexcept : world_(world), realtime_(realtime) {
@@ -50,7 +50,7 @@ hal::Status SimImu::read(hal::ImuSample& out) noexcept {
   const control::Vec3 v = s.nu.head<3>(), w = s.nu.tail<3>();
   const control::Mat3 r = control::rotation_zyx(s.eta(3), s.eta(4), s.eta(5));
   // Specific force at the body origin: a − g, in body axes (reads −g·ẑ when level at rest, NED).
-  const control::Vec3 f_body = nd.head<3>() + w.cross(v) - r.transpose() * control::Vec3(0.0, 0.0, kGravity);
+  const control::Vec3 f_body = nd.head<3>() + w.cross(v) - r.transpose() * control::Vec3(0.0, 0.0, control::kStandardGravityMps2);
   hal::ImuSample smp;
   for (int i = 0; i < 3; ++i) {
     const double g = w(i) + n_.gyro_bias_radps[i] + f.gyro_bias_offset_radps[i] + n_.gyro_noise_std_radps * n01_(rng_);
@@ -81,12 +81,12 @@ hal::Status SimDepth::read(hal::DepthSample& out) noexcept {
   const double rho = w_.plant().model().params().fluid_density_kgm3;
   const double z = w_.plant().state().eta(2);
   // Above the surface the sensor reads the atmosphere.
-  double p = n_.atmosphere_pa + rho * kGravity * std::max(z, 0.0) + n_.noise_std_pa * n01_(rng_);
+  double p = control::pressure_at_depth_pa(std::max(z, 0.0), n_.atmosphere_pa, rho) + n_.noise_std_pa * n01_(rng_);
   if (n_.resolution_pa > 0) p = std::round(p / n_.resolution_pa) * n_.resolution_pa;
   hal::DepthSample smp;
   smp.pressure_pa = f.depth_nan ? std::numeric_limits<double>::quiet_NaN() : p;
   smp.temperature_c = 15.0;
-  smp.depth_m = (p - n_.atmosphere_pa) / (rho * kGravity);
+  smp.depth_m = control::depth_from_pressure_m(p, n_.atmosphere_pa, rho);
   smp.timestamp_ns = w_.now_ns();
   smp.valid = true;
   last_ = smp;

@@ -2,19 +2,16 @@
 /// Control allocation u = K⁻¹T⁺τ (6 → 8), precomputed before the loop; allocate() is allocation-free.
 ///
 /// - A_u = K⁻¹T⁺ with T⁺ the Moore–Penrose pseudo-inverse of T (SVD, rank checked), K = diag(max_thrust_n):
-/// the
-///   report's allocation, exact for any wrench when T has full row rank (T K A_u = I₆).
+///   the report's allocation, exact for any wrench when T has full row rank (T K A_u = I₆).
 /// - Saturation by priority groups (heave/roll/pitch, then yaw, then surge/sway): each group's wrench is
-/// scaled by
-///   one factor in [0, 1] so that |uᵢ| ≤ 1; the achieved wrench of every group is parallel to the commanded
-///   one. Per-thruster clipping would rotate the wrench (e.g. trade depth for pitch); uniform scaling of the
-///   whole wrench would give up depth hold to a large surge demand. Staying level and at depth matters most
-///   for an ROV.
+///   scaled by one factor in [0, 1] so that |uᵢ| ≤ 1; the achieved wrench of every group is parallel to the
+///   commanded one. Per-thruster clipping would rotate the wrench (e.g. trade depth for pitch); uniform scaling
+///   of the whole wrench would give up depth hold to a large surge demand. Staying level and at depth matters
+///   most for an ROV.
 /// - Failure masks: every single and double thruster failure has its own precomputed A_u (the failed columns
-/// of T
-///   removed); switching masks in the loop is a table look-up.
+///   of T removed); switching masks in the loop is a table look-up.
 /// - `reversed` thrusters: the sign of the command sent to that ESC flips; the physics (T, achieved) does
-/// not.
+///   not.
 #include <array>
 #include <cstdint>
 

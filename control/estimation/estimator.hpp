@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "control/physics.hpp"
 #include "control/types.hpp"
 
 namespace control {
@@ -68,7 +69,7 @@ struct EstimatorParams {
   double depth_beta = 0.02;
   double sensor_timeout_s = 0.5;  ///< a source older than this is invalid
   double accel_comp_tau_s = 0.3;  ///< low-pass of the DVL-derived acceleration used to clean the accelerometer
-  double gravity_mps2 = 9.80665;
+  double gravity_mps2 = kStandardGravityMps2;
   MagFusionParams mag{};
 };
 

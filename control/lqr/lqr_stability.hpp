@@ -1,7 +1,7 @@
 #pragma once
-/// Closed-loop stability of given LQR/LQI gains on the vehicle's linearisation: what the flight program checks
-/// a gains file against at load (start-up only: dynamic-size eigen-solves, never in the loop). No design here:
-/// the CARE lives in lqr_design (rov_design), which the flight program does not link.
+/// Closed-loop stability of given LQR/LQI gains on the vehicle's linearisation: what the flight program
+/// checks a gains file against at load (start-up only: dynamic-size eigen-solves, never in the loop). No
+/// design here: the CARE lives in lqr_design (rov_design), which the flight program does not link.
 #include <Eigen/Dense>
 #include <complex>
 

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 
+#include "control/physics.hpp"
 #include "hal/buses.hpp"
 #include "hal/clock.hpp"
 #include "hal/devices.hpp"
@@ -54,7 +55,7 @@ inline constexpr double kGyroLsbPerDps =
     16.4;  ///< FS_SEL = 3, ±2000 dps (datasheet gyroscope specifications)
 inline constexpr double kAccelLsbPerG =
     2048.0;  ///< ACCEL_FS_SEL = 3, ±16 g (datasheet accelerometer specifications)
-inline constexpr double kStandardGravity = 9.80665;
+inline constexpr double kStandardGravity = control::kStandardGravityMps2;
 
 /// Raw burst as it comes off the wire (after the address byte).
 struct ImuRawFrame {

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 
+#include "control/physics.hpp"
 #include "hal/buses.hpp"
 #include "hal/clock.hpp"
 #include "hal/devices.hpp"
@@ -55,7 +56,7 @@ struct Ms5837Config {
   Ms5837Osr osr = Ms5837Osr::k4096;
   double fluid_density_kgpm3 = 997.0;  ///< fresh water; 1029 for sea water
   double surface_pressure_pa = 101325.0;
-  double gravity_mps2 = 9.80665;
+  double gravity_mps2 = control::kStandardGravityMps2;
 };
 
 class Ms5837 final : public hal::DepthSensor {

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "control/physics.hpp"
 #include "firmware/configio/toml_doc.hpp"
 
 namespace firmware {
@@ -27,7 +28,6 @@ SimDevices parse_sim_devices(const std::string& value, const std::string& what) 
 
 namespace {
 
-constexpr double kGravity = 9.80665;  // the loop's and SimDepth's value: depth from pressure must agree
 
 /// The allocator already applies the vehicle's `reversed` flags (its commands are wire commands), so the
 /// drivers under the loop must not flip them again.
@@ -41,7 +41,7 @@ host_sim::chips::ChipBackedConfig chip_config(const config::Scenario& sc, const 
   if (sc.magnetometer)
     c.mag_chip = sc.mag_chip == "ak09915" ? host_sim::chips::MagChip::kAk09915 : host_sim::chips::MagChip::kMmc5983ma;
   c.water_density_kgpm3 = truth.fluid_density_kgm3;
-  c.gravity_mps2 = kGravity;
+  c.gravity_mps2 = control::kStandardGravityMps2;
   return c;
 }
 
@@ -56,7 +56,7 @@ struct DeviceBackend::Chips {
         imu_noise(sc.imu_noise),
         depth_noise(sc.depth_noise),
         mag_field(sc.mag_field),
-        rho_g(truth.fluid_density_kgm3 * kGravity),
+        rho_g(truth.fluid_density_kgm3 * control::kStandardGravityMps2),
         rng(sc.seed * 31 + 5),
         imu(*this),
         depth(*this),

@@ -1,5 +1,5 @@
 #pragma once
-/// The scoreboard (issue 11, docs/scoreboard.md): every controller — the report's and the tuned ones — over
+/// The scoreboard (docs/scoreboard.md): every controller — the report's and the tuned ones — over
 /// the same scenarios (host_sim/scenarios/scoreboard/*.toml), scored against the commanded target from the
 /// command time (not against the trajectory's moving η_d) and against the time-optimal bound of the move
 /// (control::move_bound). Offline code: allocates, throws config::ConfigError for bad input.

@@ -2,8 +2,8 @@
 
 namespace firmware {
 
-SimBoard::SimBoard(const config::Scenario& sc, const control::VehicleParams& truth, SimDevices kind, bool realtime,
-                   const SimCanIfaces& can_ifaces)
+SimBoard::SimBoard(const config::Scenario& sc, const control::VehicleParams& truth, SimDevices kind,
+                   bool realtime, const SimCanIfaces& can_ifaces)
     : realtime_(realtime),
       kind_(kind),
       world_(truth, sc.environment, 1.0 / sc.plant_rate_hz),
@@ -24,25 +24,30 @@ SimBoard::SimBoard(const config::Scenario& sc, const control::VehicleParams& tru
   dev_.dvl = sc.dvl ? &dvl_ : nullptr;
   dev_.leak = &leak_;
   if (sc.magnetometer) dev_.mag = &mag_;
-  backend_ = std::make_unique<DeviceBackend>(kind, sc, world_, clock_, truth, can_ifaces);  // ideal: Sim* stay
+  backend_ =
+      std::make_unique<DeviceBackend>(kind, sc, world_, clock_, truth, can_ifaces);  // ideal: Sim* stay
   backend_->wire(dev_);
 }
 
 SimBoard::~SimBoard() = default;
 
-std::unique_ptr<SimBoard> SimBoard::from_hardware(const config::HardwareConfig& hw, const config::Scenario& world,
+std::unique_ptr<SimBoard> SimBoard::from_hardware(const config::HardwareConfig& hw,
+                                                  const config::Scenario& world,
                                                   const control::VehicleParams& truth, bool realtime) {
   config::Scenario sc = world;
   sc.dvl = hw.dvl_host.has_value();
   sc.magnetometer = hw.magnetometer;
-  const SimDevices kind = hw.backend == config::ThrusterBackend::kDroneCan ? SimDevices::kCan : SimDevices::kChips;
+  const SimDevices kind =
+      hw.backend == config::ThrusterBackend::kDroneCan ? SimDevices::kCan : SimDevices::kChips;
   return std::make_unique<SimBoard>(sc, truth, kind, realtime);
 }
 
 std::vector<DeviceReport> SimBoard::open() {
-  // The devices were built (and the chips' drivers started) with the board; report what sits behind each name.
+  // The devices were built (and the chips' drivers started) with the board; report what sits behind each
+  // name.
   const char* how = kind_ == SimDevices::kChips ? "driver on a register-level fake chip"
-                    : kind_ == SimDevices::kCan ? "simulated" : "simulated";
+                    : kind_ == SimDevices::kCan ? "simulated"
+                                                : "simulated";
   std::vector<DeviceReport> r;
   r.push_back({"thrusters", true, true,
                kind_ == SimDevices::kChips ? "PCA9685 + ESC PWM drivers on a fake PCA9685"
@@ -52,7 +57,8 @@ std::vector<DeviceReport> SimBoard::open() {
   r.push_back({"depth", true, true, std::string("MS5837 ") + how});
   r.push_back({"leak", true, false, std::string("leak probe ") + how});
   r.push_back({"dvl", dev_.dvl != nullptr, false, dev_.dvl != nullptr ? "simulated A50" : "not fitted"});
-  r.push_back({"magnetometer", dev_.mag != nullptr, false, dev_.mag != nullptr ? std::string("magnetometer ") + how : "not fitted"});
+  r.push_back({"magnetometer", dev_.mag != nullptr, false,
+               dev_.mag != nullptr ? std::string("magnetometer ") + how : "not fitted"});
   return r;
 }
 

@@ -25,13 +25,14 @@ class SimBoard final : public Board {
   /// fails.
   SimBoard(const config::Scenario& sc, const control::VehicleParams& truth, SimDevices kind, bool realtime,
            const SimCanIfaces& can_ifaces = {});
-  /// The devices a `[hardware]` file names, around the scenario's world: thrusters over PWM are the PCA9685 and
-  /// ESC drivers on a fake PCA9685 with the sensors' drivers on their fake chips (chips); over DroneCAN, the ESC
-  /// driver to simulated ESC nodes (can). The DVL and the magnetometer are fitted when the file names them
-  /// (simulated: nothing connects to the file's addresses).
+  /// The devices a `[hardware]` file names, around the scenario's world: thrusters over PWM are the PCA9685
+  /// and ESC drivers on a fake PCA9685 with the sensors' drivers on their fake chips (chips); over DroneCAN,
+  /// the ESC driver to simulated ESC nodes (can). The DVL and the magnetometer are fitted when the file names
+  /// them (simulated: nothing connects to the file's addresses).
   [[nodiscard]] static std::unique_ptr<SimBoard> from_hardware(const config::HardwareConfig& hw,
                                                                const config::Scenario& world,
-                                                               const control::VehicleParams& truth, bool realtime);
+                                                               const control::VehicleParams& truth,
+                                                               bool realtime);
   ~SimBoard() override;
 
   [[nodiscard]] const char* name() const noexcept override { return "sim"; }

@@ -31,31 +31,41 @@ namespace firmware {
 namespace {
 
 void apply_fault(const config::FaultEvent& f, host_sim::World& w, const control::VehicleParams& truth, bool& link_up) {
+  using config::FaultKind;
   host_sim::Faults& x = w.faults();
-  if (f.kind == "link_loss") link_up = !f.active;
   const uint8_t bit = f.thruster >= 1 ? static_cast<uint8_t>(1u << (f.thruster - 1)) : 0;
-  if (f.kind == "leak") x.leak = f.active;
-  else if (f.kind == "imu_dropout") x.imu_dropout = f.active;
-  else if (f.kind == "depth_dropout") x.depth_dropout = f.active;
-  else if (f.kind == "dvl_dropout") x.dvl_dropout = f.active;
-  else if (f.kind == "nav_dropout") x.nav_dropout = f.active;
-  else if (f.kind == "imu_nan") x.imu_nan = f.active;
-  else if (f.kind == "depth_nan") x.depth_nan = f.active;
-  else if (f.kind == "imu_stuck") x.imu_stuck = f.active;
-  else if (f.kind == "depth_stuck") x.depth_stuck = f.active;
-  else if (f.kind == "mag_dropout") x.mag_dropout = f.active;
-  else if (f.kind == "mag_disturbance_ned_ut" || f.kind == "gyro_bias_radps") {
-    double* v = f.kind == "gyro_bias_radps" ? x.gyro_bias_offset_radps : x.mag_disturbance_ned_ut;
+  const auto vec3 = [&](double* v) {
     for (int i = 0; i < 3; ++i) v[i] = f.active ? f.value[static_cast<std::size_t>(i)] : 0.0;
-  }
-  else if (f.kind == "thruster_dead") x.thruster_dead_mask = f.active ? (x.thruster_dead_mask | bit) : (x.thruster_dead_mask & ~bit);
-  else if (f.kind == "thruster_stuck") x.thruster_stuck_mask = f.active ? (x.thruster_stuck_mask | bit) : (x.thruster_stuck_mask & ~bit);
-  else if (f.kind == "buoyancy_n") {
-    control::VehicleParams p = truth;
-    p.buoyancy_n = f.value[0];
-    w.plant().set_truth(p);
-  } else if (f.kind == "current_ned_mps") {
-    w.environment().set_constant_current(control::Vec3(f.value[0], f.value[1], f.value[2]));
+  };
+  switch (f.kind) {
+    case FaultKind::kLeak: x.leak = f.active; break;
+    case FaultKind::kImuDropout: x.imu_dropout = f.active; break;
+    case FaultKind::kImuNan: x.imu_nan = f.active; break;
+    case FaultKind::kImuStuck: x.imu_stuck = f.active; break;
+    case FaultKind::kDepthDropout: x.depth_dropout = f.active; break;
+    case FaultKind::kDepthNan: x.depth_nan = f.active; break;
+    case FaultKind::kDepthStuck: x.depth_stuck = f.active; break;
+    case FaultKind::kDvlDropout: x.dvl_dropout = f.active; break;
+    case FaultKind::kNavDropout: x.nav_dropout = f.active; break;
+    case FaultKind::kMagDropout: x.mag_dropout = f.active; break;
+    case FaultKind::kThrusterDead:
+      x.thruster_dead_mask = f.active ? (x.thruster_dead_mask | bit) : (x.thruster_dead_mask & ~bit);
+      break;
+    case FaultKind::kThrusterStuck:
+      x.thruster_stuck_mask = f.active ? (x.thruster_stuck_mask | bit) : (x.thruster_stuck_mask & ~bit);
+      break;
+    case FaultKind::kBuoyancyN: {
+      control::VehicleParams p = truth;
+      p.buoyancy_n = f.value[0];
+      w.plant().set_truth(p);
+      break;
+    }
+    case FaultKind::kCurrentNedMps:
+      w.environment().set_constant_current(control::Vec3(f.value[0], f.value[1], f.value[2]));
+      break;
+    case FaultKind::kMagDisturbanceNedUt: vec3(x.mag_disturbance_ned_ut); break;
+    case FaultKind::kGyroBiasRadps: vec3(x.gyro_bias_offset_radps); break;
+    case FaultKind::kLinkLoss: link_up = !f.active; break;
   }
 }
 
@@ -70,9 +80,9 @@ class ScenarioHooks final : public VehicleHooks {
  public:
   ScenarioHooks(const config::Scenario& sc, const SimOptions& opt, SimBoard& board, const control::VehicleParams& truth,
                 SetpointSource& setpoints, SimRun& run)
-      : sc_(sc), opt_(opt), board_(board), truth_(truth), setpoints_(setpoints), run_(run), faults_(sc.faults) {
+      : opt_(opt), board_(board), truth_(truth), setpoints_(setpoints), run_(run), faults_(sc.faults) {
     std::stable_sort(faults_.begin(), faults_.end(), [](const auto& a, const auto& b) { return a.t_s < b.t_s; });
-    for (const auto& f : sc.faults) has_link_ = has_link_ || f.kind == "link_loss";
+    for (const auto& f : sc.faults) has_link_ = has_link_ || f.kind == config::FaultKind::kLinkLoss;
   }
   SetpointSource* setpoints() override { return &setpoints_; }
   const std::atomic<int64_t>* heartbeat() override { return has_link_ ? &heartbeat_ns_ : nullptr; }
@@ -107,7 +117,6 @@ class ScenarioHooks final : public VehicleHooks {
   }
 
  private:
-  const config::Scenario& sc_;
   const SimOptions& opt_;
   SimBoard& board_;
   const control::VehicleParams& truth_;

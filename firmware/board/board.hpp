@@ -25,7 +25,8 @@ class Board {
   [[nodiscard]] virtual const char* name() const noexcept = 0;
   /// The loop's time: the Linux monotonic clock, or the simulated clock whose waits advance the plant.
   [[nodiscard]] virtual hal::Clock& clock() noexcept = 0;
-  /// CPU time of a step (the monotonic clock on every board: the simulated clock does not pass during a step).
+  /// CPU time of a step (the monotonic clock on every board: the simulated clock does not pass during a
+  /// step).
   [[nodiscard]] virtual hal::Clock& stopwatch() noexcept = 0;
   /// True when clock() follows the wall clock: a topside link talks in wall-clock time.
   [[nodiscard]] virtual bool wall_clock() const noexcept = 0;

@@ -4,16 +4,6 @@ namespace firmware::config {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-double positive(const TomlDoc& d, const std::string& key, double fallback) {
-  const double v = d.number_or(key, fallback);
-  if (!(v > 0)) d.fail(key, "must be > 0");
-  return v;
-}
-double non_negative(const TomlDoc& d, const std::string& key, double fallback) {
-  const double v = d.number_or(key, fallback);
-  if (!(v >= 0)) d.fail(key, "must be >= 0");
-  return v;
-}
 }  // namespace
 
 void parse_failsafe(const TomlDoc& d, const std::string& t, FailsafeConfig& f) {
@@ -24,11 +14,16 @@ void parse_failsafe(const TomlDoc& d, const std::string& t, FailsafeConfig& f) {
     const std::string k = t + "." + key;
     if (!d.has(k)) return;
     const std::string v = d.string(k);
-    if (v == "warn") a = FailsafeAction::kWarn;
-    else if (v == "hold") a = FailsafeAction::kHold;
-    else if (v == "surface") a = FailsafeAction::kSurface;
-    else if (v == "disarm") a = FailsafeAction::kDisarm;
-    else d.fail(k, "must be \"warn\", \"hold\", \"surface\" or \"disarm\"");
+    if (v == "warn")
+      a = FailsafeAction::kWarn;
+    else if (v == "hold")
+      a = FailsafeAction::kHold;
+    else if (v == "surface")
+      a = FailsafeAction::kSurface;
+    else if (v == "disarm")
+      a = FailsafeAction::kDisarm;
+    else
+      d.fail(k, "must be \"warn\", \"hold\", \"surface\" or \"disarm\"");
   };
   action("leak", f.leak);
   action("imu_lost", f.imu_lost);
@@ -37,17 +32,17 @@ void parse_failsafe(const TomlDoc& d, const std::string& t, FailsafeConfig& f) {
   action("depth_limit", f.depth_limit);
   action("crash", f.crash);
   action("link_lost", f.link_lost);
-  f.sensor_timeout_s = positive(d, t + ".sensor_timeout_s", f.sensor_timeout_s);
+  f.sensor_timeout_s = positive_or(d, t + ".sensor_timeout_s", f.sensor_timeout_s);
   const long long stuck = d.integer_or(t + ".stuck_samples", f.stuck_samples);
   if (stuck < 2 || stuck > 100000) d.fail(t + ".stuck_samples", "must be in [2, 100000]");
   f.stuck_samples = static_cast<uint32_t>(stuck);
-  f.max_depth_m = positive(d, t + ".max_depth_m", f.max_depth_m);
-  const double deg = positive(d, t + ".crash_attitude_deg", f.crash_attitude_rad * 180.0 / kPi);
+  f.max_depth_m = positive_or(d, t + ".max_depth_m", f.max_depth_m);
+  const double deg = positive_or(d, t + ".crash_attitude_deg", f.crash_attitude_rad * 180.0 / kPi);
   if (deg > 180) d.fail(t + ".crash_attitude_deg", "must be <= 180");
   f.crash_attitude_rad = deg * kPi / 180.0;
-  f.crash_time_s = positive(d, t + ".crash_time_s", f.crash_time_s);
-  f.link_timeout_s = positive(d, t + ".link_timeout_s", f.link_timeout_s);
-  f.link_surface_s = non_negative(d, t + ".link_surface_s", f.link_surface_s);
+  f.crash_time_s = positive_or(d, t + ".crash_time_s", f.crash_time_s);
+  f.link_timeout_s = positive_or(d, t + ".link_timeout_s", f.link_timeout_s);
+  f.link_surface_s = non_negative_or(d, t + ".link_surface_s", f.link_surface_s);
 }
 
 }  // namespace firmware::config

@@ -13,8 +13,8 @@ std::vector<control::LqrPointDesign> design_lqr(const control::VehicleParams& p,
   std::vector<control::LqrPointDesign> out;
   for (std::size_t i = 0; i < cfg.design_points_rad.size(); ++i) {
     const auto [roll, pitch] = cfg.design_points_rad[i];
-    const std::string where =
-        " (design point " + std::to_string(i) + ": roll " + json::number(roll) + ", pitch " + json::number(pitch) + ")";
+    const std::string where = " (design point " + std::to_string(i) + ": roll " + json::number(roll) +
+                              ", pitch " + json::number(pitch) + ")";
     control::Vec6 eta0 = control::Vec6::Zero();
     eta0(control::kRoll) = roll;
     eta0(control::kPitch) = pitch;
@@ -38,7 +38,8 @@ std::vector<control::LqrPointDesign> design_lqr(const control::VehicleParams& p,
   return out;
 }
 
-control::LqrGains design_lqr_gains(const control::VehicleParams& p, const LqrConfig& cfg, const TomlDoc& doc) {
+control::LqrGains design_lqr_gains(const control::VehicleParams& p, const LqrConfig& cfg,
+                                   const TomlDoc& doc) {
   return control::pack_gains(design_lqr(p, cfg, doc), cfg.integral_limit);
 }
 

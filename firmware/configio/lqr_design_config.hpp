@@ -1,6 +1,7 @@
 #pragma once
-/// LQR/LQI design from a controller file at start-up (rov-sim experiments, rov-design): the CARE, in the design
-/// library. The flight program does not link this; it flies gains files (lqr_config.hpp, load_flight_gains).
+/// LQR/LQI design from a controller file at start-up (rov-sim experiments, rov-design): the CARE, in the
+/// design library. The flight program does not link this; it flies gains files (lqr_config.hpp,
+/// load_flight_gains).
 #include <vector>
 
 #include "control/lqr/lqr_design.hpp"

@@ -14,16 +14,6 @@ namespace {
 control::Vec6 vec6_or(const TomlDoc& d, const std::string& key, const control::Vec6& fallback) {
   return d.has(key) ? control::Vec6(d.vec<6>(key)) : fallback;
 }
-double positive(const TomlDoc& d, const std::string& key, double fallback) {
-  const double v = d.number_or(key, fallback);
-  if (!(v > 0)) d.fail(key, "must be > 0");
-  return v;
-}
-double non_negative(const TomlDoc& d, const std::string& key, double fallback) {
-  const double v = d.number_or(key, fallback);
-  if (!(v >= 0)) d.fail(key, "must be >= 0");
-  return v;
-}
 std::string existing(const TomlDoc& d, const std::string& key, const std::string& path) {
   const std::string r = resolve_path(path, d.file());
   std::error_code ec;
@@ -40,7 +30,7 @@ Scenario parse_scenario(const TomlDoc& d) {
   Scenario s;
   s.file = d.file();
   s.name = d.string_or("scenario.name", fs::path(d.file()).stem().string());
-  s.duration_s = positive(d, "scenario.duration_s", 30.0);
+  s.duration_s = positive_or(d, "scenario.duration_s", 30.0);
   if (s.duration_s > 24 * 3600) d.fail("scenario.duration_s", "must be <= 86400 s");
   s.vehicle_file = existing(d, "scenario.vehicle", d.string_or("scenario.vehicle", "firmware/config/bluerov2_heavy.toml"));
   if (d.has("scenario.controllers")) {
@@ -53,14 +43,14 @@ Scenario parse_scenario(const TomlDoc& d) {
   } else if (d.has("scenario.controller")) {
     s.controller_files.push_back(existing(d, "scenario.controller", d.string("scenario.controller")));
   }
-  s.rate_hz = positive(d, "scenario.rate_hz", 100.0);
+  s.rate_hz = positive_or(d, "scenario.rate_hz", 100.0);
   if (s.rate_hz > 1000.0) d.fail("scenario.rate_hz", "must be <= 1000 Hz");
-  s.plant_rate_hz = positive(d, "scenario.plant_rate_hz", 1000.0);
+  s.plant_rate_hz = positive_or(d, "scenario.plant_rate_hz", 1000.0);
   if (s.plant_rate_hz < s.rate_hz || s.plant_rate_hz > 100000.0)
     d.fail("scenario.plant_rate_hz", "must be between rate_hz and 100000 Hz");
   s.estimator = d.string_or("scenario.estimator", "truth");
   if (s.estimator != "truth" && s.estimator != "sensors") d.fail("scenario.estimator", "must be \"truth\" or \"sensors\"");
-  s.arm_at_s = non_negative(d, "scenario.arm_at_s", 0.0);
+  s.arm_at_s = non_negative_or(d, "scenario.arm_at_s", 0.0);
   const long long seed = d.integer_or("scenario.seed", 1);
   if (seed < 0) d.fail("scenario.seed", "must be >= 0");
   s.seed = static_cast<uint64_t>(seed);
@@ -77,7 +67,7 @@ Scenario parse_scenario(const TomlDoc& d) {
     const std::string b = "setpoint[" + std::to_string(i) + "]";
     d.check_known(b, {"t_s", "eta_d", "nu_d"});
     TimedSetpoint ts;
-    ts.t_s = non_negative(d, b + ".t_s", 0.0);
+    ts.t_s = non_negative_or(d, b + ".t_s", 0.0);
     if (ts.t_s < last_t) d.fail(b + ".t_s", "set-points must be in time order");
     last_t = ts.t_s;
     ts.sp.eta_d = d.vec<6>(b + ".eta_d");
@@ -88,9 +78,9 @@ Scenario parse_scenario(const TomlDoc& d) {
 
   d.check_known("setpoints", {"trajectory", "margin", "jerk_time_s"});
   s.trajectory = d.boolean_or("setpoints.trajectory", false);
-  s.trajectory_margin = positive(d, "setpoints.margin", 0.8);
+  s.trajectory_margin = positive_or(d, "setpoints.margin", 0.8);
   if (s.trajectory_margin > 1.0) d.fail("setpoints.margin", "must be in (0, 1]: the share of the thrusters' capacity planned for");
-  s.trajectory_jerk_time_s = positive(d, "setpoints.jerk_time_s", 0.15);
+  s.trajectory_jerk_time_s = positive_or(d, "setpoints.jerk_time_s", 0.15);
   if (s.trajectory_jerk_time_s < 0.01 || s.trajectory_jerk_time_s > 1.0)
     d.fail("setpoints.jerk_time_s", "must be within [0.01, 1] s");
 
@@ -100,33 +90,33 @@ Scenario parse_scenario(const TomlDoc& d) {
   auto& e = s.environment;
   if (d.has("environment.current_ned_mps")) e.current_ned_mps = d.vec<3>("environment.current_ned_mps");
   if (e.current_ned_mps.norm() > 5.0) d.fail("environment.current_ned_mps", "a current over 5 m/s is not physical here");
-  e.current_start_s = non_negative(d, "environment.current_start_s", 0.0);
-  e.current_gm_std_mps = non_negative(d, "environment.current_gm_std_mps", 0.0);
-  e.current_gm_tau_s = positive(d, "environment.current_gm_tau_s", 60.0);
+  e.current_start_s = non_negative_or(d, "environment.current_start_s", 0.0);
+  e.current_gm_std_mps = non_negative_or(d, "environment.current_gm_std_mps", 0.0);
+  e.current_gm_tau_s = positive_or(d, "environment.current_gm_tau_s", 60.0);
   e.random_current = d.boolean_or("environment.random_current", false);
   if (d.has("environment.random_current_mean_mps"))
     e.random_current_mean_mps = d.vec<3>("environment.random_current_mean_mps");
-  e.random_current_variance = non_negative(d, "environment.random_current_variance", 0.01);
-  e.random_current_sample_s = positive(d, "environment.random_current_sample_s", 0.1);
+  e.random_current_variance = non_negative_or(d, "environment.random_current_variance", 0.01);
+  e.random_current_sample_s = positive_or(d, "environment.random_current_sample_s", 0.1);
   if (d.has("environment.tau_noise_std")) {
     e.tau_noise_std = d.vec<6>("environment.tau_noise_std");
     if ((e.tau_noise_std.array() < 0).any()) d.fail("environment.tau_noise_std", "must be >= 0");
   }
-  e.tau_noise_sample_s = positive(d, "environment.tau_noise_sample_s", 0.01);
-  e.tau_noise_cutoff_hz = positive(d, "environment.tau_noise_cutoff_hz", 1.0);
+  e.tau_noise_sample_s = positive_or(d, "environment.tau_noise_sample_s", 0.01);
+  e.tau_noise_cutoff_hz = positive_or(d, "environment.tau_noise_cutoff_hz", 1.0);
   e.seed = s.seed * 7919 + 1;
 
   d.check_known("truth", {"weight_n", "buoyancy_n", "mass_scale", "added_mass_scale", "damping_scale", "inertia_scale",
                           "thruster_time_constant_s", "free_surface_hull_m"});
   auto& t = s.truth;
-  t.weight_n = non_negative(d, "truth.weight_n", 0.0);
-  t.buoyancy_n = non_negative(d, "truth.buoyancy_n", 0.0);
-  t.mass_scale = positive(d, "truth.mass_scale", 1.0);
-  t.added_mass_scale = non_negative(d, "truth.added_mass_scale", 1.0);
-  t.damping_scale = non_negative(d, "truth.damping_scale", 1.0);
-  t.inertia_scale = positive(d, "truth.inertia_scale", 1.0);
+  t.weight_n = non_negative_or(d, "truth.weight_n", 0.0);
+  t.buoyancy_n = non_negative_or(d, "truth.buoyancy_n", 0.0);
+  t.mass_scale = positive_or(d, "truth.mass_scale", 1.0);
+  t.added_mass_scale = non_negative_or(d, "truth.added_mass_scale", 1.0);
+  t.damping_scale = non_negative_or(d, "truth.damping_scale", 1.0);
+  t.inertia_scale = positive_or(d, "truth.inertia_scale", 1.0);
   t.thruster_time_constant_s = d.number_or("truth.thruster_time_constant_s", -1.0);
-  t.free_surface_hull_m = non_negative(d, "truth.free_surface_hull_m", 0.0);
+  t.free_surface_hull_m = non_negative_or(d, "truth.free_surface_hull_m", 0.0);
   if (t.free_surface_hull_m > 5.0) d.fail("truth.free_surface_hull_m", "must be <= 5 m");
 
   d.check_known("sensors", {"dvl", "dvl_rate_hz", "dvl_noise_std_mps", "dvl_dropout_probability", "seafloor_depth_m", "dvl_max_tilt_deg",
@@ -134,22 +124,22 @@ Scenario parse_scenario(const TomlDoc& d) {
                             "magnetometer", "mag_chip", "mag_field_ut", "mag_inclination_deg", "mag_declination_deg",
                             "mag_hard_iron_ut", "mag_soft_iron", "mag_noise_std_ut", "mag_rate_hz", "record_mag"});
   s.dvl = d.boolean_or("sensors.dvl", true);
-  s.dvl_noise.rate_hz = positive(d, "sensors.dvl_rate_hz", 8.0);
+  s.dvl_noise.rate_hz = positive_or(d, "sensors.dvl_rate_hz", 8.0);
   if (s.dvl_noise.rate_hz > 50) d.fail("sensors.dvl_rate_hz", "must be <= 50 Hz");
-  s.dvl_noise.noise_std_mps = non_negative(d, "sensors.dvl_noise_std_mps", s.dvl_noise.noise_std_mps);
-  s.dvl_noise.dropout_probability = non_negative(d, "sensors.dvl_dropout_probability", s.dvl_noise.dropout_probability);
+  s.dvl_noise.noise_std_mps = non_negative_or(d, "sensors.dvl_noise_std_mps", s.dvl_noise.noise_std_mps);
+  s.dvl_noise.dropout_probability = non_negative_or(d, "sensors.dvl_dropout_probability", s.dvl_noise.dropout_probability);
   if (s.dvl_noise.dropout_probability > 1) d.fail("sensors.dvl_dropout_probability", "must be in [0, 1]");
-  s.dvl_noise.seafloor_depth_m = positive(d, "sensors.seafloor_depth_m", s.dvl_noise.seafloor_depth_m);
-  const double tilt_deg = positive(d, "sensors.dvl_max_tilt_deg", 30.0);
+  s.dvl_noise.seafloor_depth_m = positive_or(d, "sensors.seafloor_depth_m", s.dvl_noise.seafloor_depth_m);
+  const double tilt_deg = positive_or(d, "sensors.dvl_max_tilt_deg", 30.0);
   if (tilt_deg > 90) d.fail("sensors.dvl_max_tilt_deg", "must be <= 90");
   s.dvl_noise.max_tilt_rad = tilt_deg * 3.14159265358979323846 / 180.0;
-  s.imu_noise.gyro_noise_std_radps = non_negative(d, "sensors.gyro_noise_std_radps", s.imu_noise.gyro_noise_std_radps);
+  s.imu_noise.gyro_noise_std_radps = non_negative_or(d, "sensors.gyro_noise_std_radps", s.imu_noise.gyro_noise_std_radps);
   if (d.has("sensors.gyro_bias_radps")) {
     const control::Vec3 b = d.vec<3>("sensors.gyro_bias_radps");
     for (int i = 0; i < 3; ++i) s.imu_noise.gyro_bias_radps[i] = b(i);
   }
-  s.imu_noise.accel_noise_std_mps2 = non_negative(d, "sensors.accel_noise_std_mps2", s.imu_noise.accel_noise_std_mps2);
-  s.depth_noise.noise_std_pa = non_negative(d, "sensors.depth_noise_std_pa", s.depth_noise.noise_std_pa);
+  s.imu_noise.accel_noise_std_mps2 = non_negative_or(d, "sensors.accel_noise_std_mps2", s.imu_noise.accel_noise_std_mps2);
+  s.depth_noise.noise_std_pa = non_negative_or(d, "sensors.depth_noise_std_pa", s.depth_noise.noise_std_pa);
   parse_scenario_magnetometer(d, s);
 
   const std::size_t nf = d.array_size("fault");
@@ -157,29 +147,29 @@ Scenario parse_scenario(const TomlDoc& d) {
     const std::string b = "fault[" + std::to_string(i) + "]";
     d.check_known(b, {"t_s", "kind", "thruster", "active", "value"});
     FaultEvent f;
-    f.t_s = non_negative(d, b + ".t_s", 0.0);
-    f.kind = d.string(b + ".kind");
-    static const char* kKinds[] = {"leak",        "imu_dropout",    "depth_dropout", "dvl_dropout",
-                                   "imu_nan",     "depth_nan",      "imu_stuck",     "depth_stuck",
-                                   "thruster_dead", "thruster_stuck", "buoyancy_n",  "current_ned_mps",
-                                   "link_loss",   "nav_dropout", "mag_dropout", "mag_disturbance_ned_ut",
-                                   "gyro_bias_radps"};
-    bool known = false;
-    for (const char* k : kKinds) known = known || f.kind == k;
-    if (!known) d.fail(b + ".kind", "unknown fault kind");
+    f.t_s = non_negative_or(d, b + ".t_s", 0.0);
+    const std::string kind = d.string(b + ".kind");
+    const FaultKindInfo* info = find_fault_kind(kind);
+    if (info == nullptr) d.fail(b + ".kind", "unknown fault kind (docs/failsafes.md lists them)");
+    f.kind = info->kind;
     f.active = d.boolean_or(b + ".active", true);
-    if (f.kind.rfind("thruster_", 0) == 0) {
-      const long long th = d.integer(b + ".thruster");
-      if (th < 1 || th > 8) d.fail(b + ".thruster", "must be 1…8");
-      f.thruster = static_cast<int>(th);
-    }
-    if (f.kind == "buoyancy_n") {
-      f.value = d.numbers(b + ".value");
-      if (f.value.size() != 1 || f.value[0] <= 0) d.fail(b + ".value", "must be [N] with N > 0");
-    }
-    if (f.kind == "current_ned_mps" || f.kind == "mag_disturbance_ned_ut" || f.kind == "gyro_bias_radps") {
-      f.value = d.numbers(b + ".value");
-      if (f.value.size() != 3) d.fail(b + ".value", "must be [x, y, z] (m/s, µT or rad/s by kind)");
+    switch (info->arg) {
+      case FaultArg::kNone:
+        break;
+      case FaultArg::kThruster: {
+        const long long th = d.integer(b + ".thruster");
+        if (th < 1 || th > 8) d.fail(b + ".thruster", "must be 1…8");
+        f.thruster = static_cast<int>(th);
+        break;
+      }
+      case FaultArg::kPositiveScalar:
+        f.value = d.numbers(b + ".value");
+        if (f.value.size() != 1 || !(f.value[0] > 0)) d.fail(b + ".value", "must be [N] with N > 0");
+        break;
+      case FaultArg::kVec3:
+        f.value = d.numbers(b + ".value");
+        if (f.value.size() != 3) d.fail(b + ".value", "must be [x, y, z] (m/s, µT or rad/s by kind)");
+        break;
     }
     s.faults.push_back(f);
   }
@@ -207,6 +197,18 @@ void parse_scenario_magnetometer(const TomlDoc& d, Scenario& s) {
   m.noise_std_ut = number_in_range(d, "sensors.mag_noise_std_ut", m.noise_std_ut, 0.0, 10.0);
   m.rate_hz = number_in_range(d, "sensors.mag_rate_hz", m.rate_hz, 1.0, 200.0);
   s.record_mag = d.string_or("sensors.record_mag", "");
+}
+
+const FaultKindInfo* find_fault_kind(std::string_view name) noexcept {
+  for (const FaultKindInfo& k : kFaultKinds)
+    if (name == k.name) return &k;
+  return nullptr;
+}
+
+const FaultKindInfo& fault_kind_info(FaultKind kind) noexcept {
+  for (const FaultKindInfo& k : kFaultKinds)
+    if (k.kind == kind) return k;
+  return kFaultKinds[0];
 }
 
 Scenario load_scenario(const std::string& path) { return parse_scenario(TomlDoc::load(path)); }

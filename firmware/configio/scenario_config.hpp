@@ -1,6 +1,8 @@
 #pragma once
 /// Missions for rov-sim (host_sim/scenarios/*.toml; keys in docs/config.md, "Scenario").
+#include <array>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "control/types.hpp"
@@ -25,15 +27,50 @@ struct TruthOverrides {
   double free_surface_hull_m = 0.0;         ///< > 0: the plant has a free surface at z = 0 (hull this tall)
 };
 
-/// A fault injected at t_s (issue "Failsafes, fault injection"). kind names a host_sim::Faults field or an action.
+/// The faults a scenario can inject: one table that the scenario parser validates against, the runner
+/// dispatches on (a switch over FaultKind: a kind without a case does not compile) and docs/failsafes.md lists
+/// (a test checks the page names every kind).
+enum class FaultKind : uint8_t {
+  kLeak, kImuDropout, kImuNan, kImuStuck, kDepthDropout, kDepthNan, kDepthStuck, kDvlDropout, kNavDropout,
+  kMagDropout, kThrusterDead, kThrusterStuck, kBuoyancyN, kCurrentNedMps, kMagDisturbanceNedUt, kGyroBiasRadps,
+  kLinkLoss
+};
+/// What a kind takes besides t_s and active: a thruster number 1…8, value = [N > 0], or value = [x, y, z].
+enum class FaultArg : uint8_t { kNone, kThruster, kPositiveScalar, kVec3 };
+struct FaultKindInfo {
+  FaultKind kind;
+  const char* name;
+  FaultArg arg;
+};
+inline constexpr std::array<FaultKindInfo, 17> kFaultKinds{{
+    {FaultKind::kLeak, "leak", FaultArg::kNone},
+    {FaultKind::kImuDropout, "imu_dropout", FaultArg::kNone},
+    {FaultKind::kImuNan, "imu_nan", FaultArg::kNone},
+    {FaultKind::kImuStuck, "imu_stuck", FaultArg::kNone},
+    {FaultKind::kDepthDropout, "depth_dropout", FaultArg::kNone},
+    {FaultKind::kDepthNan, "depth_nan", FaultArg::kNone},
+    {FaultKind::kDepthStuck, "depth_stuck", FaultArg::kNone},
+    {FaultKind::kDvlDropout, "dvl_dropout", FaultArg::kNone},
+    {FaultKind::kNavDropout, "nav_dropout", FaultArg::kNone},
+    {FaultKind::kMagDropout, "mag_dropout", FaultArg::kNone},
+    {FaultKind::kThrusterDead, "thruster_dead", FaultArg::kThruster},
+    {FaultKind::kThrusterStuck, "thruster_stuck", FaultArg::kThruster},
+    {FaultKind::kBuoyancyN, "buoyancy_n", FaultArg::kPositiveScalar},
+    {FaultKind::kCurrentNedMps, "current_ned_mps", FaultArg::kVec3},
+    {FaultKind::kMagDisturbanceNedUt, "mag_disturbance_ned_ut", FaultArg::kVec3},
+    {FaultKind::kGyroBiasRadps, "gyro_bias_radps", FaultArg::kVec3},
+    {FaultKind::kLinkLoss, "link_loss", FaultArg::kNone},
+}};
+[[nodiscard]] const FaultKindInfo* find_fault_kind(std::string_view name) noexcept;
+[[nodiscard]] const FaultKindInfo& fault_kind_info(FaultKind k) noexcept;
+
+/// A fault injected at t_s.
 struct FaultEvent {
   double t_s = 0.0;
-  std::string kind;   ///< leak, imu_dropout, depth_dropout, dvl_dropout, imu_nan, depth_nan, imu_stuck, depth_stuck,
-                      ///< thruster_dead, thruster_stuck, buoyancy_n, current_ned_mps, link_loss,
-                      ///< mag_dropout, mag_disturbance_ned_ut, gyro_bias_radps
-  int thruster = -1;  ///< 1…8 for thruster faults
+  FaultKind kind = FaultKind::kLeak;
+  int thruster = -1;  ///< 1…8 for FaultArg::kThruster kinds
   bool active = true; ///< false clears a fault
-  std::vector<double> value;  ///< buoyancy_n: [N]; current_ned_mps, mag_disturbance_ned_ut, gyro_bias_radps: [x, y, z]
+  std::vector<double> value;  ///< kPositiveScalar: [N]; kVec3: [x, y, z] (m/s, µT or rad/s by kind)
 };
 
 struct Scenario {

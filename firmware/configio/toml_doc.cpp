@@ -275,6 +275,18 @@ void TomlDoc::check_known(std::string_view table_key, std::initializer_list<std:
   }
 }
 
+double positive_or(const TomlDoc& d, const std::string& key, double fallback) {
+  const double v = d.number_or(key, fallback);
+  if (!(v > 0)) d.fail(key, "must be > 0");
+  return v;
+}
+
+double non_negative_or(const TomlDoc& d, const std::string& key, double fallback) {
+  const double v = d.number_or(key, fallback);
+  if (!(v >= 0)) d.fail(key, "must be >= 0");
+  return v;
+}
+
 std::string resolve_path(const std::string& path, const std::string& relative_to_file) {
   if (path.empty()) return path;
   // error_code overloads: a name the OS refuses (ENAMETOOLONG, EACCES, ...) counts as not found here, so the

@@ -75,6 +75,10 @@ class TomlDoc {
   std::string file_;
 };
 
+/// number_or(key, fallback), refused (naming the key) unless > 0, or >= 0.
+[[nodiscard]] double positive_or(const TomlDoc& d, const std::string& key, double fallback);
+[[nodiscard]] double non_negative_or(const TomlDoc& d, const std::string& key, double fallback);
+
 /// Resolve a path written in a configuration file (a scenario, a controller): as given (absolute or relative
 /// to the working directory), else relative to the file's folder and each of its parents (so
 /// "firmware/config/x.toml" works from the repo root).

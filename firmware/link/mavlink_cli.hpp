@@ -29,8 +29,8 @@ inline void add_mavlink_options(CLI::App& app, MavlinkCli& m, const std::string&
                  "servo_output; 0 = off), repeatable");
 }
 
-/// After parsing: the rates and the ground-station address into m.config. False with the option and the rule in
-/// `why` for bad values.
+/// After parsing: the rates and the ground-station address into m.config. False with the option and the rule
+/// in `why` for bad values.
 [[nodiscard]] inline bool finish_mavlink_options(MavlinkCli& m, std::string& why) {
   for (const auto& r : m.rates) {
     std::string w;

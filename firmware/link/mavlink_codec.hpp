@@ -72,9 +72,10 @@ enum class Drop : uint8_t {
 };
 [[nodiscard]] const char* drop_name(Drop d) noexcept;
 
-/// Frame parser, one per receiving thread. Over UDP every datagram carries whole frames (feed_datagram): bytes
-/// left at a datagram's end cannot start a frame, so a false start marker (a 0xFD/0xFE inside another frame or
-/// garbage) never waits for bytes of later datagrams. feed() is the streaming form for byte links (any split).
+/// Frame parser, one per receiving thread. Over UDP every datagram carries whole frames (feed_datagram):
+/// bytes left at a datagram's end cannot start a frame, so a false start marker (a 0xFD/0xFE inside another
+/// frame or garbage) never waits for bytes of later datagrams. feed() is the streaming form for byte links
+/// (any split).
 class Parser {
  public:
   /// Feeds bytes; calls on_frame(const Frame&) for each good frame in order.

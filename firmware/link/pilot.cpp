@@ -5,13 +5,13 @@
 #include <cstdio>
 #include <cstring>
 
+#include "control/physics.hpp"
 #include "control/model/kinematics.hpp"
 #include "firmware/link/mavlink_messages.hpp"
 
 namespace firmware::link {
 
 namespace {
-constexpr double kGravity = 9.80665;
 // Stick buttons (MANUAL_CONTROL.buttons, rising edges): docs/pilot.md.
 constexpr uint16_t kBtnManual = 1u << 0, kBtnDepthHold = 1u << 1, kBtnStabilize = 1u << 2,
                    kBtnPositionHold = 1u << 3, kBtnDisarm = 1u << 6, kBtnArm = 1u << 7;
@@ -82,7 +82,7 @@ control::ControlOutput PilotController::step(const control::ControlInput& in,
     return o;
   }
   if (was_manual_) {
-    inner_->reset(in, sp);  // bumpless: the integrators start from here
+    inner_->reset(in, sp);  // the feedback starts afresh from here (integrals zeroed)
     was_manual_ = false;
   }
   return inner_->step(in, sp);
@@ -360,7 +360,7 @@ void Pilot::after_step(Loop& loop, double t_s) noexcept {
     t.nu[i] = s.nu(static_cast<int>(i));
   }
   for (std::size_t i = 0; i < 8; ++i) t.u[i] = loop.allocation().u(static_cast<int>(i));
-  t.pressure_pa = loop.surface_pressure_pa() + cfg_.fluid_density_kgm3 * kGravity * s.eta(2);
+  t.pressure_pa = control::pressure_at_depth_pa(s.eta(2), loop.surface_pressure_pa(), cfg_.fluid_density_kgm3);
   t.loop_mode = static_cast<uint8_t>(loop.mode());
   t.failsafe = static_cast<uint8_t>(loop.failsafe_action());
   t.flight_mode = static_cast<uint8_t>(mode_);

@@ -1,7 +1,8 @@
 #pragma once
-/// Type erasure for the controllers (PidLinear, PidModelBased, Lqr, Lqi): each is a const object with
-/// `step(in, sp, state)` and `reset(state, in, sp)`; the slot owns the object and its state. Built at start-up,
-/// nothing allocates afterwards.
+/// Type erasure for the controllers. The PIDs (PidLinear, PidModelBased) are const objects with
+/// `step(in, sp, state)` and `reset(state, in, sp)`: ControllerSlotOf owns the object and its state. Lqr and Lqi
+/// keep their state inside (`step(sp, in)`, `reset()`; StatefulSlot in firmware/app/controller_factory.cpp).
+/// Built at start-up, nothing allocates afterwards.
 #include <memory>
 
 #include "control/types.hpp"
@@ -13,7 +14,9 @@ class ControllerSlot {
   virtual ~ControllerSlot() = default;
   [[nodiscard]] virtual control::ControlOutput step(const control::ControlInput& in,
                                                     const control::Setpoint& sp) noexcept = 0;
-  /// Bumpless (re-)enable: integrators and filters start from the current state.
+  /// (Re-)enable at arming or after manual mode: the PIDs' reset() starts the derivative filters from the current
+  /// state with the integrals zeroed, Lqi zeroes its integral, Lqr has nothing to reset. (The PIDs' bumpless
+  /// transfer, reset_bumpless, is not used here.)
   virtual void reset(const control::ControlInput& in, const control::Setpoint& sp) noexcept = 0;
   [[nodiscard]] virtual const char* name() const noexcept = 0;
 };

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "control/physics.hpp"
+
 namespace firmware {
 
 const char* to_string(Mode m) noexcept {
@@ -39,7 +41,6 @@ const char* to_string(FailsafeAction a) noexcept {
 }
 
 namespace {
-constexpr double kGravity = 9.80665;
 }
 
 Loop::Loop(const LoopConfig& cfg, const LoopDevices& dev, std::unique_ptr<ControllerSlot> controller,
@@ -109,7 +110,7 @@ void Loop::estimate(double dt_s) noexcept {
       ++cal_gyro_n_;
     }
     if (cal_elapsed_s_ >= cfg_.calibration_s && cal_n_ > 0 && cal_gyro_n_ > 0) {
-      surface_pa_ = cal_sum_pa_ / cal_n_ - cfg_.fluid_density_kgm3 * kGravity * cfg_.start_depth_m;
+      surface_pa_ = cal_sum_pa_ / cal_n_ - control::pressure_at_depth_pa(cfg_.start_depth_m, 0.0, cfg_.fluid_density_kgm3);
       const control::Vec3 bias = cal_gyro_sum_ / static_cast<double>(cal_gyro_n_);
       if (bias.cwiseAbs().maxCoeff() <= cfg_.max_gyro_bias_radps) {
         est_state_.gyro_bias = bias;
@@ -128,7 +129,7 @@ void Loop::estimate(double dt_s) noexcept {
   }
   control::DepthMeasurement depth;
   depth.fresh = depth_fresh_ && ready_;
-  depth.depth_m = (depth_.pressure_pa - surface_pa_) / (cfg_.fluid_density_kgm3 * kGravity);
+  depth.depth_m = control::depth_from_pressure_m(depth_.pressure_pa, surface_pa_, cfg_.fluid_density_kgm3);
   control::DvlMeasurement dvl;
   dvl.fresh = dvl_fresh_;
   for (int i = 0; i < 3; ++i) dvl.velocity_mps(i) = dvl_.velocity_mps[static_cast<std::size_t>(i)];
@@ -144,20 +145,29 @@ void Loop::estimate(double dt_s) noexcept {
 }
 
 void Loop::trigger(FailsafeAction a, EventCode why, int32_t detail) noexcept {
-  events_.add(t_s_, why, detail, static_cast<double>(static_cast<int>(a)));
-  if (a == FailsafeAction::kWarn) return;
-  if (mode_ == Mode::kDisarmed) return;  // nothing to do on a disarmed vehicle; the cause is logged
-  if (!fs_active_ || static_cast<int>(a) > static_cast<int>(fs_action_)) {
-    if (!fs_active_) fs_hold_eta_ = state_.eta;
-    events_.add(t_s_, EventCode::kFailsafe, static_cast<int32_t>(why), static_cast<double>(static_cast<int>(a)));
-    fs_active_ = true;
-    fs_action_ = a;
-  }
-  mode_ = Mode::kFailsafe;
-  if (fs_action_ == FailsafeAction::kDisarm) {
+  events_.add(t_s_, why, detail, static_cast<double>(static_cast<int>(a)));  // every cause is logged
+  apply(event_for(a), why);
+}
+
+void Loop::apply(SupervisorEvent e, EventCode why) noexcept {
+  const SupervisorTransition& t = transition(sup_, e);
+  const SupervisorEffects& x = t.effects;
+  sup_ = t.to;
+  if (x.latch_pose) fs_hold_eta_ = state_.eta;
+  if (x.disarm_outputs) {
     dev_.thrusters->neutral();
     dev_.thrusters->disarm();
   }
+  if (x.rearm_detectors) {
+    depth_limit_ = crashed_ = link_lost_ = link_surfacing_ = false;
+    crash_s_ = 0.0;
+  }
+  if (x.armed_event) events_.add(t_s_, EventCode::kArmed);
+  if (x.disarmed_event) events_.add(t_s_, EventCode::kDisarmed);
+  if (x.cleared_event) events_.add(t_s_, EventCode::kFailsafeCleared);
+  if (x.failsafe_event)
+    events_.add(t_s_, EventCode::kFailsafe, static_cast<int32_t>(why),
+                static_cast<double>(static_cast<int>(action_of(sup_))));
 }
 
 void Loop::supervise(double dt_s) noexcept {
@@ -214,7 +224,7 @@ void Loop::supervise(double dt_s) noexcept {
       trigger(f.nav_lost, EventCode::kNavLost, 2);
     }
   }
-  if (mode_ == Mode::kDisarmed) return;
+  if (sup_ == SupervisorState::kDisarmed) return;
   // Depth limit.
   if (!depth_limit_ && !depth_lost_ && state_.eta(2) > f.max_depth_m) {
     depth_limit_ = true;
@@ -259,11 +269,11 @@ void Loop::supervise(double dt_s) noexcept {
 }
 
 void Loop::apply_failsafe_setpoint() noexcept {
-  if (!fs_active_) return;
-  if (fs_action_ == FailsafeAction::kHold) {
+  const FailsafeAction action = action_of(sup_);
+  if (action == FailsafeAction::kHold) {
     sp_ = control::Setpoint{};
     sp_.eta_d = fs_hold_eta_;
-  } else if (fs_action_ == FailsafeAction::kSurface) {
+  } else if (action == FailsafeAction::kSurface) {
     sp_ = control::Setpoint{};
     sp_.eta_d = fs_hold_eta_;
     sp_.eta_d(2) = 0.0;  // up to the surface
@@ -321,47 +331,36 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
   in.dt_s = dt_s;
   in.saturated = alloc_.saturated;
 
-  // Mode transitions requested from outside (pilot, scenario).
+  // Mode transitions requested from outside (pilot, scenario), by the supervisor's table.
   if (disarm_requested_) {
     disarm_requested_ = false;
     arm_requested_ = false;  // a disarm also cancels an arm request still waiting (e.g. for calibration)
-    if (mode_ == Mode::kArmed || mode_ == Mode::kFailsafe) events_.add(t_s_, EventCode::kDisarmed);
-    mode_ = Mode::kDisarmed;
-    dev_.thrusters->disarm();
     // The pilot's disarm ends a failsafe action (as in ArduSub): a re-arm flies the pilot's set-points again
     // instead of holding or surfacing forever. Causes that still stand block the arm (leak latched, sensors lost)
-    // or trip again once armed (the edge detectors below are reset on arming).
-    if (fs_active_) {
-      fs_active_ = false;
-      fs_action_ = FailsafeAction::kWarn;
-      events_.add(t_s_, EventCode::kFailsafeCleared);
-    }
+    // or trip again once armed (the edge detectors are reset on arming).
+    apply(SupervisorEvent::kDisarm);
+    dev_.thrusters->disarm();
   }
-  if (arm_requested_ && mode_ == Mode::kDisarmed) {
+  if (arm_requested_ && sup_ == SupervisorState::kDisarmed) {
     // Arming is refused while a reason to fail safe stands (leak latched, attitude or navigation lost).
     if (ready_ && state_.health.attitude_valid && !leak_latched_ && !imu_lost_ && !nav_lost_) {
       arm_requested_ = false;
       controller_->reset(in, sp_);
-      if (dev_.thrusters->arm() == hal::Status::kOk) {
-        // Edge-triggered causes are judged afresh while armed: a depth limit, crash attitude or silent link that
-        // still stands fails safe again on the next step.
-        depth_limit_ = crashed_ = link_lost_ = link_surfacing_ = false;
-        crash_s_ = 0.0;
-        mode_ = Mode::kArmed;
-        events_.add(t_s_, EventCode::kArmed);
-      } else {
+      if (dev_.thrusters->arm() == hal::Status::kOk)
+        apply(SupervisorEvent::kArm);
+      else
         events_.add(t_s_, EventCode::kArmRefused, 1);
-      }
     }
   }
   // Loop supervisor: N consecutive deadline misses → neutral (watchdog).
-  if ((mode_ == Mode::kArmed || (mode_ == Mode::kFailsafe && fs_action_ != FailsafeAction::kDisarm)) &&
-      consecutive_misses >= cfg_.overrun_limit)
+  const bool thrusting = sup_ == SupervisorState::kArmed || sup_ == SupervisorState::kHold ||
+                         sup_ == SupervisorState::kSurface;
+  if (thrusting && consecutive_misses >= cfg_.overrun_limit)
     trigger(FailsafeAction::kDisarm, EventCode::kOverrunSupervisor, static_cast<int32_t>(consecutive_misses));
 
   out_ = control::ControlOutput{};
-  const bool flying = mode_ == Mode::kArmed || (mode_ == Mode::kFailsafe && fs_action_ != FailsafeAction::kDisarm &&
-                                                dev_.thrusters->armed());
+  const bool flying = sup_ == SupervisorState::kArmed ||
+                      ((sup_ == SupervisorState::kHold || sup_ == SupervisorState::kSurface) && dev_.thrusters->armed());
   if (flying) {
     out_ = controller_->step(in, sp_);
     if (!out_.valid || !out_.tau.allFinite()) {
@@ -397,7 +396,7 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
   rec.tau = out_.tau;
   rec.u = alloc_.u;
   rec.eta_true.setConstant(std::numeric_limits<double>::quiet_NaN());
-  rec.mode = static_cast<uint8_t>(mode_);
+  rec.mode = static_cast<uint8_t>(mode_of(sup_));
   rec.saturated = alloc_.saturated;
   rec.step_us = static_cast<float>(static_cast<double>(stopwatch_.now_ns() - step_start_ns) * 1e-3);
   (void)log_.push(rec);
@@ -407,8 +406,8 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
 void Loop::shutdown() noexcept {
   dev_.thrusters->neutral();
   dev_.thrusters->disarm();
-  if (mode_ == Mode::kArmed) events_.add(t_s_, EventCode::kDisarmed);
-  mode_ = Mode::kDisarmed;
+  if (sup_ == SupervisorState::kArmed) events_.add(t_s_, EventCode::kDisarmed);
+  sup_ = SupervisorState::kDisarmed;
 }
 
 }  // namespace firmware

@@ -14,14 +14,13 @@
 #include "firmware/loop/failsafe_config.hpp"
 #include "firmware/loop/log_ring.hpp"
 #include "firmware/loop/setpoint_source.hpp"
+#include "firmware/loop/supervisor.hpp"
 #include "firmware/loop/timing_stats.hpp"
 #include "hal/clock.hpp"
 #include "hal/devices.hpp"
 
 namespace firmware {
 
-enum class Mode : uint8_t { kDisarmed = 0, kArmed = 1, kFailsafe = 2 };
-[[nodiscard]] const char* to_string(Mode m) noexcept;
 
 enum class EstimatorMode : uint8_t { kTruth, kSensors };
 
@@ -78,7 +77,8 @@ class Loop {
   /// Thrusters neutral and disarmed: for every exit path.
   void shutdown() noexcept;
 
-  [[nodiscard]] Mode mode() const noexcept { return mode_; }
+  [[nodiscard]] Mode mode() const noexcept { return mode_of(sup_); }
+  [[nodiscard]] SupervisorState supervisor_state() const noexcept { return sup_; }
   [[nodiscard]] const control::VehicleState& state() const noexcept { return state_; }
   [[nodiscard]] const control::Setpoint& setpoint() const noexcept { return sp_; }
   [[nodiscard]] const control::AllocationResult& allocation() const noexcept { return alloc_; }
@@ -91,7 +91,7 @@ class Loop {
   [[nodiscard]] const char* controller_name() const noexcept { return controller_->name(); }
   [[nodiscard]] bool estimator_ready() const noexcept { return ready_; }
   [[nodiscard]] double surface_pressure_pa() const noexcept { return surface_pa_; }
-  [[nodiscard]] FailsafeAction failsafe_action() const noexcept { return fs_action_; }
+  [[nodiscard]] FailsafeAction failsafe_action() const noexcept { return action_of(sup_); }
   [[nodiscard]] uint8_t failed_thrusters() const noexcept { return failed_mask_; }
   /// Sensors mode: the estimator's internals (magnetometer acceptance, gyro bias) for reports and tests.
   [[nodiscard]] const control::EstimatorState& estimator_state() const noexcept { return est_state_; }
@@ -101,6 +101,8 @@ class Loop {
   void estimate(double dt_s) noexcept;
   /// Raise a failsafe with an action; the most severe action wins (disarm > surface > hold > warn).
   void trigger(FailsafeAction a, EventCode why, int32_t detail) noexcept;
+  /// Moves the supervisor by its table and applies the row's effects.
+  void apply(SupervisorEvent e, EventCode why = EventCode::kFailsafe) noexcept;
   void supervise(double dt_s) noexcept;
   void apply_failsafe_setpoint() noexcept;
   void mark(Task t) noexcept;
@@ -114,7 +116,7 @@ class Loop {
   control::Estimator estimator_;
   control::EstimatorState est_state_{};
 
-  Mode mode_ = Mode::kDisarmed;
+  SupervisorState sup_ = SupervisorState::kDisarmed;
   bool arm_requested_ = false, disarm_requested_ = false;
   bool ready_ = false;
   bool xy_hold_disabled_ = false;
@@ -146,8 +148,6 @@ class Loop {
   control::AllocationResult alloc_{};
 
   // Failsafe state.
-  FailsafeAction fs_action_ = FailsafeAction::kWarn;
-  bool fs_active_ = false;
   control::Vec6 fs_hold_eta_ = control::Vec6::Zero();
   bool leak_latched_ = false;
   double imu_bad_s_ = 0.0, depth_bad_s_ = 0.0, nav_bad_s_ = 0.0, crash_s_ = 0.0;

@@ -22,7 +22,9 @@ namespace {
 /// No set-points: the loop holds the pose it had at arming.
 class NoSetpoints final : public SetpointSource {
  public:
-  bool setpoint_at(double, const control::VehicleState&, control::Setpoint&) noexcept override { return false; }
+  bool setpoint_at(double, const control::VehicleState&, control::Setpoint&) noexcept override {
+    return false;
+  }
 };
 }  // namespace
 
@@ -44,16 +46,18 @@ void check_links(const LinkOptions& lo, bool wall_clock) {
 VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, std::ostream& out) {
   LinkOptions& lo = setup.links;
   check_links(lo, board.wall_clock());
-  const bool command = lo.command_port >= 0, mav = lo.mavlink_port >= 0, pilot_modes = mav || lo.scripted_pilot;
+  const bool command = lo.command_port >= 0, mav = lo.mavlink_port >= 0,
+             pilot_modes = mav || lo.scripted_pilot;
 
   LoopDevices dev = board.devices();
   std::unique_ptr<RecordingMagnetometer> mag_recorder;
   if (!setup.record_mag.empty()) {
     if (dev.mag == nullptr)
-      throw config::ConfigError(setup.record_mag_what + " = \"" + setup.record_mag + "\": no magnetometer on board " +
-                                board.name());
+      throw config::ConfigError(setup.record_mag_what + " = \"" + setup.record_mag +
+                                "\": no magnetometer on board " + board.name());
     const double hz = std::max(setup.loop.rate_hz, setup.record_mag_rate_hz);
-    mag_recorder = std::make_unique<RecordingMagnetometer>(*dev.mag, static_cast<std::size_t>(setup.record_mag_s * hz) + 16);
+    mag_recorder = std::make_unique<RecordingMagnetometer>(
+        *dev.mag, static_cast<std::size_t>(setup.record_mag_s * hz) + 16);
     dev.mag = mag_recorder.get();
   }
   if (const std::atomic<int64_t>* hb = hooks.heartbeat()) dev.heartbeat_ns = hb;
@@ -96,8 +100,8 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
   SetpointSource& loop_source = pilot ? pilot->setpoints() : topside ? topside->setpoints() : *base_source;
   const auto period_ns = static_cast<int64_t>(std::llround(1e9 / setup.loop.rate_hz));
   Scheduler sched(clock, board.stopwatch(), period_ns);
-  auto loop = std::make_unique<Loop>(setup.loop, dev, std::move(setup.controller.slot), allocator, loop_source,
-                                     board.stopwatch());
+  auto loop = std::make_unique<Loop>(setup.loop, dev, std::move(setup.controller.slot), allocator,
+                                     loop_source, board.stopwatch());
 
   // Arming by time (rov-fw --arm, a scenario's arm_at_s) only when no topside owns it.
   bool arm_sent = setup.arm_at_s < 0 || topside || pilot;
@@ -107,7 +111,8 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
   sched.start();
   const int64_t t0 = clock.now_ns();
   link_clock.set_origin_ns(t0);
-  // A link that cannot start (port taken, ...) ends the run as any exit does: loop shut down, thrusters neutral.
+  // A link that cannot start (port taken, ...) ends the run as any exit does: loop shut down, thrusters
+  // neutral.
   const auto start_link = [&](auto& link, const char* what, const std::string& bind) {
     try {
       link.start();
@@ -153,7 +158,8 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
       }
       for (; events_printed < loop->events().size(); ++events_printed) {
         const Event& e = loop->events()[events_printed];
-        out << "event t=" << e.t_s << " " << to_string(e.code) << " (" << e.detail << ", " << e.value << ")\n";
+        out << "event t=" << e.t_s << " " << to_string(e.code) << " (" << e.detail << ", " << e.value
+            << ")\n";
       }
     }
   }

@@ -1,7 +1,7 @@
 #pragma once
 /// The vehicle program, the same on every board: start-up of the loop, the topside links (command channel or
-/// MAVLink pilot), the step loop on the board's clock, and shutdown with the thrusters neutral. rov-fw runs it
-/// on a LinuxBoard; rov-sim on a SimBoard, with VehicleHooks for what only a simulation has (scenario
+/// MAVLink pilot), the step loop on the board's clock, and shutdown with the thrusters neutral. rov-fw runs
+/// it on a LinuxBoard; rov-sim on a SimBoard, with VehicleHooks for what only a simulation has (scenario
 /// set-points, fault injection, a simulated topside heartbeat, recording). docs/architecture.md.
 #include <atomic>
 #include <csignal>
@@ -69,7 +69,8 @@ class VehicleHooks {
   /// Just before the first step.
   virtual void starting() {}
   /// Before the topside's and the pilot's turn in each step; `pilot_in` when the pilot modes run.
-  virtual void before_step(double /*t_s*/, int64_t /*t_ns*/, Loop& /*loop*/, link::PilotInbox* /*pilot_in*/) {}
+  virtual void before_step(double /*t_s*/, int64_t /*t_ns*/, Loop& /*loop*/, link::PilotInbox* /*pilot_in*/) {
+  }
   /// Immediately around Loop::step (allocation counting).
   virtual void step_begins() noexcept {}
   virtual void step_ends() noexcept {}
@@ -105,6 +106,7 @@ class LinkStartError : public std::runtime_error {
 /// Runs the vehicle program on `board` (already opened). Throws config::ConfigError for options the board
 /// cannot serve (a topside link without a wall clock, two topside links, --record-mag without a magnetometer)
 /// before anything runs, LinkStartError when a link fails to start.
-[[nodiscard]] VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, std::ostream& out);
+[[nodiscard]] VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks,
+                                     std::ostream& out);
 
 }  // namespace firmware

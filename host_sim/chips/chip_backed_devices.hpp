@@ -6,6 +6,7 @@
 /// into the normalised wire commands the plant takes (Plant::set_commands).
 #include <memory>
 
+#include "control/physics.hpp"
 #include "control/types.hpp"
 #include "control/vehicle_params.hpp"
 #include "drivers/esc_pwm/esc_pwm.hpp"
@@ -37,7 +38,7 @@ struct ChipBackedConfig {
   drivers::LeakProbeConfig leak{};
   double surface_pressure_pa = 101325.0;
   double water_density_kgpm3 = 997.0;
-  double gravity_mps2 = 9.81;
+  double gravity_mps2 = control::kStandardGravityMps2;
   double water_temperature_c = 15.0;
   MagChip mag_chip = MagChip::kNone;
   drivers::Mmc5983maConfig mmc{};

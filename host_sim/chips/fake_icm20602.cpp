@@ -3,6 +3,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "control/physics.hpp"
+
 namespace host_sim::chips {
 
 FakeIcm20602::FakeIcm20602(uint8_t who_am_i) noexcept : who_am_i_(who_am_i) {
@@ -66,7 +68,7 @@ void FakeIcm20602::set_sample(const std::array<double, 3>& gyro_radps,
     const double a_lsb_per_g = 16384.0 / static_cast<double>(1 << afs);
     for (int i = 0; i < 3; ++i) {
       put_be16(&regs_[static_cast<std::size_t>(0x3B + 2 * i)],
-               accel_mps2[static_cast<std::size_t>(i)] / 9.80665 * a_lsb_per_g);
+               accel_mps2[static_cast<std::size_t>(i)] / control::kStandardGravityMps2 * a_lsb_per_g);
       put_be16(&regs_[static_cast<std::size_t>(0x43 + 2 * i)], gyro_radps[static_cast<std::size_t>(i)] *
                                                                    180.0 / std::numbers::pi *
                                                                    (gfs == 3 ? 16.4 : g_lsb_per_dps));

@@ -6,9 +6,8 @@
 // vehicle must never see the link as lost while the ground station heartbeats at 1 Hz.
 //
 // usage: node mavlink_burst_e2e.mjs ROV_SIM REPO_ROOT OUT_DIR   (cwd must resolve node-mavlink)
-import { spawn } from 'node:child_process'
-import dgram from 'node:dgram'
 import { createRequire } from 'node:module'
+import { startRovSim } from './rov_sim_process.mjs'
 import { PassThrough } from 'node:stream'
 import path from 'node:path'
 import fs from 'node:fs'
@@ -20,34 +19,9 @@ const dialects = ['minimal', 'standard', 'common', 'ardupilotmega', 'uavionix', 
 const REGISTRY = Object.assign({}, ...dialects.map((d) => mavlink[d].REGISTRY))
 
 const [rovSim, root, out] = process.argv.slice(2).map((p) => path.resolve(p))
-const fail = (msg) => {
-  console.log('FAIL:', msg)
-  process.exitCode = 1
-  cleanup()
-}
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms))
-const sim = spawn(rovSim, ['--scenario', root + '/host_sim/scenarios/topside/mavlink.toml', '--out', out,
-  '--realtime', '--no-plots', '-q', '--mavlink-port', '0', '--duration', '40'],
-{ cwd: root, stdio: ['ignore', 'inherit', 'pipe'] })
-sim.on('error', (e) => fail('cannot start rov-sim: ' + e.message))
-const sock = dgram.createSocket('udp4')
-const timers = []
-function cleanup() {
-  for (const t of timers) clearInterval(t)
-  try { sock.close() } catch (e) {}
-  if (sim.exitCode === null) sim.kill('SIGTERM')
-}
-const watchdog = setTimeout(() => fail('timeout'), 60000)
-
-const port = await new Promise((resolve, reject) => {
-  let buf = ''
-  sim.stderr.on('data', (d) => {
-    buf += d.toString()
-    const m = buf.match(/mavlink on [0-9.]+:(\d+)/)
-    if (m) resolve(Number(m[1]))
-  })
-  sim.on('exit', (code) => reject(new Error('rov-sim exited ' + code + ': ' + buf)))
-}).catch((e) => { fail(e.message); return 0 })
+const ctx = await startRovSim(rovSim, root, out, 'host_sim/scenarios/topside/mavlink.toml', ['--duration', '40'], 60000)
+const { sim, sock, timers, port, fail, cleanup, watchdog } = ctx
 if (!port) process.exit()
 
 const proto = new MavLinkProtocolV2(255, 190)

@@ -5,9 +5,8 @@
 // link-loss STATUSTEXT.
 //
 // usage: node mavlink_e2e.mjs ROV_SIM REPO_ROOT OUT_DIR   (NODE_PATH or cwd must resolve node-mavlink)
-import { spawn } from 'node:child_process'
-import dgram from 'node:dgram'
 import { createRequire } from 'node:module'
+import { startRovSim } from './rov_sim_process.mjs'
 import { PassThrough } from 'node:stream'
 
 const require = createRequire(process.cwd() + '/')
@@ -16,34 +15,9 @@ const REGISTRY = { ...minimal.REGISTRY, ...common.REGISTRY }
 
 import path from 'node:path'
 const [rovSim, root, out] = process.argv.slice(2).map((p) => path.resolve(p))
-const fail = (msg) => {
-  console.log('FAIL:', msg)
-  process.exitCode = 1
-  cleanup()
-}
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms))
-
-const sim = spawn(rovSim, ['--scenario', root + '/host_sim/scenarios/topside/mavlink.toml', '--out', out,
-  '--realtime', '--no-plots', '-q', '--mavlink-port', '0'], { cwd: root, stdio: ['ignore', 'inherit', 'pipe'] })
-sim.on('error', (e) => fail('cannot start rov-sim: ' + e.message))
-const sock = dgram.createSocket('udp4')
-const timers = []
-function cleanup() {
-  for (const t of timers) clearInterval(t)
-  try { sock.close() } catch (e) {}
-  if (sim.exitCode === null) sim.kill('SIGTERM')
-}
-const watchdog = setTimeout(() => fail('timeout'), 40000)
-
-const port = await new Promise((resolve, reject) => {
-  let buf = ''
-  sim.stderr.on('data', (d) => {
-    buf += d.toString()
-    const m = buf.match(/mavlink on [0-9.]+:(\d+)/)
-    if (m) resolve(Number(m[1]))
-  })
-  sim.on('exit', (code) => reject(new Error('rov-sim exited ' + code + ': ' + buf)))
-}).catch((e) => { fail(e.message); return 0 })
+const ctx = await startRovSim(rovSim, root, out, 'host_sim/scenarios/topside/mavlink.toml', [], 40000)
+const { sim, sock, timers, port, fail, cleanup, watchdog } = ctx
 if (!port) process.exit()
 console.log('rov-sim mavlink port', port)
 

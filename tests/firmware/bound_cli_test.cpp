@@ -32,7 +32,7 @@ TEST(BoundCli, JsonHasTheBoundPerAxisAndForces) {
   for (const char* k : {"bound_s", "per_axis", "max_force", "brake_force", "mass", "limiting_axis"})
     EXPECT_NE(out.find(std::string("\"") + k + "\":"), std::string::npos) << k << " in " << out;
   const double b = number_after(out, "bound_s");
-  // The 2 m sway move limits it: about 1.5 s on this vehicle (issue 11), certainly between 1 and 2 s.
+  // The 2 m sway move limits it: about 1.5 s on this vehicle, certainly between 1 and 2 s.
   EXPECT_GT(b, 1.0);
   EXPECT_LT(b, 2.0);
   EXPECT_NE(out.find("\"limiting_axis\":\"y\""), std::string::npos) << out;

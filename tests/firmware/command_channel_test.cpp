@@ -1,5 +1,6 @@
 // The command channel over real UDP on loopback: replies, mailbox updates, bad datagrams, prompt stop.
 #include "firmware/link/command_channel.hpp"
+#include "tests/support/udp_topside.hpp"
 
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
@@ -30,32 +31,11 @@ class FakeClock final : public hal::Clock {
   std::atomic<int64_t> t_ns{1'000'000'000};
 };
 
-/// A topside: a UDP socket on loopback that sends to the channel and reads replies with a timeout.
-class Topside {
+/// The channel's tests send with ASSERT semantics: a short send is a test failure.
+class Topside : public rov_test::UdpTopside {
  public:
-  explicit Topside(uint16_t port) {
-    fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
-    to_.sin_family = AF_INET;
-    to_.sin_port = htons(port);
-    to_.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  }
-  ~Topside() { ::close(fd_); }
-  void send(const std::string& d) const {
-    ASSERT_EQ(::sendto(fd_, d.data(), d.size(), 0, reinterpret_cast<const sockaddr*>(&to_), sizeof to_),
-              static_cast<ssize_t>(d.size()));
-  }
-  /// Next datagram, or "" after timeout_ms.
-  std::string recv(int timeout_ms = 2000) const {
-    pollfd pfd{fd_, POLLIN, 0};
-    if (::poll(&pfd, 1, timeout_ms) <= 0) return "";
-    char b[2048];
-    const ssize_t n = ::recv(fd_, b, sizeof b, 0);
-    return n > 0 ? std::string(b, static_cast<std::size_t>(n)) : "";
-  }
-
- private:
-  int fd_ = -1;
-  sockaddr_in to_{};
+  using rov_test::UdpTopside::UdpTopside;
+  void send(const std::string& d) const { ASSERT_TRUE(rov_test::UdpTopside::send(d)) << d; }
 };
 
 CommandChannelConfig ephemeral() {

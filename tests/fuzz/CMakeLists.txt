@@ -50,7 +50,8 @@ target_compile_definitions(rov_fuzz_flags INTERFACE TOML_HEADER_ONLY=1 TOML_EXCE
 # dependency: add its .cpp).
 set(parser_srcs
     control/allocation/allocator.cpp control/allocation/allocator_setup.cpp control/model/model.cpp
-    control/model/kinematics.cpp firmware/link/command_parser.cpp drivers/dvl_a50/a50_protocol.cpp
+    control/model/kinematics.cpp firmware/link/command_parser.cpp firmware/link/mavlink_codec.cpp
+    firmware/link/mavlink_messages.cpp drivers/dvl_a50/a50_protocol.cpp
     drivers/dronecan/codec.cpp drivers/dronecan/transport.cpp drivers/dronecan/esc.cpp drivers/esc_pwm/esc_pwm.cpp)
 list(TRANSFORM parser_srcs PREPEND "${ROV_ROOT}/")
 file(GLOB configio_srcs CONFIGURE_DEPENDS "${ROV_ROOT}/firmware/configio/*.cpp")  # every loader
@@ -58,7 +59,7 @@ add_library(rov_fuzz_parsers STATIC ${parser_srcs} ${configio_srcs})
 target_link_libraries(rov_fuzz_parsers PUBLIC rov_fuzz_flags rov_fuzz_link_only)
 # Referenced by the loaders but never reached from a parse (the LQR design, the PCA9685 chip driver): built only
 # to link, -O0 without instrumentation (instrumented, the CARE solver alone took over 90 s of CPU to compile).
-set(link_only_srcs control/lqr/lqr_design.cpp control/lqr/care.cpp control/lqr/linearize.cpp
+set(link_only_srcs control/lqr/lqr_design.cpp control/lqr/care.cpp control/lqr/linearize.cpp control/lqr/lqr_stability.cpp
                    drivers/pca9685/pca9685.cpp)
 list(TRANSFORM link_only_srcs PREPEND "${ROV_ROOT}/")
 add_library(rov_fuzz_link_only STATIC ${link_only_srcs})
@@ -68,13 +69,14 @@ target_include_directories(rov_fuzz_link_only SYSTEM PRIVATE /usr/include/eigen3
 target_compile_definitions(rov_fuzz_link_only PRIVATE EIGEN_MPL2_ONLY EIGEN_RUNTIME_NO_MALLOC)
 
 enable_testing()
-set(ROV_FUZZ_TARGETS config scenario command_parser dvl_a50 dronecan)
+set(ROV_FUZZ_TARGETS config scenario command_parser dvl_a50 dronecan mavlink)
 # Largest input per target: a little above the biggest real file of its kind.
 set(max_len_config 32768)  # lqi_default_gains.toml is 30 kB
 set(max_len_scenario 16384)
 set(max_len_command_parser 2048)
 set(max_len_dvl_a50 8192)
 set(max_len_dronecan 4096)
+set(max_len_mavlink 4096)
 foreach(t IN LISTS ROV_FUZZ_TARGETS)
   add_executable(fuzz_${t} "${CMAKE_CURRENT_SOURCE_DIR}/${t}_fuzz.cpp")
   target_link_libraries(fuzz_${t} PRIVATE rov_fuzz_parsers)

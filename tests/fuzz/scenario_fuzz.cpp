@@ -23,7 +23,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                       "bad rates accepted");
     rov_fuzz::require(s.setpoints.size() <= 64, "too many set-points accepted");
     for (const auto& f : s.faults) {
-      if (f.kind.rfind("thruster_", 0) == 0)
+      if (cfg::fault_kind_info(f.kind).arg == cfg::FaultArg::kThruster)
         rov_fuzz::require(f.thruster >= 1 && f.thruster <= 8, "thruster");
     }
   } catch (const cfg::ConfigError& e) {

@@ -1,4 +1,4 @@
-// Acceptance of the tuned LQI with trajectories (issue 11), on the scoreboard's own scenarios and scoring:
+// Acceptance of the tuned LQI with trajectories, on the scoreboard's own scenarios and scoring:
 // settling against the time-optimal bound, overshoot, holding against current, model mismatch, a failed
 // thruster.
 #include <gtest/gtest.h>

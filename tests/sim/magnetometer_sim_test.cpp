@@ -1,4 +1,4 @@
-// Sensors mode with the magnetometer (issue 12 acceptance): a 0.5 °/s gyro z-bias appearing after the boot
+// Sensors mode with the magnetometer (acceptance): a 0.5 °/s gyro z-bias appearing after the boot
 // calibration keeps the heading error under 2° for ten minutes with the magnetometer and lets it grow
 // without; a disturbed-field interval is rejected without a heading jump; the real drivers on the fake chips
 // do the same.

@@ -20,6 +20,7 @@
 #include "firmware/configio/scenario_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/vehicle/fw_app.hpp"
+#include "tests/support/udp_topside.hpp"
 
 namespace firmware {
 namespace {
@@ -39,39 +40,9 @@ uint16_t free_udp_port() {
   return ntohs(a.sin_port);
 }
 
-class Topside {
- public:
-  explicit Topside(uint16_t port) {
-    fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
-    to_.sin_family = AF_INET;
-    to_.sin_port = htons(port);
-    to_.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  }
-  ~Topside() { ::close(fd_); }
-  void send(const std::string& d) {
-    (void)::sendto(fd_, d.data(), d.size(), 0, reinterpret_cast<const sockaddr*>(&to_), sizeof to_);
-  }
-  /// The replies that arrived so far (non-blocking).
-  std::string drain() {
-    std::string all;
-    char buf[2048];
-    pollfd p{fd_, POLLIN, 0};
-    while (::poll(&p, 1, 0) > 0) {
-      const ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
-      if (n <= 0) break;
-      all.append(buf, static_cast<std::size_t>(n));
-      all += '\n';
-    }
-    return all;
-  }
-
- private:
-  int fd_ = -1;
-  sockaddr_in to_{};
-};
-
 TEST(VehicleProgram, RovFwOnASimBoardFliesWithItsFailsafeTableAndACommandChannel) {
-  const config::Scenario world = config::load_scenario(kRoot + "/host_sim/scenarios/vehicle/simboard_world.toml");
+  const config::Scenario world =
+      config::load_scenario(kRoot + "/host_sim/scenarios/vehicle/simboard_world.toml");
   const control::VehicleParams truth = config::load_vehicle(world.vehicle_file);
   vehicle::FwOptions o;
   o.hardware_file = kRoot + "/tests/sim/data/hardware_simboard.toml";
@@ -87,33 +58,38 @@ TEST(VehicleProgram, RovFwOnASimBoardFliesWithItsFailsafeTableAndACommandChannel
   int rc = -1;
   std::thread fw([&] { rc = vehicle::run_fw(o, sim, out, err); });
 
-  Topside top(o.command_port);
+  rov_test::UdpTopside top(o.command_port);
   std::string replies;
   const auto t0 = std::chrono::steady_clock::now();
-  const auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  const auto since = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   bool armed_sent = false, setpoint_sent = false;
   while (since() < 5.0) {  // heartbeats at 10 Hz; arm once calibrated; dive to 1 m
-    top.send(R"({"type":"heartbeat"})");
+    (void)top.send(R"({"type":"heartbeat"})");
     if (!armed_sent && since() > 2.8) {
-      top.send(R"({"type":"arm"})");
+      (void)top.send(R"({"type":"arm"})");
       armed_sent = true;
     }
     if (!setpoint_sent && since() > 3.0) {
-      top.send(R"({"type":"setpoint","eta_d":[0,0,1.0,0,0,0]})");
+      (void)top.send(R"({"type":"setpoint","eta_d":[0,0,1.0,0,0,0]})");
       setpoint_sent = true;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     replies += top.drain();
   }
-  const double silent_at_s = since();  // silence: the [failsafe] table says hold after 0.5 s, surface 1 s later
+  const double silent_at_s =
+      since();  // silence: the [failsafe] table says hold after 0.5 s, surface 1 s later
   fw.join();
   replies += top.drain();
   const std::string log = out.str();
   ASSERT_EQ(rc, 0) << log << err.str();
 
   EXPECT_NE(log.find("board sim"), std::string::npos) << log;
-  EXPECT_NE(log.find("device thrusters: ok: PCA9685 + ESC PWM drivers on a fake PCA9685"), std::string::npos) << log;
-  EXPECT_NE(log.find("device imu: ok: ICM-20602 driver on a register-level fake chip"), std::string::npos) << log;
+  EXPECT_NE(log.find("device thrusters: ok: PCA9685 + ESC PWM drivers on a fake PCA9685"), std::string::npos)
+      << log;
+  EXPECT_NE(log.find("device imu: ok: ICM-20602 driver on a register-level fake chip"), std::string::npos)
+      << log;
   EXPECT_NE(log.find("device dvl: ok: simulated A50"), std::string::npos) << log;
   EXPECT_NE(replies.find(R"("state":"armed")"), std::string::npos) << replies;
   // The estimate's depth in the last armed reply: diving towards 1 m.
@@ -136,9 +112,9 @@ TEST(VehicleProgram, RovFwOnASimBoardFliesWithItsFailsafeTableAndACommandChannel
   ASSERT_GT(armed_t, 0) << log;
   ASSERT_GT(lost_t, armed_t) << log;
   ASSERT_GT(surface_t, lost_t) << log;
-  // The loop's clock starts after the program's start-up (configuration, drivers on their chips), so its times
-  // are a little behind the test's: the hold comes link_timeout_s = 0.5 s after the silence at most (the
-  // default 3 s would come later).
+  // The loop's clock starts after the program's start-up (configuration, drivers on their chips), so its
+  // times are a little behind the test's: the hold comes link_timeout_s = 0.5 s after the silence at most
+  // (the default 3 s would come later).
   EXPECT_LT(lost_t, silent_at_s + 0.5 + 0.1) << log;
   EXPECT_GT(lost_t, silent_at_s - 1.5) << log;
   EXPECT_NEAR(surface_t - lost_t, 1.0, 0.15) << "link_surface_s of the hardware file\n" << log;

@@ -1,4 +1,4 @@
-# Host-in-the-loop over real SocketCAN (issue 7): rov-sim's firmware drives its thrusters with the DroneCanEsc
+# Host-in-the-loop over real SocketCAN: rov-sim's firmware drives its thrusters with the DroneCanEsc
 # driver on one raw socket of vcan0; eight simulated ESC nodes answer on a second socket of vcan0 (the CAN core
 # loops each frame to the other sockets, not to its sender). The plant moves only by the RawCommands the nodes
 # decoded from vcan0, and the firmware knows its ESCs only from the Status frames they send back (no Status for
