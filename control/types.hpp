@@ -60,6 +60,22 @@ struct Setpoint {
   Vec6 nu_dot_d = Vec6::Zero();
 };
 
+/// Hold a pose: at rest there.
+[[nodiscard]] inline Setpoint hold_setpoint(const Vec6& eta) noexcept {
+  Setpoint s;
+  s.eta_d = eta;
+  return s;
+}
+/// Surface from a pose: z = 0, roll and pitch level, x, y and heading of the pose (the failsafe's and the
+/// topside's surface mode).
+[[nodiscard]] inline Setpoint surface_setpoint(const Vec6& eta) noexcept {
+  Setpoint s = hold_setpoint(eta);
+  s.eta_d(2) = 0.0;
+  s.eta_d(3) = 0.0;
+  s.eta_d(4) = 0.0;
+  return s;
+}
+
 /// What every controller's step() receives besides the set-point.
 struct ControlInput {
   VehicleState state{};

@@ -29,6 +29,7 @@ add_library(rov_vehicle_core STATIC
   loop/events.cpp
   loop/loop.cpp
   loop/scheduler.cpp
+  loop/sensor_front_end.cpp
   loop/supervisor.cpp
   loop/trajectory_setpoints.cpp
   vehicle/run_vehicle.cpp)

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "control/allocation/allocator.hpp"
+
 namespace host_sim {
 
 using control::Vec6;
@@ -13,11 +15,9 @@ Plant::Plant(const control::VehicleParams& truth, double dt_s) noexcept : model_
 
 void Plant::set_truth(const control::VehicleParams& truth) noexcept {
   model_ = control::Model(truth);
-  for (int i = 0; i < control::kThrusters; ++i) {
-    const auto& th = truth.thrusters[static_cast<std::size_t>(i)];
-    sign_(i) = th.reversed ? -1.0 : 1.0;
-    max_n_(i) = th.max_thrust_n;
-  }
+  const control::ThrusterScale s = control::thruster_scale(truth);
+  sign_ = s.sign;
+  max_n_ = s.max_thrust_n;
   const double tc = truth.thruster_time_constant_s;
   lag_alpha_ = tc > 0.0 ? 1.0 - std::exp(-dt_s_ / tc) : 1.0;
 }

@@ -60,7 +60,7 @@ AllocationResult Allocator::allocate(const Wrench& tau) const noexcept {
   // Guard the ±1 contract against rounding in the scale factors.
   u = u.cwiseMax(-1.0).cwiseMin(1.0);
   r.achieved = e.tk * u;
-  r.u = u.cwiseProduct(sign_);
+  r.u = u.cwiseProduct(scale_.sign);
   return r;
 }
 

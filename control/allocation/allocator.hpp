@@ -20,6 +20,14 @@
 
 namespace control {
 
+/// Per thruster: the thrust of a unit command (max_thrust_n, N) and the sign of the command on the wire (−1 for
+/// `reversed` thrusters). The one reading of the vehicle file's thruster table: allocator, plant and reports.
+struct ThrusterScale {
+  Vec8 max_thrust_n = Vec8::Zero();
+  Vec8 sign = Vec8::Ones();
+};
+[[nodiscard]] ThrusterScale thruster_scale(const VehicleParams& p) noexcept;
+
 /// Bit i set = thruster i (0-based; BlueROV2 number i+1) has failed and is commanded 0.
 using FailureMask = std::uint8_t;
 
@@ -67,7 +75,9 @@ class Allocator {
   [[nodiscard]] const Mat86& matrix() const noexcept { return entries_[active_].a_u; }
   [[nodiscard]] const Mat68& T() const noexcept { return t_; }
   /// Commands as sent to the ESCs → physical commands (and back: the map is its own inverse).
-  [[nodiscard]] const Vec8& sign() const noexcept { return sign_; }
+  [[nodiscard]] const Vec8& sign() const noexcept { return scale_.sign; }
+  /// Thrust of a unit command per thruster (K's diagonal) and the wire signs.
+  [[nodiscard]] const ThrusterScale& scale() const noexcept { return scale_; }
   /// Every precomputed allocation (for reports); index 0 is the healthy vehicle.
   [[nodiscard]] const std::array<AllocationEntry, kEntries>& entries() const noexcept { return entries_; }
   /// The entry of a mask, or nullptr when it was not precomputed.
@@ -75,7 +85,7 @@ class Allocator {
 
  private:
   Mat68 t_;    ///< thruster configuration matrix
-  Vec8 sign_;  ///< −1 for reversed thrusters
+  ThrusterScale scale_;
   std::array<AllocationEntry, kEntries> entries_{};
   std::array<std::int8_t, 256> index_{};  ///< mask → entry, −1 when not precomputed
   int active_ = 0;

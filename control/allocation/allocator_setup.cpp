@@ -41,12 +41,17 @@ AllocationEntry make_entry(const Mat68& t, const Vec8& k, FailureMask mask) noex
 }
 }  // namespace
 
-Allocator::Allocator(const VehicleParams& p) noexcept : t_(thruster_matrix(p)) {
-  Vec8 k;
+ThrusterScale thruster_scale(const VehicleParams& p) noexcept {
+  ThrusterScale s;
   for (int i = 0; i < kThrusters; ++i) {
-    k(i) = p.thrusters[static_cast<std::size_t>(i)].max_thrust_n;
-    sign_(i) = p.thrusters[static_cast<std::size_t>(i)].reversed ? -1.0 : 1.0;
+    s.max_thrust_n(i) = p.thrusters[static_cast<std::size_t>(i)].max_thrust_n;
+    s.sign(i) = p.thrusters[static_cast<std::size_t>(i)].reversed ? -1.0 : 1.0;
   }
+  return s;
+}
+
+Allocator::Allocator(const VehicleParams& p) noexcept : t_(thruster_matrix(p)), scale_(thruster_scale(p)) {
+  const Vec8& k = scale_.max_thrust_n;
   index_.fill(-1);
   int n = 0;
   auto add = [&](FailureMask m) {

@@ -44,11 +44,8 @@ void run_allocation(const AllocArgs& a) {
     rows.push_back(o.str());
     if (!e.controllable) not_controllable.push_back(list_json(failed));
   }
-  control::Vec8 k, sign;
-  for (int i = 0; i < control::kThrusters; ++i) {
-    k(i) = p.thrusters[static_cast<std::size_t>(i)].max_thrust_n;
-    sign(i) = alloc.sign()(i);
-  }
+  const control::Vec8& k = alloc.scale().max_thrust_n;
+  const control::Vec8& sign = alloc.scale().sign;
   if (a.json) {
     json::Object o;
     o.str("vehicle", a.vehicle)

@@ -11,8 +11,7 @@ bool TopsideSetpoints::setpoint_at(double t_s, const control::VehicleState& stat
     latch_ = false;
   }
   auto hold_entry = [&] {
-    out = control::Setpoint{};
-    out.eta_d = entry_eta_;
+    out = control::hold_setpoint(entry_eta_);
     return true;
   };
   switch (mode_) {
@@ -23,10 +22,7 @@ bool TopsideSetpoints::setpoint_at(double t_s, const control::VehicleState& stat
       if (fallback_ != nullptr && fallback_->setpoint_at(t_s, state, out)) return true;
       return hold_entry();
     case PilotMode::kSurface:
-      hold_entry();
-      out.eta_d(2) = 0.0;
-      out.eta_d(3) = 0.0;
-      out.eta_d(4) = 0.0;
+      out = control::surface_setpoint(entry_eta_);
       return true;
   }
   return false;

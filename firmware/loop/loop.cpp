@@ -53,7 +53,7 @@ Loop::Loop(const LoopConfig& cfg, const LoopDevices& dev, std::unique_ptr<Contro
       stopwatch_(stopwatch),
       estimator_(cfg.estimator_params) {
   estimator_.reset(est_state_, cfg_.initial_eta);
-  ready_ = cfg_.estimator == EstimatorMode::kTruth;
+  cal_.ready = cfg_.estimator == EstimatorMode::kTruth;
 }
 
 void Loop::mark(Task t) noexcept {
@@ -65,32 +65,12 @@ void Loop::mark(Task t) noexcept {
   mark_ns_ = now;
 }
 
-void Loop::read_sensors() noexcept {
-  nav_fresh_ = imu_fresh_ = depth_fresh_ = dvl_fresh_ = mag_fresh_ = false;
-  if (cfg_.estimator == EstimatorMode::kTruth) {
-    if (dev_.nav != nullptr) nav_fresh_ = dev_.nav->read(nav_) == hal::Status::kOk && nav_.valid;
-    return;
-  }
-  if (dev_.imu != nullptr && dev_.imu->read(imu_) == hal::Status::kOk && imu_.valid &&
-      imu_.timestamp_ns != imu_last_ts_) {
-    imu_fresh_ = true;
-    imu_last_ts_ = imu_.timestamp_ns;
-  }
-  if (dev_.depth != nullptr && dev_.depth->read(depth_) == hal::Status::kOk && depth_.valid &&
-      depth_.timestamp_ns != depth_last_ts_ && std::isfinite(depth_.pressure_pa)) {
-    depth_fresh_ = true;
-    depth_last_ts_ = depth_.timestamp_ns;
-  }
-  if (dev_.dvl != nullptr && dev_.dvl->read(dvl_) == hal::Status::kOk && dvl_.velocity_valid) dvl_fresh_ = true;
-  if (dev_.mag != nullptr && dev_.mag->read(mag_) == hal::Status::kOk && mag_.valid) mag_fresh_ = true;
-}
-
 void Loop::estimate(double dt_s) noexcept {
   if (cfg_.estimator == EstimatorMode::kTruth) {
-    if (nav_fresh_) {
+    if (s_.nav_fresh) {
       for (int i = 0; i < 6; ++i) {
-        state_.eta(i) = nav_.eta[static_cast<std::size_t>(i)];
-        state_.nu(i) = nav_.nu[static_cast<std::size_t>(i)];
+        state_.eta(i) = s_.nav.eta[static_cast<std::size_t>(i)];
+        state_.nu(i) = s_.nav.nu[static_cast<std::size_t>(i)];
       }
       state_.health = control::StateHealth{};
     } else {
@@ -98,45 +78,16 @@ void Loop::estimate(double dt_s) noexcept {
     }
     return;
   }
-  // Sensors mode: calibrate the surface pressure first (the vehicle sits at start_depth_m).
-  if (!ready_) {
-    cal_elapsed_s_ += dt_s;
-    if (depth_fresh_) {
-      cal_sum_pa_ += depth_.pressure_pa;
-      ++cal_n_;
-    }
-    if (imu_fresh_ && std::isfinite(imu_.gyro_radps[0] + imu_.gyro_radps[1] + imu_.gyro_radps[2])) {
-      for (int i = 0; i < 3; ++i) cal_gyro_sum_(i) += imu_.gyro_radps[static_cast<std::size_t>(i)];
-      ++cal_gyro_n_;
-    }
-    if (cal_elapsed_s_ >= cfg_.calibration_s && cal_n_ > 0 && cal_gyro_n_ > 0) {
-      surface_pa_ = cal_sum_pa_ / cal_n_ - control::pressure_at_depth_pa(cfg_.start_depth_m, 0.0, cfg_.fluid_density_kgm3);
-      const control::Vec3 bias = cal_gyro_sum_ / static_cast<double>(cal_gyro_n_);
-      if (bias.cwiseAbs().maxCoeff() <= cfg_.max_gyro_bias_radps) {
-        est_state_.gyro_bias = bias;
-      } else {
-        events_.add(t_s_, EventCode::kGyroCalibrationRefused, 0, bias.cwiseAbs().maxCoeff());
-      }
-      ready_ = true;
-      events_.add(t_s_, EventCode::kCalibrated, static_cast<int32_t>(cal_n_), surface_pa_);
-    }
-  }
-  control::ImuMeasurement imu;
-  imu.fresh = imu_fresh_;
-  for (int i = 0; i < 3; ++i) {
-    imu.gyro_radps(i) = imu_.gyro_radps[static_cast<std::size_t>(i)];
-    imu.accel_mps2(i) = imu_.accel_mps2[static_cast<std::size_t>(i)];
-  }
-  control::DepthMeasurement depth;
-  depth.fresh = depth_fresh_ && ready_;
-  depth.depth_m = control::depth_from_pressure_m(depth_.pressure_pa, surface_pa_, cfg_.fluid_density_kgm3);
-  control::DvlMeasurement dvl;
-  dvl.fresh = dvl_fresh_;
-  for (int i = 0; i < 3; ++i) dvl.velocity_mps(i) = dvl_.velocity_mps[static_cast<std::size_t>(i)];
-  control::MagMeasurement mag;
-  mag.fresh = mag_fresh_;
-  for (int i = 0; i < 3; ++i) mag.field_ut(i) = mag_.field_ut[static_cast<std::size_t>(i)];
-  state_ = estimator_.update(imu, depth, dvl, mag, dt_s, est_state_);
+  // Sensors mode: calibrate the surface pressure and the gyro bias first (the vehicle sits at start_depth_m).
+  const CalibrationOutcome cal = calibrate(s_, dt_s, cfg_.calibration_s, cfg_.start_depth_m, cfg_.fluid_density_kgm3,
+                                           cfg_.max_gyro_bias_radps, cal_, est_state_.gyro_bias);
+  if (cal == CalibrationOutcome::kDoneGyroRefused)
+    events_.add(t_s_, EventCode::kGyroCalibrationRefused, 0,
+                (cal_.gyro_sum / static_cast<double>(cal_.gyro_n)).cwiseAbs().maxCoeff());
+  if (cal != CalibrationOutcome::kNone)
+    events_.add(t_s_, EventCode::kCalibrated, static_cast<int32_t>(cal_.n), cal_.surface_pa);
+  const Measurements m = to_measurements(s_, cal_, cfg_.fluid_density_kgm3);
+  state_ = estimator_.update(m.imu, m.depth, m.dvl, m.mag, dt_s, est_state_);
   if (dev_.mag != nullptr && state_.health.heading_valid != heading_valid_) {
     heading_valid_ = state_.health.heading_valid;
     events_.add(t_s_, heading_valid_ ? EventCode::kHeadingBack : EventCode::kHeadingLost,
@@ -178,17 +129,17 @@ void Loop::supervise(double dt_s) noexcept {
     leak_latched_ = true;
     trigger(f.leak, EventCode::kLeak, 0);
   }
-  if (cfg_.estimator == EstimatorMode::kSensors && ready_) {
+  if (cfg_.estimator == EstimatorMode::kSensors && cal_.ready) {
     // IMU: stale, non-finite, stuck (bit-identical gyro for stuck_samples) or out of range.
-    bool imu_ok = imu_fresh_;
-    if (imu_fresh_) {
-      const bool same = imu_.gyro_radps == imu_prev_gyro_;
+    bool imu_ok = s_.imu_fresh;
+    if (s_.imu_fresh) {
+      const bool same = s_.imu.gyro_radps == imu_prev_gyro_;
       imu_same_ = same ? imu_same_ + 1 : 0;
-      imu_prev_gyro_ = imu_.gyro_radps;
+      imu_prev_gyro_ = s_.imu.gyro_radps;
       double g2 = 0.0;
-      for (double v : imu_.gyro_radps) g2 += v * v;
+      for (double v : s_.imu.gyro_radps) g2 += v * v;
       double a2 = 0.0;
-      for (double v : imu_.accel_mps2) a2 += v * v;
+      for (double v : s_.imu.accel_mps2) a2 += v * v;
       imu_ok = std::isfinite(g2) && std::isfinite(a2) && imu_same_ < f.stuck_samples && g2 < 40.0 * 40.0 &&
                a2 < 200.0 * 200.0 && a2 > 0.25;
     }
@@ -201,11 +152,11 @@ void Loop::supervise(double dt_s) noexcept {
       events_.add(t_s_, EventCode::kSensorBack, 0);
     }
     // Depth: stale, non-finite, stuck or out of range (−5 m … 1000 m).
-    bool depth_ok = depth_fresh_;
-    if (depth_fresh_) {
-      depth_same_ = depth_.pressure_pa == depth_prev_pa_ ? depth_same_ + 1 : 0;
-      depth_prev_pa_ = depth_.pressure_pa;
-      depth_ok = std::isfinite(depth_.pressure_pa) && depth_same_ < f.stuck_samples && depth_.pressure_pa > 0.0 &&
+    bool depth_ok = s_.depth_fresh;
+    if (s_.depth_fresh) {
+      depth_same_ = s_.depth.pressure_pa == depth_prev_pa_ ? depth_same_ + 1 : 0;
+      depth_prev_pa_ = s_.depth.pressure_pa;
+      depth_ok = std::isfinite(s_.depth.pressure_pa) && depth_same_ < f.stuck_samples && s_.depth.pressure_pa > 0.0 &&
                  state_.eta(2) > -5.0 && state_.eta(2) < 1000.0;
     }
     depth_bad_s_ = depth_ok ? 0.0 : depth_bad_s_ + dt_s;
@@ -218,7 +169,7 @@ void Loop::supervise(double dt_s) noexcept {
     }
   }
   if (cfg_.estimator == EstimatorMode::kTruth) {
-    nav_bad_s_ = nav_fresh_ ? 0.0 : nav_bad_s_ + dt_s;
+    nav_bad_s_ = s_.nav_fresh ? 0.0 : nav_bad_s_ + dt_s;
     if (!nav_lost_ && nav_bad_s_ > f.sensor_timeout_s) {
       nav_lost_ = true;
       trigger(f.nav_lost, EventCode::kNavLost, 2);
@@ -270,16 +221,8 @@ void Loop::supervise(double dt_s) noexcept {
 
 void Loop::apply_failsafe_setpoint() noexcept {
   const FailsafeAction action = action_of(sup_);
-  if (action == FailsafeAction::kHold) {
-    sp_ = control::Setpoint{};
-    sp_.eta_d = fs_hold_eta_;
-  } else if (action == FailsafeAction::kSurface) {
-    sp_ = control::Setpoint{};
-    sp_.eta_d = fs_hold_eta_;
-    sp_.eta_d(2) = 0.0;  // up to the surface
-    sp_.eta_d(3) = 0.0;  // attitude level
-    sp_.eta_d(4) = 0.0;
-  }
+  if (action == FailsafeAction::kHold) sp_ = control::hold_setpoint(fs_hold_eta_);
+  else if (action == FailsafeAction::kSurface) sp_ = control::surface_setpoint(fs_hold_eta_);
 }
 
 void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
@@ -296,18 +239,39 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
   last_t_ns_ = t_ns;
   t_s_ = static_cast<double>(t_ns) * 1e-9;
 
-  read_sensors();
+  // The pipeline: sensors → estimate (+ supervise) → set-point → requests → control → allocation → output → log.
+  read_sensors(dev_, cfg_.estimator, s_);
   mark(Task::kSensors);
 
   estimate(dt_s);
   supervise(dt_s);
   mark(Task::kEstimate);
 
+  select_setpoint();
+  mark(Task::kSetpoint);
+
+  control::ControlInput in;
+  in.state = state_;
+  in.dt_s = dt_s;
+  in.saturated = alloc_.saturated;
+
+  handle_requests(in, consecutive_misses);
+  const bool flying = run_controller(in);
+  mark(Task::kControl);
+
+  alloc_ = allocator_.allocate(out_.tau);
+  mark(Task::kAllocate);
+
+  output(flying);
+  mark(Task::kOutput);
+
+  log_step(step_start_ns);
+  mark(Task::kLog);
+}
+
+void Loop::select_setpoint() noexcept {
   const bool have_sp = setpoints_.setpoint_at(t_s_, state_, sp_);
-  if (!have_sp) {
-    sp_ = control::Setpoint{};
-    sp_.eta_d = state_.eta;  // no set-point yet: hold where we are
-  }
+  if (!have_sp) sp_ = control::hold_setpoint(state_.eta);  // no set-point yet: hold where we are
   apply_failsafe_setpoint();
   // Depth lost: no depth control (the vehicle's positive buoyancy takes it up slowly).
   if (depth_lost_) {
@@ -324,13 +288,9 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
     xy_hold_disabled_ = false;
     events_.add(t_s_, EventCode::kXyPositionSourceBack);
   }
-  mark(Task::kSetpoint);
+}
 
-  control::ControlInput in;
-  in.state = state_;
-  in.dt_s = dt_s;
-  in.saturated = alloc_.saturated;
-
+void Loop::handle_requests(const control::ControlInput& in, uint32_t consecutive_misses) noexcept {
   // Mode transitions requested from outside (pilot, scenario), by the supervisor's table.
   if (disarm_requested_) {
     disarm_requested_ = false;
@@ -343,7 +303,7 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
   }
   if (arm_requested_ && sup_ == SupervisorState::kDisarmed) {
     // Arming is refused while a reason to fail safe stands (leak latched, attitude or navigation lost).
-    if (ready_ && state_.health.attitude_valid && !leak_latched_ && !imu_lost_ && !nav_lost_) {
+    if (cal_.ready && state_.health.attitude_valid && !leak_latched_ && !imu_lost_ && !nav_lost_) {
       arm_requested_ = false;
       controller_->reset(in, sp_);
       if (dev_.thrusters->arm() == hal::Status::kOk)
@@ -357,7 +317,9 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
                          sup_ == SupervisorState::kSurface;
   if (thrusting && consecutive_misses >= cfg_.overrun_limit)
     trigger(FailsafeAction::kDisarm, EventCode::kOverrunSupervisor, static_cast<int32_t>(consecutive_misses));
+}
 
+bool Loop::run_controller(const control::ControlInput& in) noexcept {
   out_ = control::ControlOutput{};
   const bool flying = sup_ == SupervisorState::kArmed ||
                       ((sup_ == SupervisorState::kHold || sup_ == SupervisorState::kSurface) && dev_.thrusters->armed());
@@ -372,11 +334,10 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
       nonfinite_latched_ = false;
     }
   }
-  mark(Task::kControl);
+  return flying;
+}
 
-  alloc_ = allocator_.allocate(out_.tau);
-  mark(Task::kAllocate);
-
+void Loop::output(bool flying) noexcept {
   std::array<double, hal::kThrusterCount> u{};
   const bool drive = flying && out_.valid;
   for (int i = 0; i < hal::kThrusterCount; ++i) u[static_cast<std::size_t>(i)] = drive ? alloc_.u(i) : 0.0;
@@ -386,8 +347,9 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
     dev_.thrusters->neutral();
     alloc_.u.setZero();
   }
-  mark(Task::kOutput);
+}
 
+void Loop::log_step(int64_t step_start_ns) noexcept {
   LogRecord rec;
   rec.t_s = t_s_;
   rec.eta = state_.eta;
@@ -400,7 +362,6 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
   rec.saturated = alloc_.saturated;
   rec.step_us = static_cast<float>(static_cast<double>(stopwatch_.now_ns() - step_start_ns) * 1e-3);
   (void)log_.push(rec);
-  mark(Task::kLog);
 }
 
 void Loop::shutdown() noexcept {

@@ -13,6 +13,7 @@
 #include "firmware/loop/events.hpp"
 #include "firmware/loop/failsafe_config.hpp"
 #include "firmware/loop/log_ring.hpp"
+#include "firmware/loop/sensor_front_end.hpp"
 #include "firmware/loop/setpoint_source.hpp"
 #include "firmware/loop/supervisor.hpp"
 #include "firmware/loop/timing_stats.hpp"
@@ -89,15 +90,14 @@ class Loop {
   }
   [[nodiscard]] uint64_t task_overruns(Task t) const noexcept { return task_overruns_[static_cast<std::size_t>(t)]; }
   [[nodiscard]] const char* controller_name() const noexcept { return controller_->name(); }
-  [[nodiscard]] bool estimator_ready() const noexcept { return ready_; }
-  [[nodiscard]] double surface_pressure_pa() const noexcept { return surface_pa_; }
+  [[nodiscard]] bool estimator_ready() const noexcept { return cal_.ready; }
+  [[nodiscard]] double surface_pressure_pa() const noexcept { return cal_.surface_pa; }
   [[nodiscard]] FailsafeAction failsafe_action() const noexcept { return action_of(sup_); }
   [[nodiscard]] uint8_t failed_thrusters() const noexcept { return failed_mask_; }
   /// Sensors mode: the estimator's internals (magnetometer acceptance, gyro bias) for reports and tests.
   [[nodiscard]] const control::EstimatorState& estimator_state() const noexcept { return est_state_; }
 
  private:
-  void read_sensors() noexcept;
   void estimate(double dt_s) noexcept;
   /// Raise a failsafe with an action; the most severe action wins (disarm > surface > hold > warn).
   void trigger(FailsafeAction a, EventCode why, int32_t detail) noexcept;
@@ -105,6 +105,13 @@ class Loop {
   void apply(SupervisorEvent e, EventCode why = EventCode::kFailsafe) noexcept;
   void supervise(double dt_s) noexcept;
   void apply_failsafe_setpoint() noexcept;
+  // The stages of step() after the estimate.
+  void select_setpoint() noexcept;
+  void handle_requests(const control::ControlInput& in, uint32_t consecutive_misses) noexcept;
+  /// The controller's wrench into out_ when the vehicle flies; returns whether it does.
+  bool run_controller(const control::ControlInput& in) noexcept;
+  void output(bool flying) noexcept;
+  void log_step(int64_t step_start_ns) noexcept;
   void mark(Task t) noexcept;
 
   LoopConfig cfg_;
@@ -118,29 +125,15 @@ class Loop {
 
   SupervisorState sup_ = SupervisorState::kDisarmed;
   bool arm_requested_ = false, disarm_requested_ = false;
-  bool ready_ = false;
   bool xy_hold_disabled_ = false;
   bool nonfinite_latched_ = false;
   int64_t last_t_ns_ = -1;
   double t_s_ = 0.0;
 
-  // Sensor samples of this step.
-  hal::NavSample nav_{};
-  hal::ImuSample imu_{};
-  hal::DepthSample depth_{};
-  hal::DvlSample dvl_{};
-  hal::MagSample mag_{};
-  bool nav_fresh_ = false, imu_fresh_ = false, depth_fresh_ = false, dvl_fresh_ = false, mag_fresh_ = false;
+  // The sensor front end: this step's samples and the calibration at rest.
+  SensorSamples s_{};
+  Calibration cal_{};
   bool heading_valid_ = false;
-  int64_t imu_last_ts_ = -1, depth_last_ts_ = -1;
-
-  // Surface-pressure calibration (sensors mode).
-  double cal_sum_pa_ = 0.0;
-  uint32_t cal_n_ = 0;
-  control::Vec3 cal_gyro_sum_ = control::Vec3::Zero();
-  uint32_t cal_gyro_n_ = 0;
-  double cal_elapsed_s_ = 0.0;
-  double surface_pa_ = 101325.0;
 
   control::VehicleState state_{};
   control::Setpoint sp_{};

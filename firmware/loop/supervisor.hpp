@@ -1,8 +1,8 @@
 #pragma once
 /// The vehicle's arming and failsafe state machine, as data: a plain struct, the events that move it, and an
 /// explicit table of every (state, event) pair with the next state and what the loop must do. transition() is
-/// pure (a table look-up); Loop applies the effects (events, thrusters, the held pose). docs/failsafes.md shows
-/// the same table; tests/firmware/supervisor_test.cpp checks every row.
+/// pure (a table look-up); Loop applies the effects (events, thrusters, the held pose). docs/failsafes.md
+/// shows the same table; tests/firmware/supervisor_test.cpp checks every row.
 #include <array>
 #include <cstdint>
 
@@ -28,13 +28,13 @@ enum class SupervisorEvent : uint8_t { kArm, kDisarm, kWarn, kHold, kSurface, kF
 
 /// What the loop does on a transition.
 struct SupervisorEffects {
-  bool armed_event = false;     ///< log `armed`; the controller was reset and the ESCs armed before
-  bool disarmed_event = false;  ///< log `disarmed`
-  bool failsafe_event = false;  ///< log `failsafe` (a new or more severe action)
-  bool cleared_event = false;   ///< log `failsafe_cleared` (the pilot's disarm ended an action)
-  bool latch_pose = false;      ///< hold/surface from the pose of this moment
-  bool disarm_outputs = false;  ///< thrusters neutral and ESCs disarmed
-  bool rearm_detectors = false; ///< edge-triggered causes (depth limit, crash, link) judged afresh
+  bool armed_event = false;      ///< log `armed`; the controller was reset and the ESCs armed before
+  bool disarmed_event = false;   ///< log `disarmed`
+  bool failsafe_event = false;   ///< log `failsafe` (a new or more severe action)
+  bool cleared_event = false;    ///< log `failsafe_cleared` (the pilot's disarm ended an action)
+  bool latch_pose = false;       ///< hold/surface from the pose of this moment
+  bool disarm_outputs = false;   ///< thrusters neutral and ESCs disarmed
+  bool rearm_detectors = false;  ///< edge-triggered causes (depth limit, crash, link) judged afresh
 };
 
 struct SupervisorTransition {
@@ -46,9 +46,8 @@ struct SupervisorTransition {
 
 /// Every (state, event) pair once, in state-major order: the most severe action wins (disarm > surface > hold
 /// > warn), a failsafe raised while disarmed is only logged, and only the pilot's disarm ends an action.
-extern const std::array<SupervisorTransition,
-                        static_cast<std::size_t>(SupervisorState::kCount) *
-                            static_cast<std::size_t>(SupervisorEvent::kCount)>
+extern const std::array<SupervisorTransition, static_cast<std::size_t>(SupervisorState::kCount) *
+                                                  static_cast<std::size_t>(SupervisorEvent::kCount)>
     kSupervisorTable;
 
 [[nodiscard]] const SupervisorTransition& transition(SupervisorState s, SupervisorEvent e) noexcept;

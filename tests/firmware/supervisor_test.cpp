@@ -18,10 +18,14 @@ namespace {
 using S = SupervisorState;
 using E = SupervisorEvent;
 
-int severity(FailsafeAction a) { return static_cast<int>(a); }  // warn < hold < surface < disarm
+int severity(FailsafeAction a) {
+  return static_cast<int>(a);
+}  // warn < hold < surface < disarm
 
 S state_for(FailsafeAction a) {
-  return a == FailsafeAction::kHold ? S::kHold : a == FailsafeAction::kSurface ? S::kSurface : S::kFailsafeDisarmed;
+  return a == FailsafeAction::kHold      ? S::kHold
+         : a == FailsafeAction::kSurface ? S::kSurface
+                                         : S::kFailsafeDisarmed;
 }
 
 /// The rule's answer for (from, event).
@@ -75,8 +79,8 @@ TEST_P(SupervisorRow, FollowsTheRule) {
   EXPECT_EQ(static_cast<std::size_t>(row.event), GetParam() % n_events);
   EXPECT_EQ(&transition(row.from, row.event), &row);
   const SupervisorTransition want = expected(row.from, row.event);
-  EXPECT_EQ(row.to, want.to) << to_string(row.from) << " + " << to_string(row.event) << " → " << to_string(row.to)
-                             << ", the rule says " << to_string(want.to);
+  EXPECT_EQ(row.to, want.to) << to_string(row.from) << " + " << to_string(row.event) << " → "
+                             << to_string(row.to) << ", the rule says " << to_string(want.to);
   EXPECT_TRUE(same(row.effects, want.effects)) << to_string(row.from) << " + " << to_string(row.event);
   // Consistency of the states themselves.
   EXPECT_EQ(mode_of(row.to) == Mode::kFailsafe, action_of(row.to) != FailsafeAction::kWarn);
@@ -97,7 +101,8 @@ TEST(Supervisor, TheFailsafePageShowsTheTable) {
   ss << in.rdbuf();
   const std::string page = ss.str();
   for (const SupervisorTransition& r : kSupervisorTable) {
-    if (r.from == r.to && !r.effects.failsafe_event) continue;  // the page lists the rows that change something
+    if (r.from == r.to && !r.effects.failsafe_event)
+      continue;  // the page lists the rows that change something
     const std::string line =
         std::string("| ") + to_string(r.from) + " | " + to_string(r.event) + " | " + to_string(r.to) + " |";
     EXPECT_NE(page.find(line), std::string::npos) << "docs/failsafes.md lacks the row: " << line;
