@@ -81,17 +81,21 @@ set_tests_properties(cli.no_alloc_symbols.canary PROPERTIES LABELS cli)
 # --- the flight program's symbols --------------------------------------------------------------------------
 # cli.flight_symbols: rov-fw holds no simulator, scenario, scoreboard, CARE/design or allocation-counter code and
 # defines no malloc/free/operator new; its canary (a program that links those) must fail the same check.
+# A static binary carries glibc's malloc, a sanitizer build its runtime's: there the counter's own symbols are the
+# evidence (ROV_NO_MALLOC_HOOK / ROV_SANITIZED keep the counter from replacing malloc).
+if(ROV_STATIC OR ROV_SANITIZE)
+  set(runtime_malloc --runtime-malloc)
+  set(expect_malloc 0)
+else()
+  set(runtime_malloc)
+  set(expect_malloc 1)
+endif()
 add_test(NAME cli.flight_symbols
-         COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/check_flight_symbols.sh" "${CMAKE_NM}" "$<TARGET_FILE:rov-fw>")
+         COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/check_flight_symbols.sh" "${CMAKE_NM}" "$<TARGET_FILE:rov-fw>"
+                 ${runtime_malloc})
 set_tests_properties(cli.flight_symbols PROPERTIES LABELS cli)
 add_executable(rov-flight-symbols-canary flight_symbols_canary.cpp)
 target_link_libraries(rov-flight-symbols-canary PRIVATE rov_root rov_design rov_host_sim rov_alloc_counter)
-# A static binary carries glibc's malloc: there the counter's own symbols are the evidence (ROV_NO_MALLOC_HOOK).
-if(ROV_STATIC)
-  set(expect_malloc 0)
-else()
-  set(expect_malloc 1)
-endif()
 add_test(NAME cli.flight_symbols.canary
          COMMAND bash -c [[expect_malloc=$1
                           shift
@@ -103,7 +107,7 @@ add_test(NAME cli.flight_symbols.canary
                           grep -q "FORBIDDEN.*firmware::alloc::" <<<"$out" &&
                           { [ "$expect_malloc" = 0 ] || grep -q "FORBIDDEN defines malloc" <<<"$out"; }]]
                  canary ${expect_malloc} "${CMAKE_CURRENT_SOURCE_DIR}/check_flight_symbols.sh" "${CMAKE_NM}"
-                 "$<TARGET_FILE:rov-flight-symbols-canary>")
+                 "$<TARGET_FILE:rov-flight-symbols-canary>" ${runtime_malloc})
 set_tests_properties(cli.flight_symbols.canary PROPERTIES LABELS cli)
 
 # --- instruction budget under callgrind --------------------------------------------------------------------

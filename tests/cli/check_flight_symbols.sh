@@ -4,11 +4,13 @@
 # magnetometer fit, the time-optimal bound), and the test binaries' allocation counter, which defines malloc,
 # free and operator new. Reads `nm -C` of the linked binary.
 #
-# Usage: check_flight_symbols.sh NM BINARY
+# Usage: check_flight_symbols.sh NM BINARY [--runtime-malloc]
+#   --runtime-malloc  the build links a malloc into every binary (static glibc, the sanitizers' runtime): a
+#                     defined malloc is not judged, the allocation counter's own symbols still are
 # Exit 0: clean; 1: a forbidden symbol (each printed); 2: usage error.
 set -uo pipefail
-if (($# != 2)); then
-  echo "usage: $0 NM BINARY" >&2
+if (($# < 2 || $# > 3)) || { (($# == 3)) && [[ $3 != --runtime-malloc ]]; }; then
+  echo "usage: $0 NM BINARY [--runtime-malloc]" >&2
   exit 2
 fi
 nm_tool=$1
@@ -27,7 +29,7 @@ forbidden_any='host_sim::|firmware::config::(parse_scenario|load_scenario|Scenar
 # malloc, which is not ours: the allocation counter is caught by firmware::alloc:: above in that case.
 forbidden_defined='^(malloc|free|calloc|realloc|operator new|operator delete)'
 static=0
-if ! grep -qE ' U __libc_start_main(@|$)' <<<"$syms"; then static=1; fi
+if (($# == 3)) || ! grep -qE ' U __libc_start_main(@|$)' <<<"$syms"; then static=1; fi
 # One pass: "ADDRESS TYPE NAME" or "TYPE NAME" (undefined) per line.
 report=$(awk -v any="$forbidden_any" -v defined="$forbidden_defined" -v is_static="$static" '
   { if (NF >= 3 && $1 ~ /^[0-9a-fA-F]+$/) { type = $2; $1 = ""; $2 = "" } else { type = $1; $1 = "" }
@@ -43,4 +45,4 @@ if ((bad)); then
   echo "check_flight_symbols: ${bin##*/} holds simulator, design or test-support code (FORBIDDEN lines)"
   exit 1
 fi
-echo "check_flight_symbols: ${bin##*/}: no simulator, scenario, scoreboard, CARE/design or allocation-counter symbols$( ((static)) && echo ' (static binary: libc malloc not judged)')"
+echo "check_flight_symbols: ${bin##*/}: no simulator, scenario, scoreboard, CARE/design or allocation-counter symbols$( ((static)) && echo ' (the runtime links a malloc: a defined malloc not judged)')"
