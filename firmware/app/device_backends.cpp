@@ -36,10 +36,24 @@ control::VehicleParams without_reversed(control::VehicleParams v) {
   return v;
 }
 
-host_sim::chips::ChipBackedConfig chip_config(const config::Scenario& sc, const control::VehicleParams& truth) {
+host_sim::chips::ChipBackedConfig chip_config(const config::Scenario& sc, const control::VehicleParams& truth,
+                                              const config::HardwareConfig* hw) {
   host_sim::chips::ChipBackedConfig c;
-  if (sc.magnetometer)
+  if (hw != nullptr) {  // the drivers configured as the hardware file says, their fake chips where it puts them
+    c.pwm = hw->pca9685;
+    c.esc = hw->esc;
+    c.imu = hw->imu;
+    c.depth = hw->ms5837;
+    c.leak = hw->leak;
+    c.mmc = hw->mmc;
+    c.ak = hw->ak;
+    if (hw->magnetometer)
+      c.mag_chip = !hw->mag_spi_device.empty() ? host_sim::chips::MagChip::kMmc5983ma
+                   : hw->mag_probe_i2c          ? host_sim::chips::MagChip::kAk09915
+                                                : host_sim::chips::MagChip::kNone;
+  } else if (sc.magnetometer) {
     c.mag_chip = sc.mag_chip == "ak09915" ? host_sim::chips::MagChip::kAk09915 : host_sim::chips::MagChip::kMmc5983ma;
+  }
   c.water_density_kgpm3 = truth.fluid_density_kgm3;
   c.gravity_mps2 = control::kStandardGravityMps2;
   return c;
@@ -49,10 +63,10 @@ host_sim::chips::ChipBackedConfig chip_config(const config::Scenario& sc, const 
 
 /// Plant → noisy state copy → fake chips, each time the loop reads a sensor.
 struct DeviceBackend::Chips {
-  Chips(const config::Scenario& sc, host_sim::World& w, hal::Clock& clock,
-        const control::VehicleParams& truth)
+  Chips(const config::Scenario& sc, host_sim::World& w, hal::Clock& clock, const control::VehicleParams& truth,
+        const config::HardwareConfig* hw)
       : world(w),
-        devices(clock, without_reversed(truth), chip_config(sc, truth)),
+        devices(clock, without_reversed(truth), chip_config(sc, truth, hw)),
         imu_noise(sc.imu_noise),
         depth_noise(sc.depth_noise),
         mag_field(sc.mag_field),
@@ -206,10 +220,10 @@ struct DeviceBackend::Can final : hal::ThrusterOutput {
 
 DeviceBackend::DeviceBackend(SimDevices kind, const config::Scenario& sc, host_sim::World& world,
                              hal::Clock& clock, const control::VehicleParams& truth,
-                             const SimCanIfaces& can_ifaces)
+                             const SimCanIfaces& can_ifaces, const config::HardwareConfig* hw)
     : kind_(kind) {
   if (kind == SimDevices::kChips) {
-    chips_ = std::make_unique<Chips>(sc, world, clock, truth);
+    chips_ = std::make_unique<Chips>(sc, world, clock, truth, hw);
     const char* failed = "?";
     if (chips_->devices.init(&failed) != hal::Status::kOk)
       throw std::runtime_error(std::string("--devices chips: start-up of ") + failed + " failed");

@@ -18,6 +18,7 @@
 #include "drivers/dronecan/esc.hpp"
 #include "drivers/dronecan/memory_bus.hpp"
 #include "firmware/app/sim_can_segment.hpp"
+#include "firmware/configio/hardware_config.hpp"
 #include "firmware/configio/scenario_config.hpp"
 #include "firmware/loop/loop.hpp"
 #include "hal/clock.hpp"
@@ -37,8 +38,11 @@ class DeviceBackend {
   /// Builds and initialises the backend's devices (chips: every driver's start-up against its fake; this
   /// advances the simulated time by the drivers' start-up waits). Throws std::runtime_error naming the device
   /// whose start-up failed.
+  /// `hw`: chips are configured (addresses, PWM, ESC range, IMU axes, depth OSR, leak polarity, magnetometer chip)
+  /// as this hardware file says; null: the Navigator's defaults and the scenario's magnetometer chip.
   DeviceBackend(SimDevices kind, const config::Scenario& sc, host_sim::World& world, hal::Clock& clock,
-                const control::VehicleParams& truth, const SimCanIfaces& can_ifaces = {});
+                const control::VehicleParams& truth, const SimCanIfaces& can_ifaces = {},
+                const config::HardwareConfig* hw = nullptr);
   ~DeviceBackend();
   DeviceBackend(const DeviceBackend&) = delete;
   DeviceBackend& operator=(const DeviceBackend&) = delete;

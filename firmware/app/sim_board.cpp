@@ -3,7 +3,7 @@
 namespace firmware {
 
 SimBoard::SimBoard(const config::Scenario& sc, const control::VehicleParams& truth, SimDevices kind,
-                   bool realtime, const SimCanIfaces& can_ifaces)
+                   bool realtime, const SimCanIfaces& can_ifaces, const config::HardwareConfig* hw)
     : realtime_(realtime),
       kind_(kind),
       world_(truth, sc.environment, 1.0 / sc.plant_rate_hz),
@@ -25,7 +25,7 @@ SimBoard::SimBoard(const config::Scenario& sc, const control::VehicleParams& tru
   dev_.leak = &leak_;
   if (sc.magnetometer) dev_.mag = &mag_;
   backend_ =
-      std::make_unique<DeviceBackend>(kind, sc, world_, clock_, truth, can_ifaces);  // ideal: Sim* stay
+      std::make_unique<DeviceBackend>(kind, sc, world_, clock_, truth, can_ifaces, hw);  // ideal: Sim* stay
   backend_->wire(dev_);
 }
 
@@ -39,7 +39,7 @@ std::unique_ptr<SimBoard> SimBoard::from_hardware(const config::HardwareConfig& 
   sc.magnetometer = hw.magnetometer;
   const SimDevices kind =
       hw.backend == config::ThrusterBackend::kDroneCan ? SimDevices::kCan : SimDevices::kChips;
-  return std::make_unique<SimBoard>(sc, truth, kind, realtime);
+  return std::make_unique<SimBoard>(sc, truth, kind, realtime, SimCanIfaces{}, &hw);
 }
 
 std::vector<DeviceReport> SimBoard::open() {

@@ -24,11 +24,13 @@ class SimBoard final : public Board {
   /// simulated clock to the wall clock. Throws std::runtime_error when a driver's start-up on its fake chip
   /// fails.
   SimBoard(const config::Scenario& sc, const control::VehicleParams& truth, SimDevices kind, bool realtime,
-           const SimCanIfaces& can_ifaces = {});
+           const SimCanIfaces& can_ifaces = {}, const config::HardwareConfig* hw = nullptr);
   /// The devices a `[hardware]` file names, around the scenario's world: thrusters over PWM are the PCA9685
-  /// and ESC drivers on a fake PCA9685 with the sensors' drivers on their fake chips (chips); over DroneCAN,
-  /// the ESC driver to simulated ESC nodes (can). The DVL and the magnetometer are fitted when the file names
-  /// them (simulated: nothing connects to the file's addresses).
+  /// and ESC drivers on a fake PCA9685 with the sensors' drivers on their fake chips (chips), each driver
+  /// configured as the file says and its chip at the file's address; over DroneCAN, the ESC driver to
+  /// simulated ESC nodes (can, the default node configuration). The DVL and the magnetometer are fitted when
+  /// the file names them (simulated: nothing connects to the file's network addresses or opens its device
+  /// paths).
   [[nodiscard]] static std::unique_ptr<SimBoard> from_hardware(const config::HardwareConfig& hw,
                                                                const config::Scenario& world,
                                                                const control::VehicleParams& truth,

@@ -121,5 +121,28 @@ TEST(VehicleProgram, RovFwOnASimBoardFliesWithItsFailsafeTableAndACommandChannel
   EXPECT_NE(log.find("stopped after"), std::string::npos) << log;
 }
 
+TEST(VehicleProgram, ASimBoardFromAHardwareFilePutsTheChipsWhereTheFileSays) {
+  const config::Scenario world =
+      config::load_scenario(kRoot + "/host_sim/scenarios/vehicle/simboard_world.toml");
+  const control::VehicleParams truth = config::load_vehicle(world.vehicle_file);
+  const config::HardwareConfig hw =
+      config::load_hardware_config(kRoot + "/tests/sim/data/hardware_simboard.toml");
+  ASSERT_EQ(hw.pca9685.address, 0x41);
+  const std::unique_ptr<SimBoard> b = SimBoard::from_hardware(hw, world, truth, /*realtime=*/false);
+  host_sim::chips::ChipBackedDevices* chips = b->backend().chips();
+  ASSERT_NE(chips, nullptr) << "PWM thrusters: the drivers on fake chips";
+  const uint8_t reg[1] = {0x00};  // PCA9685 MODE1
+  uint8_t value[1] = {0};
+  EXPECT_EQ(chips->i2c_bus().write_read(0x41, reg, value), hal::Status::kOk)
+      << "the PCA9685 at the file's address";
+  EXPECT_NE(chips->i2c_bus().write_read(0x40, reg, value), hal::Status::kOk)
+      << "nothing at the default address";
+  const LoopDevices d = b->devices();
+  EXPECT_NE(d.thrusters, nullptr);
+  EXPECT_NE(d.imu, nullptr);
+  EXPECT_NE(d.dvl, nullptr) << "the file names a DVL";
+  EXPECT_EQ(d.mag, nullptr) << "the file names no magnetometer";
+}
+
 }  // namespace
 }  // namespace firmware
