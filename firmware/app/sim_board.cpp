@@ -45,9 +45,7 @@ std::unique_ptr<SimBoard> SimBoard::from_hardware(const config::HardwareConfig& 
 std::vector<DeviceReport> SimBoard::open() {
   // The devices were built (and the chips' drivers started) with the board; report what sits behind each
   // name.
-  const char* how = kind_ == SimDevices::kChips ? "driver on a register-level fake chip"
-                    : kind_ == SimDevices::kCan ? "simulated"
-                                                : "simulated";
+  const char* how = kind_ == SimDevices::kChips ? "driver on a register-level fake chip" : "simulated";
   std::vector<DeviceReport> r;
   r.push_back({"thrusters", true, true,
                kind_ == SimDevices::kChips ? "PCA9685 + ESC PWM drivers on a fake PCA9685"

@@ -86,10 +86,9 @@ class ScenarioHooks final : public VehicleHooks {
   }
   SetpointSource* setpoints() override { return &setpoints_; }
   const std::atomic<int64_t>* heartbeat() override { return has_link_ ? &heartbeat_ns_ : nullptr; }
-  void link_started(const char* what, uint16_t port) override {
-    const std::string w = what;
-    if (w == "mavlink" && opt_.on_mavlink_port) opt_.on_mavlink_port(port);
-    if (w == "command channel" && opt_.on_command_port) opt_.on_command_port(port);
+  void link_started(TopsideLink link, uint16_t port) override {
+    const auto& report = link == TopsideLink::kMavlink ? opt_.on_mavlink_port : opt_.on_command_port;
+    if (report) report(port);
   }
   void starting() override { alloc::reset(); }
   void before_step(double t_s, int64_t t_ns, Loop&, link::PilotInbox* pilot_in) override {
@@ -136,7 +135,6 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   config::validate_vehicle(truth, sc.file + " [truth]");
 
   VehicleSetup setup;
-  setup.program = "rov-sim";
   setup.vehicle = vehicle;
   setup.controller = make_controller(controller_file, vehicle, sc.vehicle_file, kDesignAtStartAllowed, sc.rate_hz);
   const bool designed_at_start = setup.controller.designed_at_start;

@@ -1,5 +1,6 @@
 #include "firmware/link/mavlink_codec.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <iterator>
 
@@ -23,22 +24,16 @@ namespace {
 constexpr MessageInfo kMessages[] = {
 #include "firmware/link/mavlink_dialect.inc"
 };
-constexpr bool sorted_unique() {
-  for (std::size_t i = 1; i < std::size(kMessages); ++i)
-    if (kMessages[i - 1].id >= kMessages[i].id) return false;
-  return true;
-}
-static_assert(sorted_unique(), "mavlink_dialect.inc must be sorted by id without repeats");
+static_assert(std::adjacent_find(std::begin(kMessages), std::end(kMessages),
+                                 [](const MessageInfo& a, const MessageInfo& b) { return a.id >= b.id; }) ==
+                  std::end(kMessages),
+              "mavlink_dialect.inc must be sorted by id without repeats");
 }  // namespace
 
 const MessageInfo* find_message(uint32_t id) noexcept {
-  std::size_t lo = 0, hi = std::size(kMessages);
-  while (lo < hi) {
-    const std::size_t mid = lo + (hi - lo) / 2;
-    if (kMessages[mid].id < id) lo = mid + 1;
-    else hi = mid;
-  }
-  return lo < std::size(kMessages) && kMessages[lo].id == id ? &kMessages[lo] : nullptr;
+  const MessageInfo* m = std::lower_bound(std::begin(kMessages), std::end(kMessages), id,
+                                          [](const MessageInfo& a, uint32_t v) { return a.id < v; });
+  return m != std::end(kMessages) && m->id == id ? m : nullptr;
 }
 
 std::size_t message_count() noexcept {

@@ -40,9 +40,6 @@ const char* to_string(FailsafeAction a) noexcept {
   return "unknown";
 }
 
-namespace {
-}
-
 Loop::Loop(const LoopConfig& cfg, const LoopDevices& dev, std::unique_ptr<ControllerSlot> controller,
            const control::Allocator& allocator, SetpointSource& setpoints, hal::Clock& stopwatch)
     : cfg_(cfg),

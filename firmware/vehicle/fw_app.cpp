@@ -152,7 +152,6 @@ int run_fw(const FwOptions& opt, std::ostream& out, std::ostream& err) {
 int run_fw(const FwOptions& opt, const BoardFactory& make_board, std::ostream& out, std::ostream& err) {
   config::HardwareConfig hw;
   VehicleSetup setup;
-  setup.program = "rov-fw";
   try {
     if (!(opt.rate_hz >= 1.0 && opt.rate_hz <= 2000.0))
       throw config::ConfigError("--rate-hz = " + std::to_string(opt.rate_hz) + ": must be in 1…2000");

@@ -28,6 +28,10 @@ class NoSetpoints final : public SetpointSource {
 };
 }  // namespace
 
+const char* to_string(TopsideLink l) noexcept {
+  return l == TopsideLink::kMavlink ? "mavlink" : "command channel";
+}
+
 void check_links(const LinkOptions& lo, bool wall_clock) {
   const bool command = lo.command_port >= 0, mav = lo.mavlink_port >= 0;
   if (command && (mav || lo.scripted_pilot))
@@ -113,18 +117,19 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
   link_clock.set_origin_ns(t0);
   // A link that cannot start (port taken, ...) ends the run as any exit does: loop shut down, thrusters
   // neutral.
-  const auto start_link = [&](auto& link, const char* what, const std::string& bind) {
+  const auto start_link = [&](auto& link, TopsideLink which, const std::string& bind) {
     try {
       link.start();
     } catch (const std::exception& e) {
       loop->shutdown();
       throw LinkStartError(e.what());
     }
-    if (setup.print_events) out << what << " on " << bind << ":" << link.port() << "\n" << std::flush;
-    hooks.link_started(what, link.port());
+    if (setup.print_events)
+      out << to_string(which) << " on " << bind << ":" << link.port() << "\n" << std::flush;
+    hooks.link_started(which, link.port());
   };
-  if (topside) start_link(*topside, "command channel", lo.command_bind);
-  if (mavlink) start_link(*mavlink, "mavlink", lo.mavlink.bind_address);
+  if (topside) start_link(*topside, TopsideLink::kCommandChannel, lo.command_bind);
+  if (mavlink) start_link(*mavlink, TopsideLink::kMavlink, lo.mavlink.bind_address);
 
   VehicleRun run;
   for (uint64_t k = 0; k < setup.steps; ++k) {

@@ -37,7 +37,6 @@ struct LinkOptions {
 };
 
 struct VehicleSetup {
-  const char* program = "rov-fw";  ///< prefix of messages
   control::VehicleParams vehicle{};
   BuiltController controller;
   LoopConfig loop{};  ///< rate, estimator mode, failsafe, magnetometer fusion
@@ -56,6 +55,10 @@ struct VehicleSetup {
   const volatile std::sig_atomic_t* stop = nullptr;  ///< non-zero: leave the step loop (signal handler)
 };
 
+/// The two topside links.
+enum class TopsideLink : uint8_t { kCommandChannel, kMavlink };
+[[nodiscard]] const char* to_string(TopsideLink l) noexcept;  ///< "command channel", "mavlink"
+
 /// What only a simulation adds around the vehicle program. Every hook runs on the loop thread.
 class VehicleHooks {
  public:
@@ -65,7 +68,7 @@ class VehicleHooks {
   /// A simulated topside's heartbeat (link-loss faults); null: none. A topside link's replaces it.
   virtual const std::atomic<int64_t>* heartbeat() { return nullptr; }
   /// A link is bound (its port, e.g. an ephemeral one for a test).
-  virtual void link_started(const char* /*what*/, uint16_t /*port*/) {}
+  virtual void link_started(TopsideLink /*link*/, uint16_t /*port*/) {}
   /// Just before the first step.
   virtual void starting() {}
   /// Before the topside's and the pilot's turn in each step; `pilot_in` when the pilot modes run.
