@@ -27,6 +27,7 @@ add_library(rov_vehicle_core STATIC
   link/topside.cpp
   link/udp_socket.cpp
   loop/events.cpp
+  loop/flight_mode.cpp
   loop/loop.cpp
   loop/scheduler.cpp
   loop/sensor_front_end.cpp

@@ -176,17 +176,26 @@ struct DeviceBackend::Chips {
 /// DroneCanEsc ↔ CAN segment (in memory or SocketCAN) ↔ CanEscNode → plant. The node is polled right
 /// after each command the firmware sends, so its Status replies are read by the driver's next service().
 struct DeviceBackend::Can final : hal::ThrusterOutput {
-  Can(host_sim::World& w, hal::Clock& c, const control::VehicleParams& truth, const SimCanIfaces& ifaces)
+  Can(host_sim::World& w, hal::Clock& c, const SimCanIfaces& ifaces, const config::HardwareConfig* hw)
       : world(w),
         clock(c),
         segment(ifaces),
-        esc(segment.firmware_bus(), c, esc_config(truth)),
-        node(segment.node_bus(), {}) {}
+        esc(segment.firmware_bus(), c, esc_config(hw)),
+        node(segment.node_bus(), node_config(esc.config())) {}
 
-  static drivers::dronecan::EscConfig esc_config(const control::VehicleParams& /*truth*/) {
-    drivers::dronecan::EscConfig e;
+  /// The [hardware.dronecan] table when there is one (node ID, ESC indices, one-way ESCs, Status timeout).
+  static drivers::dronecan::EscConfig esc_config(const config::HardwareConfig* hw) {
+    drivers::dronecan::EscConfig e = hw != nullptr ? hw->dronecan : drivers::dronecan::EscConfig{};
     e.reversed = {};  // see without_reversed()
     return e;
+  }
+  /// The simulated ESCs are wired as the file says: thruster i's ESC listens to element esc_index[i]. Their
+  /// node IDs (8 in a row) stay clear of the firmware's.
+  static host_sim::CanEscNodeConfig node_config(const drivers::dronecan::EscConfig& e) {
+    host_sim::CanEscNodeConfig n;
+    n.esc_index = e.esc_index;
+    if (e.node_id >= n.first_node_id && e.node_id < n.first_node_id + 8) n.first_node_id = 40;
+    return n;
   }
 
   [[nodiscard]] hal::Status arm() noexcept override { return esc.arm(); }
@@ -228,7 +237,7 @@ DeviceBackend::DeviceBackend(SimDevices kind, const config::Scenario& sc, host_s
     if (chips_->devices.init(&failed) != hal::Status::kOk)
       throw std::runtime_error(std::string("--devices chips: start-up of ") + failed + " failed");
   } else if (kind == SimDevices::kCan) {
-    can_ = std::make_unique<Can>(world, clock, truth, can_ifaces);
+    can_ = std::make_unique<Can>(world, clock, can_ifaces, hw);
     if (const char* why = drivers::dronecan::validate(can_->esc.config()))
       throw std::runtime_error(std::string("--devices can: ") + why);
   }

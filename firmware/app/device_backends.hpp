@@ -39,7 +39,8 @@ class DeviceBackend {
   /// advances the simulated time by the drivers' start-up waits). Throws std::runtime_error naming the device
   /// whose start-up failed.
   /// `hw`: chips are configured (addresses, PWM, ESC range, IMU axes, depth OSR, leak polarity, magnetometer chip)
-  /// as this hardware file says; null: the Navigator's defaults and the scenario's magnetometer chip.
+  /// as this hardware file says, and the DroneCAN ESC driver and the simulated ESCs as its [hardware.dronecan]
+  /// says; null: the Navigator's defaults, the scenario's magnetometer chip and the driver's default node.
   DeviceBackend(SimDevices kind, const config::Scenario& sc, host_sim::World& world, hal::Clock& clock,
                 const control::VehicleParams& truth, const SimCanIfaces& can_ifaces = {},
                 const config::HardwareConfig* hw = nullptr);

@@ -27,7 +27,7 @@ class CommandMailbox {
   void publish_setpoint(const SetpointMsg& sp) noexcept;
   void post_arm() noexcept { arm_.store(true, std::memory_order_release); }
   void post_disarm() noexcept { disarm_.store(true, std::memory_order_release); }
-  void post_mode(PilotMode m) noexcept {
+  void post_mode(FlightMode m) noexcept {
     mode_.store(static_cast<uint8_t>(m), std::memory_order_relaxed);
     mode_pending_.store(true, std::memory_order_release);
   }
@@ -42,9 +42,9 @@ class CommandMailbox {
   bool take_arm() noexcept { return arm_.exchange(false, std::memory_order_acq_rel); }
   bool take_disarm() noexcept { return disarm_.exchange(false, std::memory_order_acq_rel); }
   /// True (once) when a mode message arrived since the last take; `out` is the latest requested mode.
-  bool take_mode(PilotMode& out) noexcept {
+  bool take_mode(FlightMode& out) noexcept {
     if (!mode_pending_.exchange(false, std::memory_order_acq_rel)) return false;
-    out = static_cast<PilotMode>(mode_.load(std::memory_order_relaxed));
+    out = static_cast<FlightMode>(mode_.load(std::memory_order_relaxed));
     return true;
   }
 

@@ -59,18 +59,6 @@ const char* type_name(CommandType t) noexcept {
   return "?";
 }
 
-const char* mode_name(PilotMode m) noexcept {
-  switch (m) {
-    case PilotMode::kHold:
-      return "hold";
-    case PilotMode::kScenario:
-      return "scenario";
-    case PilotMode::kSurface:
-      return "surface";
-  }
-  return "?";
-}
-
 uint64_t CommandParser::rejected_total() const noexcept {
   uint64_t n = 0;
   for (uint64_t c : rejected_) n += c;
@@ -453,13 +441,7 @@ ParseResult CommandParser::parse_impl(std::string_view d, Command& out) noexcept
   }
   if (is_mode) {
     if (!seen(Field::kMode)) return fail(RejectReason::kMissingField, "mode");
-    if (p.mode.is("hold"))
-      c.mode = PilotMode::kHold;
-    else if (p.mode.is("scenario"))
-      c.mode = PilotMode::kScenario;
-    else if (p.mode.is("surface"))
-      c.mode = PilotMode::kSurface;
-    else
+    if (p.mode.truncated || !flight_mode_from_name(std::string_view(p.mode.b, p.mode.n), c.mode))
       return fail(RejectReason::kBadValue, "mode");
   }
   c.has_seq = seen(Field::kSeq);

@@ -7,14 +7,13 @@
 #include <cstdint>
 #include <string_view>
 
+#include "firmware/loop/flight_mode.hpp"
+
 namespace firmware::link {
 
 inline constexpr std::size_t kMaxDatagramBytes = 1024;
 
 enum class CommandType : uint8_t { kHeartbeat, kArm, kDisarm, kSetpoint, kMode };
-
-/// Pilot modes a `mode` message may request (the owner decides what each does).
-enum class PilotMode : uint8_t { kHold, kScenario, kSurface };
 
 /// Why a datagram was rejected. kCount is the number of reasons (array size), not a reason.
 enum class RejectReason : uint8_t {
@@ -37,7 +36,6 @@ enum class RejectReason : uint8_t {
 
 [[nodiscard]] const char* reason_name(RejectReason r) noexcept;
 [[nodiscard]] const char* type_name(CommandType t) noexcept;
-[[nodiscard]] const char* mode_name(PilotMode m) noexcept;
 
 struct Command {
   CommandType type = CommandType::kHeartbeat;
@@ -46,7 +44,7 @@ struct Command {
   std::array<double, 6> eta_d{};  ///< setpoint: [x y z φ θ ψ] (m, rad), NED
   bool has_nu_d = false;
   std::array<double, 6> nu_d{};  ///< setpoint: [u v w p q r] (m/s, rad/s), body; zero when absent
-  PilotMode mode = PilotMode::kHold;
+  FlightMode mode = FlightMode::kGuided;  ///< mode: a name of kFlightModes (flight_mode.hpp)
 };
 
 struct ParseResult {

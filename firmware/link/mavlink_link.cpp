@@ -278,6 +278,8 @@ void MavlinkLink::send_telemetry(int64_t now_ns) noexcept {
         h.custom_mode = custom_mode(fm);
         h.base_mode = mav::kModeFlagCustomModeEnabled | mav::kModeFlagManualInputEnabled |
                       (fm != FlightMode::kManual ? mav::kModeFlagStabilizeEnabled : 0) |
+                      (fm == FlightMode::kGuided || fm == FlightMode::kAuto ? mav::kModeFlagGuidedEnabled : 0) |
+                      (fm == FlightMode::kAuto ? mav::kModeFlagAutoEnabled : 0) |
                       (t.armed ? mav::kModeFlagSafetyArmed : 0);
         h.system_status = t.loop_mode == static_cast<uint8_t>(Mode::kFailsafe) ? mav::kMavStateCritical
                           : t.armed                                            ? mav::kMavStateActive

@@ -23,49 +23,6 @@ double stick(int16_t v, double deadband) noexcept {
 }
 }  // namespace
 
-const char* flight_mode_name(FlightMode m) noexcept {
-  switch (m) {
-    case FlightMode::kManual:
-      return "manual";
-    case FlightMode::kStabilize:
-      return "stabilize";
-    case FlightMode::kDepthHold:
-      return "depth_hold";
-    case FlightMode::kPositionHold:
-      return "position_hold";
-    case FlightMode::kGuided:
-      return "guided";
-  }
-  return "unknown";
-}
-
-uint32_t custom_mode(FlightMode m) noexcept {
-  switch (m) {
-    case FlightMode::kManual:
-      return 19;
-    case FlightMode::kStabilize:
-      return 0;
-    case FlightMode::kDepthHold:
-      return 2;
-    case FlightMode::kPositionHold:
-      return 16;
-    case FlightMode::kGuided:
-      return 4;
-  }
-  return 0;
-}
-
-bool flight_mode_from_custom(uint32_t c, FlightMode& out) noexcept {
-  for (FlightMode m : {FlightMode::kManual, FlightMode::kStabilize, FlightMode::kDepthHold,
-                       FlightMode::kPositionHold, FlightMode::kGuided}) {
-    if (custom_mode(m) == c) {
-      out = m;
-      return true;
-    }
-  }
-  return false;
-}
-
 bool PilotSetpoints::setpoint_at(double, const control::VehicleState& state,
                                  control::Setpoint& out) noexcept {
   return p_.make_setpoint(state, out);
@@ -73,7 +30,7 @@ bool PilotSetpoints::setpoint_at(double, const control::VehicleState& state,
 
 control::ControlOutput PilotController::step(const control::ControlInput& in,
                                              const control::Setpoint& sp) noexcept {
-  if (p_.mode_ == FlightMode::kManual) {
+  if (p_.mode() == FlightMode::kManual) {
     was_manual_ = true;
     control::ControlOutput o;
     const double g = p_.cfg_.manual_gain;
@@ -89,8 +46,8 @@ control::ControlOutput PilotController::step(const control::ControlInput& in,
 }
 
 Pilot::Pilot(const PilotConfig& cfg, PilotInbox& in, PilotOutbox& out, const control::Allocator& allocator,
-             double rate_hz) noexcept
-    : cfg_(cfg), in_(in), out_(out), dt_s_(1.0 / rate_hz), setpoints_(*this), mode_(cfg.initial_mode) {
+             double rate_hz, FlightModes& modes) noexcept
+    : cfg_(cfg), in_(in), out_(out), dt_s_(1.0 / rate_hz), setpoints_(*this), modes_(modes) {
   // Capacity per axis: a unit wrench on axis i needs u = A e_i; the largest |u_j| reaches 1 at 1/max|u_j|.
   for (int i = 0; i < 6; ++i) {
     control::Wrench e = control::Wrench::Zero();
@@ -132,21 +89,20 @@ const char* Pilot::arm_refusal(const Loop& loop) const noexcept {
   if (loop.events().contains(EventCode::kLeak)) return "arming refused: leak detected";
   if (!loop.state().health.attitude_valid) return "arming refused: no attitude";
   if (loop.mode() == Mode::kFailsafe) return "arming refused: failsafe active";
-  if (mode_ == FlightMode::kPositionHold && !loop.state().health.xy_valid)
+  if (mode() == FlightMode::kPositionHold && !loop.state().health.xy_valid)
     return "arming refused: position_hold without position";
   return nullptr;
 }
 
 bool Pilot::set_mode(FlightMode m, const Loop& loop) noexcept {
-  if (m == FlightMode::kPositionHold && (!cfg_.dvl_present || !loop.state().health.xy_valid)) {
-    text(mav::kSeverityWarning, cfg_.dvl_present ? "position_hold refused: no position (DVL not tracking)"
-                                                 : "position_hold refused: no DVL");
+  const FlightMode before = modes_.mode();
+  char buf[50];
+  if (const char* why = modes_.request(m, loop.state().health.xy_valid)) {
+    std::snprintf(buf, sizeof buf, "%s refused: %s", flight_mode_name(m), why);
+    text(mav::kSeverityWarning, buf);
     return false;
   }
-  if (m != mode_) {
-    mode_ = m;
-    mode_entry_ = true;
-    char buf[50];
+  if (modes_.mode() != before) {
     std::snprintf(buf, sizeof buf, "mode %s", flight_mode_name(m));
     text(mav::kSeverityInfo, buf);
   }
@@ -244,13 +200,14 @@ void Pilot::before_step(Loop& loop, int64_t t_ns) noexcept {
 
 bool Pilot::make_setpoint(const control::VehicleState& state, control::Setpoint& out) noexcept {
   const control::Vec6& eta = state.eta;
-  if (mode_entry_) {
+  const FlightMode mode = modes_.mode();
+  if (entry_seen_ != modes_.entries()) {
+    entry_seen_ = modes_.entries();
     hold_ = eta;
     hold_(3) = 0.0;  // level
     hold_(4) = 0.0;
     for (bool& a : active_) a = false;
-    mode_entry_ = false;
-    if (mode_ == FlightMode::kGuided) {
+    if (mode == FlightMode::kGuided) {
       // The trajectory starts where the vehicle is and how it moves (η̇ = J(η)ν).
       trajectory_.reset(eta, control::jacobian(eta).j * state.nu);
       trajectory_.set_target(have_guided_target_ ? guided_target_ : hold_);
@@ -259,8 +216,8 @@ bool Pilot::make_setpoint(const control::VehicleState& state, control::Setpoint&
   }
   out = control::Setpoint{};
   out.eta_d = eta;  // by default no position error: the DoF is not held
-  if (mode_ == FlightMode::kManual) return true;
-  if (mode_ == FlightMode::kGuided) {
+  if (mode == FlightMode::kManual) return true;
+  if (mode == FlightMode::kGuided) {
     if (guided_target_new_) trajectory_.set_target(guided_target_);  // replans from the present reference
     guided_target_new_ = false;
     out = trajectory_.step(dt_s_);
@@ -279,8 +236,8 @@ bool Pilot::make_setpoint(const control::VehicleState& state, control::Setpoint&
     }
     active_[stick_index] = on;
   };
-  const bool pos = mode_ == FlightMode::kPositionHold;
-  const bool depth = pos || mode_ == FlightMode::kDepthHold;
+  const bool pos = mode == FlightMode::kPositionHold;
+  const bool depth = pos || mode == FlightMode::kDepthHold;
   // Stick x/y are body surge/sway demands; in position_hold the world hold point is latched when both centre.
   out.nu_d(0) = sx_ * cfg_.max_speed_mps;
   out.nu_d(1) = sy_ * cfg_.max_speed_mps;
@@ -363,7 +320,7 @@ void Pilot::after_step(Loop& loop, double t_s) noexcept {
   t.pressure_pa = control::pressure_at_depth_pa(s.eta(2), loop.surface_pressure_pa(), cfg_.fluid_density_kgm3);
   t.loop_mode = static_cast<uint8_t>(loop.mode());
   t.failsafe = static_cast<uint8_t>(loop.failsafe_action());
-  t.flight_mode = static_cast<uint8_t>(mode_);
+  t.flight_mode = static_cast<uint8_t>(mode());
   t.armed = loop.mode() == Mode::kArmed ||
             (loop.mode() == Mode::kFailsafe && loop.failsafe_action() != FailsafeAction::kDisarm);
   t.attitude_valid = s.health.attitude_valid;

@@ -13,17 +13,11 @@
 #include "control/types.hpp"
 #include "firmware/link/lockfree.hpp"
 #include "firmware/loop/controller_slot.hpp"
+#include "firmware/loop/flight_mode.hpp"
 #include "firmware/loop/loop.hpp"
 #include "firmware/loop/setpoint_source.hpp"
 
 namespace firmware::link {
-
-/// custom_mode numbers follow ArduSub's (MANUAL 19, STABILIZE 0, ALT_HOLD 2, POSHOLD 16, GUIDED 4) so the
-/// numbers a BlueROV2 pilot knows keep their meaning.
-enum class FlightMode : uint8_t { kManual, kStabilize, kDepthHold, kPositionHold, kGuided };
-[[nodiscard]] const char* flight_mode_name(FlightMode m) noexcept;
-[[nodiscard]] uint32_t custom_mode(FlightMode m) noexcept;
-[[nodiscard]] bool flight_mode_from_custom(uint32_t custom, FlightMode& out) noexcept;
 
 // --- ground → vehicle (written by the link thread)
 // ----------------------------------------------------------
@@ -93,7 +87,7 @@ struct PilotConfig {
   double stick_timeout_s = 0.5;        ///< sticks older than this count as centred
   double max_tilt_rad = 0.35;          ///< commanded roll/pitch limit (SET_ATTITUDE_TARGET)
   double fluid_density_kgm3 = 1000.0;  ///< SCALED_PRESSURE from the depth estimate
-  FlightMode initial_mode = FlightMode::kStabilize;
+  FlightMode initial_mode = FlightMode::kStabilize;  ///< the owner starts its FlightModes in it
   /// guided: targets are reached through a trajectory within these limits (the owner derives them from the
   /// allocation's capacity: control::limits_from_allocation).
   control::TrajectoryLimits guided_limits{};
@@ -101,7 +95,7 @@ struct PilotConfig {
 
 class Pilot;
 
-/// The set-point for the current flight mode.
+/// The set-point of the stick modes and of guided (MAVLink targets); ModeSetpoints asks it in those modes.
 class PilotSetpoints final : public SetpointSource {
  public:
   explicit PilotSetpoints(Pilot& p) noexcept : p_(p) {}
@@ -132,9 +126,10 @@ class PilotController final : public ControllerSlot {
 
 class Pilot {
  public:
-  /// allocator: the thrust capacity per axis for manual mode (the loop keeps its own copy).
+  /// allocator: the thrust capacity per axis for manual mode (the loop keeps its own copy). modes: the
+  /// vehicle's flight-mode machine, which this pilot drives (SET_MODE, buttons) and follows.
   Pilot(const PilotConfig& cfg, PilotInbox& in, PilotOutbox& out, const control::Allocator& allocator,
-        double rate_hz) noexcept;
+        double rate_hz, FlightModes& modes) noexcept;
 
   [[nodiscard]] SetpointSource& setpoints() noexcept { return setpoints_; }
   /// Wraps the loop's controller (manual pass-through). Start-up only.
@@ -146,8 +141,8 @@ class Pilot {
   /// Loop thread, after Loop::step: acknowledgements, STATUSTEXT for new events, telemetry.
   void after_step(Loop& loop, double t_s) noexcept;
 
-  [[nodiscard]] FlightMode mode() const noexcept { return mode_; }
-  /// Switch mode (false + STATUSTEXT when refused: position_hold without a DVL or without a position).
+  [[nodiscard]] FlightMode mode() const noexcept { return modes_.mode(); }
+  /// Request a mode from the machine (false + STATUSTEXT naming the reason when it refuses).
   bool set_mode(FlightMode m, const Loop& loop) noexcept;
 
  private:
@@ -166,8 +161,8 @@ class Pilot {
   std::array<double, 6> capacity_n_{};  ///< |τ_i| the allocation reaches with max |u| = 1, per axis
   PilotSetpoints setpoints_;
 
-  FlightMode mode_;
-  bool mode_entry_ = true;  ///< latch the hold pose at the next set-point
+  FlightModes& modes_;
+  uint32_t entry_seen_ = 0;  ///< FlightModes::entries() when the hold pose was last latched
   // Sticks of this step, normalised: surge/sway/yaw in [-1, 1], heave in [-1, 1] positive down.
   double sx_ = 0, sy_ = 0, sz_ = 0, sr_ = 0;
   uint16_t last_buttons_ = 0;

@@ -11,6 +11,7 @@
 
 #include "firmware/link/command_channel.hpp"
 #include "firmware/link/command_setpoints.hpp"
+#include "firmware/loop/flight_mode.hpp"
 #include "firmware/loop/loop.hpp"
 #include "firmware/loop/setpoint_source.hpp"
 #include "hal/clock.hpp"
@@ -33,40 +34,20 @@ class OffsetClock final : public hal::Clock {
   int64_t origin_ns_;
 };
 
-/// Set-points by pilot mode (docs/command-channel.md, "Wiring"):
-///   hold     — the topside's latest `setpoint`; before the first one, the pose when the mode was entered
-///   scenario — the fallback source (rov-sim: the scenario timeline; rov-fw: none → the pose at mode entry)
-///   surface  — z = 0, roll and pitch level, x/y/heading of the pose at mode entry
-class TopsideSetpoints final : public SetpointSource {
- public:
-  TopsideSetpoints(const CommandMailbox& mailbox, SetpointSource* fallback) noexcept
-      : command_(mailbox), fallback_(fallback) {}
-  /// Loop thread, between steps.
-  void set_mode(PilotMode m) noexcept {
-    mode_ = m;
-    latch_ = true;
-  }
-  [[nodiscard]] PilotMode mode() const noexcept { return mode_; }
-  bool setpoint_at(double t_s, const control::VehicleState& state, control::Setpoint& out) noexcept override;
-
- private:
-  CommandSetpoints command_;
-  SetpointSource* fallback_;
-  PilotMode mode_ = PilotMode::kHold;
-  bool latch_ = true;
-  control::Vec6 entry_eta_ = control::Vec6::Zero();
-};
-
 /// What the channel's state hook reports: written by the loop thread after each step, read by the channel
 /// thread. Fields are independent atomics (a status line, not a consistent snapshot).
 struct TopsideStatus {
   std::atomic<uint8_t> loop_mode{0};   ///< firmware::Mode
   std::atomic<uint8_t> failsafe{0};    ///< firmware::FailsafeAction, meaningful when loop_mode is kFailsafe
-  std::atomic<uint8_t> pilot_mode{0};  ///< PilotMode
+  std::atomic<uint8_t> flight_mode{0};  ///< FlightMode
+  /// Why the last `mode` request was refused (a literal from mode_refusal); null once a request is accepted.
+  std::atomic<const char*> mode_refusal{nullptr};
+  std::atomic<uint8_t> refused_mode{0};  ///< FlightMode the refusal is about
   std::atomic<bool> ready{false};      ///< estimator calibrated (arming possible)
   std::array<std::atomic<double>, 6> eta{};
   std::atomic<double> t_s{0.0};
-  /// The state line: {"state":"armed","failsafe":"none","mode":"hold","ready":true,"t":..,"eta":[..]}.
+  /// The state line: {"state":"armed","failsafe":"none","mode":"guided","ready":true,"t":..,"eta":[..]},
+  /// with "refused":"auto: no mission" after a refused mode request.
   std::size_t format(char* buf, std::size_t cap) const noexcept;
 };
 
@@ -74,12 +55,13 @@ struct TopsideConfig {
   CommandChannelConfig channel{};
 };
 
-/// Owns the mailbox, the channel and the set-point source; the loop is built with setpoints() and
-/// heartbeat_ns(). Order: construct, build the Loop, start(), then per step before_step()/after_step().
+/// Owns the mailbox and the channel; drives the vehicle's FlightModes with the `mode` messages, and its
+/// setpoints() (the latest `setpoint` message) are guided mode's. The loop is built with heartbeat_ns().
+/// Order: construct, build the Loop, start(), then per step before_step()/after_step().
 class Topside {
  public:
   /// clock: the loop's clock with the loop's time origin (an OffsetClock when the loop steps at t − t0).
-  Topside(const TopsideConfig& cfg, hal::Clock& clock, SetpointSource* fallback);
+  Topside(const TopsideConfig& cfg, hal::Clock& clock, FlightModes& modes);
   ~Topside() { stop(); }
   Topside(const Topside&) = delete;
   Topside& operator=(const Topside&) = delete;
@@ -94,7 +76,7 @@ class Topside {
   void stop() noexcept { channel_.stop(); }
   [[nodiscard]] uint16_t port() const noexcept { return channel_.port(); }
 
-  /// Loop thread, before Loop::step: arm/disarm/mode requests from the topside.
+  /// Loop thread, before Loop::step: arm/disarm/mode requests from the topside (the mode to FlightModes).
   void before_step(Loop& loop) noexcept;
   /// Loop thread, after Loop::step: the status for the state hook.
   void after_step(const Loop& loop, double t_s) noexcept;
@@ -102,7 +84,8 @@ class Topside {
  private:
   CommandMailbox mailbox_;
   CommandChannel channel_;
-  TopsideSetpoints setpoints_;
+  CommandSetpoints setpoints_;
+  FlightModes& modes_;
   TopsideStatus status_;
 };
 

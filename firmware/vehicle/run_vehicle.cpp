@@ -18,15 +18,6 @@
 
 namespace firmware {
 
-namespace {
-/// No set-points: the loop holds the pose it had at arming.
-class NoSetpoints final : public SetpointSource {
- public:
-  bool setpoint_at(double, const control::VehicleState&, control::Setpoint&) noexcept override {
-    return false;
-  }
-};
-}  // namespace
 
 const char* to_string(TopsideLink l) noexcept {
   return l == TopsideLink::kMavlink ? "mavlink" : "command channel";
@@ -67,22 +58,31 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
   if (const std::atomic<int64_t>* hb = hooks.heartbeat()) dev.heartbeat_ns = hb;
 
   const control::Allocator allocator(setup.vehicle);
-  NoSetpoints none;
-  SetpointSource* base_source = hooks.setpoints();
-  if (base_source == nullptr) base_source = &none;
+  SetpointSource* mission = hooks.setpoints();
+
+  // One flight-mode machine, driven by whichever topside link there is: a pilot starts in its initial mode,
+  // the command channel in guided (its set-point messages), no link in auto (the mission; none: hold).
+  ModeRules rules;
+  rules.sticks = pilot_modes;
+  rules.dvl_present = dev.dvl != nullptr;
+  rules.mission = mission != nullptr;
+  const FlightMode initial = pilot_modes ? lo.pilot.initial_mode : command ? FlightMode::kGuided : FlightMode::kAuto;
+  if (const char* why = mode_refusal(initial, rules, /*xy_valid=*/true))
+    throw config::ConfigError(std::string("initial flight mode ") + flight_mode_name(initial) + ": " + why);
+  FlightModes modes(rules, initial);
 
   hal::Clock& clock = board.clock();
   link::OffsetClock link_clock(clock, 0);
-  // The command channel: heartbeat (link-loss failsafe), arming and set-points over UDP.
+  // The command channel: heartbeat (link-loss failsafe), arming, modes and set-points over UDP.
   std::unique_ptr<link::Topside> topside;
   if (command) {
     link::TopsideConfig tc;
     tc.channel.bind_address = lo.command_bind;
     tc.channel.port = static_cast<uint16_t>(lo.command_port);
-    topside = std::make_unique<link::Topside>(tc, link_clock, base_source);
+    topside = std::make_unique<link::Topside>(tc, link_clock, modes);
     dev.heartbeat_ns = topside->heartbeat_ns();
   }
-  // A ground station: pilot modes make the set-points, arming from the ground station.
+  // A ground station: the sticks and targets make the set-points, arming and modes from the ground station.
   link::PilotInbox pilot_in;
   link::PilotOutbox pilot_out;
   std::unique_ptr<link::Pilot> pilot;
@@ -92,7 +92,7 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
     pc.dvl_present = dev.dvl != nullptr;
     pc.fluid_density_kgm3 = setup.vehicle.fluid_density_kgm3;
     pc.guided_limits = control::limits_from_allocation(control::Model(setup.vehicle), allocator);
-    pilot = std::make_unique<link::Pilot>(pc, pilot_in, pilot_out, allocator, setup.loop.rate_hz);
+    pilot = std::make_unique<link::Pilot>(pc, pilot_in, pilot_out, allocator, setup.loop.rate_hz, modes);
     setup.controller.slot = pilot->wrap(std::move(setup.controller.slot));
     dev.heartbeat_ns = pilot->heartbeat_ns();
     if (mav) {
@@ -101,7 +101,11 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
       mavlink = std::make_unique<link::MavlinkLink>(mc, link_clock, pilot_in, pilot_out);
     }
   }
-  SetpointSource& loop_source = pilot ? pilot->setpoints() : topside ? topside->setpoints() : *base_source;
+  ModeSetpoints::Sources sources;
+  sources.pilot = pilot ? &pilot->setpoints() : nullptr;
+  sources.guided = pilot ? &pilot->setpoints() : topside ? &topside->setpoints() : nullptr;
+  sources.mission = mission;
+  ModeSetpoints loop_source(modes, sources);
   const auto period_ns = static_cast<int64_t>(std::llround(1e9 / setup.loop.rate_hz));
   Scheduler sched(clock, board.stopwatch(), period_ns);
   auto loop = std::make_unique<Loop>(setup.loop, dev, std::move(setup.controller.slot), allocator,
@@ -146,6 +150,7 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
     }
     if (topside) topside->before_step(*loop);
     if (pilot) pilot->before_step(*loop, t - t0);
+    loop_source.follow_pose(loop->mode() == Mode::kDisarmed);
     sched.begin_step();
     hooks.step_begins();
     loop->step(t - t0, sched.consecutive_misses());
@@ -179,7 +184,7 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
   }
   if (topside) topside->stop();
   if (mavlink) mavlink->stop();
-  if (pilot) run.final_flight_mode = link::flight_mode_name(pilot->mode());
+  run.final_flight_mode = flight_mode_name(modes.mode());
   run.estimator = loop->estimator_state();
   run.step_time = sched.step_time();
   run.jitter = sched.jitter();

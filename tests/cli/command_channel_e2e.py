@@ -71,7 +71,7 @@ def main():
             last = state
             time.sleep(0.2)
         print("last state before silence:", last)
-        if not armed or last["state"] != "armed" or last["mode"] != "hold":
+        if not armed or last["state"] != "armed" or last["mode"] != "guided":
             fail("not armed in hold: %r" % last)
         if max_z < 1.7:
             fail("did not dive towards 2 m: max z %.3f" % max_z)

@@ -21,7 +21,7 @@ namespace {
 using firmware::link::CommandChannel;
 using firmware::link::CommandChannelConfig;
 using firmware::link::CommandMailbox;
-using firmware::link::PilotMode;
+using firmware::FlightMode;
 using firmware::link::RejectReason;
 
 class FakeClock final : public hal::Clock {
@@ -78,12 +78,12 @@ TEST(CommandChannel, HeartbeatArmSetpointModeUpdateMailboxAndReply) {
   EXPECT_DOUBLE_EQ(sp.nu_d(0), 0.1);
   EXPECT_EQ(mb.setpoint_count(), 1u);
 
-  PilotMode m = PilotMode::kHold;
+  FlightMode m = FlightMode::kGuided;
   EXPECT_FALSE(mb.take_mode(m));
   top.send(R"({"type":"mode","mode":"surface"})");
   EXPECT_EQ(top.recv(), "{\"ok\":true,\"type\":\"mode\"}\n");
   ASSERT_TRUE(mb.take_mode(m));
-  EXPECT_EQ(m, PilotMode::kSurface);
+  EXPECT_EQ(m, FlightMode::kSurface);
   EXPECT_EQ(ch.accepted(), 5u);
   ch.stop();
 }

@@ -14,7 +14,7 @@ namespace {
 using firmware::link::Command;
 using firmware::link::CommandParser;
 using firmware::link::CommandType;
-using firmware::link::PilotMode;
+using firmware::FlightMode;
 using firmware::link::RejectReason;
 
 struct Reject {
@@ -38,13 +38,24 @@ TEST(CommandParser, AcceptsEachTypeWithAndWithoutSeq) {
   EXPECT_EQ(c.seq, 9007199254740993LL);
   ASSERT_TRUE(p.parse(R"({"type":"mode","mode":"surface"})", c).ok());
   EXPECT_EQ(c.type, CommandType::kMode);
-  EXPECT_EQ(c.mode, PilotMode::kSurface);
-  ASSERT_TRUE(p.parse(R"({"type":"mode","mode":"hold"})", c).ok());
-  EXPECT_EQ(c.mode, PilotMode::kHold);
-  ASSERT_TRUE(p.parse(R"({"type":"mode","mode":"scenario"})", c).ok());
-  EXPECT_EQ(c.mode, PilotMode::kScenario);
+  EXPECT_EQ(c.mode, FlightMode::kSurface);
+  ASSERT_TRUE(p.parse(R"({"type":"mode","mode":"guided"})", c).ok());
+  EXPECT_EQ(c.mode, FlightMode::kGuided);
+  ASSERT_TRUE(p.parse(R"({"type":"mode","mode":"auto"})", c).ok());
+  EXPECT_EQ(c.mode, FlightMode::kAuto);
   EXPECT_EQ(p.accepted(), 6u);
-  EXPECT_EQ(p.rejected_total(), 0u);
+  // Every name of the flight-mode table parses to its mode (one table: firmware/loop/flight_mode.hpp).
+  for (const firmware::FlightModeInfo& i : firmware::kFlightModes) {
+    const std::string d = std::string(R"({"type":"mode","mode":")") + i.name + "\"}";
+    ASSERT_TRUE(p.parse(d, c).ok()) << d;
+    EXPECT_EQ(c.mode, i.mode) << d;
+  }
+  // Names outside the table are bad values.
+  for (const char* d : {R"({"type":"mode","mode":"hold"})", R"({"type":"mode","mode":"scenario"})"}) {
+    const auto r = p.parse(d, c);
+    EXPECT_EQ(r.reason, RejectReason::kBadValue) << d;
+  }
+  EXPECT_EQ(p.rejected_total(), 2u);
 }
 
 TEST(CommandParser, SetpointValuesAndOptionalNu) {

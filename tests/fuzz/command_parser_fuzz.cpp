@@ -24,7 +24,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size > link::kMaxDatagramBytes) rov_fuzz::require(!r.ok(), "oversized datagram accepted");
   if (!r.ok()) return 0;
   rov_fuzz::require(static_cast<uint8_t>(c.type) <= static_cast<uint8_t>(link::CommandType::kMode), "type");
-  rov_fuzz::require(static_cast<uint8_t>(c.mode) <= static_cast<uint8_t>(link::PilotMode::kSurface), "mode");
+  if (c.type == link::CommandType::kMode)
+    rov_fuzz::require(static_cast<std::size_t>(c.mode) < firmware::kFlightModes.size(), "mode");
   if (c.has_seq) rov_fuzz::require(c.seq >= 0, "negative seq accepted");
   for (double v : c.eta_d) rov_fuzz::require(std::isfinite(v), "non-finite eta_d accepted");
   for (double v : c.nu_d) rov_fuzz::require(std::isfinite(v), "non-finite nu_d accepted");

@@ -212,6 +212,55 @@ TEST(PilotModes, GuidedReachesAPositionTargetThroughTheTrajectoryWithoutSaturati
   EXPECT_EQ(r.heap_allocations_after_start, 0u) << "pilot set-points and controller wrapper on the loop path";
 }
 
+// The pilot and the command channel drive one flight-mode machine (firmware/loop/flight_mode.hpp): the
+// MAVLink pilot can also select the modes the command channel has, surface (ArduSub 9) and auto (3: the
+// scenario's timeline), by their ArduSub numbers.
+TEST(PilotModes, SurfaceFromSetModeClimbsToTheSurface) {
+  const auto sc = scenario("surface",
+                           "duration_s = 30.0\nestimator = \"truth\"\n[initial]\neta = [0.5, -0.5, 2.0, "
+                           "0.0, 0.0, 0.3]\n");
+  Script s;
+  s.custom_mode = 9;
+  const SimRun r = run_scenario(sc, sc.controller_files.at(0), with_script(s));
+  ASSERT_TRUE(has(r, "ack 176 0"));
+  ASSERT_TRUE(has(r, "mode surface"));
+  ASSERT_TRUE(has(r, "ack 400 0"));
+  EXPECT_EQ(r.final_flight_mode, "surface");
+  const LogRecord& end = r.records.back();
+  std::printf("[ figure ] surface from 2 m: z %.3f m after 30 s, x/y moved %.3f m, heading %.3f rad\n",
+              end.eta_true(2), (end.eta_true.head<2>() - control::Vec2(0.5, -0.5)).norm(), end.eta_true(5));
+  EXPECT_LT(end.eta_true(2), 0.1);
+  EXPECT_LT((end.eta_true.head<2>() - control::Vec2(0.5, -0.5)).norm(), 0.1) << "x/y of the pose at entry";
+  EXPECT_NEAR(end.eta_true(5), 0.3, 0.05) << "heading of the pose at entry";
+}
+
+TEST(PilotModes, AutoFromSetModeFliesTheScenarioTimeline) {
+  const auto sc = scenario("auto",
+                           "duration_s = 40.0\nestimator = \"truth\"\n[initial]\neta = [0.0, 0.0, 1.0, "
+                           "0.0, 0.0, 0.0]\n[[setpoint]]\nt_s = 0.0\neta_d = [0.0, 0.0, 1.5, 0.0, 0.0, 0.0]\n"
+                           "[[setpoint]]\nt_s = 10.0\neta_d = [1.0, 0.0, 1.5, 0.0, 0.0, 0.0]\n");
+  Script s;
+  s.custom_mode = 3;
+  const SimRun r = run_scenario(sc, sc.controller_files.at(0), with_script(s));
+  ASSERT_TRUE(has(r, "ack 176 0"));
+  EXPECT_EQ(r.final_flight_mode, "auto");
+  const LogRecord& end = r.records.back();
+  const double err = (end.eta_true.head<3>() - control::Vec3(1.0, 0.0, 1.5)).norm();
+  std::printf("[ figure ] auto (scenario timeline) from SET_MODE 3: final position error %.4f m\n", err);
+  EXPECT_LT(err, 0.05);
+}
+
+TEST(PilotModes, AnUnknownModeNumberIsDeniedAndTheModeStays) {
+  const auto sc = scenario("mode_unknown", "duration_s = 1.0\nestimator = \"truth\"\n");
+  Script s;
+  s.custom_mode = 7;  // ArduSub has no 7 (CIRCLE is a copter mode)
+  s.arm_at_s = 1e9;
+  const SimRun r = run_scenario(sc, sc.controller_files.at(0), with_script(s));
+  EXPECT_TRUE(has(r, "mode 7 unknown"));
+  EXPECT_TRUE(has(r, "ack 176 2")) << "MAV_RESULT_DENIED";
+  EXPECT_EQ(r.final_flight_mode, "stabilize");
+}
+
 TEST(PilotModes, ArmingIsRefusedWithAReasonWhileCalibrating) {
   const auto sc = scenario("arm_cal", "duration_s = 3.0\nestimator = \"sensors\"\n");
   Script s;

@@ -11,12 +11,15 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
 
 #include "firmware/app/sim_board.hpp"
+#include "host_sim/can_esc_node.hpp"
+#include "drivers/dronecan/esc.hpp"
 #include "firmware/configio/scenario_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/vehicle/fw_app.hpp"
@@ -40,30 +43,51 @@ uint16_t free_udp_port() {
   return ntohs(a.sin_port);
 }
 
-TEST(VehicleProgram, RovFwOnASimBoardFliesWithItsFailsafeTableAndACommandChannel) {
-  const config::Scenario world =
-      config::load_scenario(kRoot + "/host_sim/scenarios/vehicle/simboard_world.toml");
-  const control::VehicleParams truth = config::load_vehicle(world.vehicle_file);
+/// rov-fw's start-up and run_vehicle (run_fw) on a SimBoard built from tests/sim/data/hardware_simboard.toml,
+/// in real time on its own thread, with a command channel on a free loopback port.
+struct FwOnSimBoard {
+  explicit FwOnSimBoard(double duration_s)
+      : world(config::load_scenario(kRoot + "/host_sim/scenarios/vehicle/simboard_world.toml")),
+        truth(config::load_vehicle(world.vehicle_file)) {
+    o.hardware_file = kRoot + "/tests/sim/data/hardware_simboard.toml";
+    o.vehicle_file = kRoot + "/firmware/config/bluerov2_heavy.toml";
+    o.controller_file = kRoot + "/firmware/config/lqi_default.toml";
+    o.rate_hz = 50.0;  // a loaded test machine's stalls stay under the overrun watchdog's 5 periods
+    o.duration_s = duration_s;
+    o.command_port = free_udp_port();
+    thread = std::thread([this] {
+      const vehicle::BoardFactory sim = [this](const config::HardwareConfig& hw) -> std::unique_ptr<Board> {
+        return SimBoard::from_hardware(hw, world, truth, /*realtime=*/true);
+      };
+      rc = vehicle::run_fw(o, sim, out, err);
+    });
+  }
+  ~FwOnSimBoard() { join(); }
+  FwOnSimBoard(const FwOnSimBoard&) = delete;
+  FwOnSimBoard& operator=(const FwOnSimBoard&) = delete;
+  void join() {
+    if (thread.joinable()) thread.join();
+  }
+
+  const config::Scenario world;
+  const control::VehicleParams truth;
   vehicle::FwOptions o;
-  o.hardware_file = kRoot + "/tests/sim/data/hardware_simboard.toml";
-  o.vehicle_file = kRoot + "/firmware/config/bluerov2_heavy.toml";
-  o.controller_file = kRoot + "/firmware/config/lqi_default.toml";
-  o.rate_hz = 50.0;  // a loaded test machine's stalls stay under the overrun watchdog's 5 periods
-  o.duration_s = 9.0;
-  o.command_port = free_udp_port();
-  const vehicle::BoardFactory sim = [&](const config::HardwareConfig& hw) -> std::unique_ptr<Board> {
-    return SimBoard::from_hardware(hw, world, truth, /*realtime=*/true);
-  };
   std::ostringstream out, err;
   int rc = -1;
-  std::thread fw([&] { rc = vehicle::run_fw(o, sim, out, err); });
+  std::thread thread;
+};
 
-  rov_test::UdpTopside top(o.command_port);
+/// Seconds since construction (wall clock).
+struct Stopwatch {
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  double operator()() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+};
+
+TEST(VehicleProgram, RovFwOnASimBoardFliesWithItsFailsafeTableAndACommandChannel) {
+  FwOnSimBoard fw(9.0);
+  rov_test::UdpTopside top(fw.o.command_port);
   std::string replies;
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto since = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
+  const Stopwatch since;
   bool armed_sent = false, setpoint_sent = false;
   while (since() < 5.0) {  // heartbeats at 10 Hz; arm once calibrated; dive to 1 m
     (void)top.send(R"({"type":"heartbeat"})");
@@ -82,8 +106,8 @@ TEST(VehicleProgram, RovFwOnASimBoardFliesWithItsFailsafeTableAndACommandChannel
       since();  // silence: the [failsafe] table says hold after 0.5 s, surface 1 s later
   fw.join();
   replies += top.drain();
-  const std::string log = out.str();
-  ASSERT_EQ(rc, 0) << log << err.str();
+  const std::string log = fw.out.str();
+  ASSERT_EQ(fw.rc, 0) << log << fw.err.str();
 
   EXPECT_NE(log.find("board sim"), std::string::npos) << log;
   EXPECT_NE(log.find("device thrusters: ok: PCA9685 + ESC PWM drivers on a fake PCA9685"), std::string::npos)
@@ -121,6 +145,48 @@ TEST(VehicleProgram, RovFwOnASimBoardFliesWithItsFailsafeTableAndACommandChannel
   EXPECT_NE(log.find("stopped after"), std::string::npos) << log;
 }
 
+// The command channel drives the vehicle's one flight-mode machine: guided (its set-points) at start, auto
+// refused on rov-fw (no mission) with the reason in the state line, then surface climbs.
+TEST(VehicleProgram, TheCommandChannelDrivesTheFlightModes) {
+  FwOnSimBoard fw(11.0);
+  rov_test::UdpTopside top(fw.o.command_port);
+  const Stopwatch since;
+  const std::regex line(R"re("mode":"([a-z_]+)"[^\n]*"eta":\[[^,]+,[^,]+,([-0-9.e]+)[^\n]*)re");
+  std::string guided_replies, surface_replies, refused;
+  int step = 0;
+  while (since() < 9.5) {
+    (void)top.send(R"({"type":"heartbeat"})");
+    if (step == 0 && since() > 2.8) (void)top.send(R"({"type":"arm"})"), ++step;
+    if (step == 1 && since() > 3.0) (void)top.send(R"({"type":"setpoint","eta_d":[0,0,1.0,0,0,0]})"), ++step;
+    if (step == 2 && since() > 5.5) (void)top.send(R"({"type":"mode","mode":"auto"})"), ++step;
+    if (step == 3 && since() > 6.0) (void)top.send(R"({"type":"mode","mode":"surface"})"), ++step;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const std::string r = top.drain();
+    if (r.find("\"refused\"") != std::string::npos) refused += r;
+    (step < 4 ? guided_replies : surface_replies) += r;
+  }
+  fw.join();
+  ASSERT_EQ(fw.rc, 0) << fw.out.str() << fw.err.str();
+
+  EXPECT_NE(refused.find(R"("mode":"guided")"), std::string::npos) << refused;
+  EXPECT_NE(refused.find(R"("refused":"auto: no mission")"), std::string::npos) << refused;
+  double z_guided = -1, z_surface = -1;
+  std::string last_mode;
+  for (std::sregex_iterator it(guided_replies.begin(), guided_replies.end(), line), end; it != end; ++it) {
+    EXPECT_EQ((*it)[1], "guided") << (*it)[0];
+    z_guided = std::stod((*it)[2]);
+  }
+  for (std::sregex_iterator it(surface_replies.begin(), surface_replies.end(), line), end; it != end; ++it) {
+    last_mode = (*it)[1];
+    z_surface = std::stod((*it)[2]);
+  }
+  std::printf("[ figure ] command channel modes: z %.3f m in guided, %.3f m after 3.5 s of surface\n", z_guided,
+              z_surface);
+  EXPECT_GT(z_guided, 0.6) << guided_replies;
+  EXPECT_EQ(last_mode, "surface") << surface_replies;
+  EXPECT_LT(z_surface, z_guided - 0.4) << surface_replies;
+}
+
 TEST(VehicleProgram, ASimBoardFromAHardwareFilePutsTheChipsWhereTheFileSays) {
   const config::Scenario world =
       config::load_scenario(kRoot + "/host_sim/scenarios/vehicle/simboard_world.toml");
@@ -142,6 +208,35 @@ TEST(VehicleProgram, ASimBoardFromAHardwareFilePutsTheChipsWhereTheFileSays) {
   EXPECT_NE(d.imu, nullptr);
   EXPECT_NE(d.dvl, nullptr) << "the file names a DVL";
   EXPECT_EQ(d.mag, nullptr) << "the file names no magnetometer";
+}
+
+// A DroneCAN hardware file: the SimBoard's ESC driver takes [hardware.dronecan] (node ID, ESC indices, Status
+// timeout) and the simulated ESCs are wired by the same indices, so each thruster's command reaches its own
+// thruster. With the driver's default map and the file's on the ESCs, thruster 0 would drive thruster 7.
+TEST(VehicleProgram, ASimBoardFromADroneCanFileWiresTheEscsAsTheFileSays) {
+  const config::Scenario world =
+      config::load_scenario(kRoot + "/host_sim/scenarios/vehicle/simboard_world.toml");
+  const control::VehicleParams truth = config::load_vehicle(world.vehicle_file);
+  const config::HardwareConfig hw =
+      config::load_hardware_config(kRoot + "/tests/sim/data/hardware_simboard_dronecan.toml");
+  const std::unique_ptr<SimBoard> b = SimBoard::from_hardware(hw, world, truth, /*realtime=*/false);
+  drivers::dronecan::DroneCanEsc* esc = b->backend().can_esc();
+  host_sim::CanEscNode* node = b->backend().can_node();
+  ASSERT_NE(esc, nullptr);
+  ASSERT_NE(node, nullptr);
+  EXPECT_EQ(esc->config().node_id, 21);
+  EXPECT_EQ(esc->config().esc_index[4], 12);
+  EXPECT_EQ(esc->config().status_timeout_ns, 300'000'000);
+  const LoopDevices d = b->devices();
+  ASSERT_EQ(d.thrusters->arm(), hal::Status::kOk);
+  for (int k = 0; k < 8; ++k) {
+    std::array<double, hal::kThrusterCount> u{};
+    u[static_cast<std::size_t>(k)] = 0.5;
+    ASSERT_EQ(d.thrusters->write(u), hal::Status::kOk);
+    for (int j = 0; j < 8; ++j)
+      EXPECT_NEAR(node->commands()(j), j == k ? 0.5 : 0.0, 1e-3) << "command to thruster " << k << ", thruster " << j;
+  }
+  d.thrusters->disarm();
 }
 
 }  // namespace
