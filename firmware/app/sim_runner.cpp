@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -108,6 +110,16 @@ class ScenarioHooks final : public VehicleHooks {
         run_.pilot_messages.emplace_back(m.text.data(), strnlen(m.text.data(), m.text.size()));
     }
   }
+  bool failed(std::string& why) override {
+    const host_sim::PlantState& x = board_.world().plant().state();
+    if (x.eta.allFinite() && x.nu.allFinite()) return false;
+    std::ostringstream o;
+    o << "the simulated plant's state is not finite at t = " << board_.world().now_ns() * 1e-9
+      << " s (eta = [" << x.eta.transpose() << "], nu = [" << x.nu.transpose()
+      << "]): the simulation diverged; check the scenario's [truth], [environment] and faults";
+    why = o.str();
+    return true;
+  }
   void record(const LogRecord& rec) override {
     LogRecord r = rec;
     r.eta_true = board_.world().plant().state().eta;
@@ -152,6 +164,7 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   setup.links.mavlink = opt.mavlink;
   setup.links.scripted_pilot = static_cast<bool>(opt.pilot_script);
   setup.links.pilot = opt.pilot;
+  setup.stop = opt.stop;
   check_links(setup.links, opt.realtime);
   setup.arm_at_s = sc.arm_at_s;
   const double duration_s = opt.duration_s > 0 ? opt.duration_s : sc.duration_s;
@@ -198,6 +211,12 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   std::ostringstream quiet;
   const VehicleRun v = run_vehicle(board, std::move(setup), hooks, quiet);
   if (!v.mag_error.empty()) throw std::runtime_error(v.mag_error);
+  if (!v.failure.empty()) {
+    run.status = "failed";
+    run.failure = v.failure;
+  } else if (v.stopped_by_signal) {
+    run.status = "interrupted";
+  }
   run.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   run.heap_allocations_after_start = alloc::count();
   run.mag_accepted = v.estimator.mag_accepted;
@@ -271,6 +290,8 @@ std::string summary_json(const SimRun& run) {
       .boolean("realtime", run.realtime)
       .raw("tasks", tasks.str());
   return json::Object()
+      .str("status", run.status)
+      .raw("failure", run.failure.empty() ? "null" : json::Object().str("why", run.failure).str())
       .str("scenario", run.scenario)
       .str("controller", run.controller_type)
       .str("controller_file", run.controller_file)
@@ -337,11 +358,39 @@ std::string summary_table(const SimRun& run) {
   return o.str();
 }
 
-std::string write_outputs(const SimRun& run, const std::string& dir) {
-  std::filesystem::create_directories(dir);
+void prepare_output_dir(const std::string& dir, const std::string& what) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw config::ConfigError(what + " = \"" + dir + "\": not a folder");
+  fs::create_directories(dir, ec);
+  if (ec) throw config::ConfigError(what + " = \"" + dir + "\": cannot create the folder (" + ec.message() + ")");
+  if (!fs::is_directory(dir, ec))
+    throw config::ConfigError(what + " = \"" + dir + "\": not a folder");
+  const std::string probe = dir + "/.rov-sim-write-test";
   {
-    std::ofstream csv(dir + "/log.csv");
-    if (!csv) throw std::runtime_error("cannot write " + dir + "/log.csv");
+    std::ofstream o(probe);
+    o << "x";
+    o.flush();
+    if (!o) throw config::ConfigError(what + " = \"" + dir + "\": cannot write there (" + std::strerror(errno) + ")");
+  }
+  fs::remove(probe, ec);
+  // A failed or interrupted run must not leave an earlier run's summary looking like its own.
+  fs::remove(dir + "/summary.json", ec);
+  if (ec) throw config::ConfigError(what + " = \"" + dir + "\": cannot remove the old summary.json (" + ec.message() + ")");
+}
+
+namespace {
+[[noreturn]] void write_failed(const std::string& path) {
+  throw OutputError("cannot write " + path + " (" + std::strerror(errno) + ")");
+}
+}  // namespace
+
+std::string write_outputs(const SimRun& run, const std::string& dir) {
+  {
+    const std::string path = dir + "/log.csv";
+    std::ofstream csv(path);
+    if (!csv) write_failed(path);
     csv << "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,x_d,y_d,z_d,phi_d,theta_d,psi_d,tau_1,tau_2,tau_3,tau_4,tau_5,tau_6,"
            "u_1,u_2,u_3,u_4,u_5,u_6,u_7,u_8,mode,step_us,est_x,est_y,est_z,est_phi,est_theta,est_psi,est_u,est_v,"
            "est_w,est_p,est_q,est_r,saturated\n";
@@ -350,7 +399,7 @@ std::string write_outputs(const SimRun& run, const std::string& dir) {
       std::snprintf(buf, sizeof buf, "%.6g,", v);
       csv << buf;
     };
-    for (std::size_t k = 0; k < run.records.size(); ++k) {
+    for (std::size_t k = 0; k < run.records.size() && csv; ++k) {
       const LogRecord& r = run.records[k];
       put(r.t_s);
       for (int i = 0; i < 6; ++i) put(r.eta_true(i));
@@ -364,11 +413,27 @@ std::string write_outputs(const SimRun& run, const std::string& dir) {
       for (int i = 0; i < 6; ++i) put(r.nu(i));
       csv << (r.saturated ? 1 : 0) << "\n";
     }
+    csv.close();  // flushes: a full disk shows here
+    if (!csv) write_failed(path);
   }
   const std::string s = summary_json(run);
-  std::ofstream js(dir + "/summary.json");
-  if (!js) throw std::runtime_error("cannot write " + dir + "/summary.json");
-  js << s << "\n";
+  const std::string path = dir + "/summary.json", tmp = path + ".tmp";
+  {
+    std::ofstream js(tmp);
+    if (!js) write_failed(tmp);
+    js << s << "\n";
+    js.close();
+    if (!js) {
+      const int e = errno;
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      errno = e;
+      write_failed(tmp);
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw OutputError("cannot write " + path + " (rename: " + ec.message() + ")");
   return s;
 }
 

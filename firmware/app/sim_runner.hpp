@@ -2,7 +2,9 @@
 /// Host-in-the-loop runs: the firmware loop (the same Loop, Scheduler, estimator, controllers and allocation as on
 /// the vehicle) against the nonlinear plant behind the host HAL backend.
 #include <cstdint>
+#include <csignal>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -37,9 +39,15 @@ struct SimOptions {
   /// simulated time). Enables the pilot modes like mavlink_port; it must stamp in.heartbeat_ns itself.
   std::function<void(double t_s, int64_t t_ns, link::PilotInbox& in)> pilot_script;
   link::PilotConfig pilot{};  ///< dvl_present and fluid density come from the scenario
+  /// Non-zero (a signal handler's flag): end the run at the next step, as rov-fw does; status "interrupted".
+  const volatile std::sig_atomic_t* stop = nullptr;
 };
 
 struct SimRun {
+  /// "complete"; "interrupted" (SimOptions::stop); "failed" (the plant's state stopped being finite: `failure`
+  /// says when and what). The records up to the end are kept either way.
+  std::string status = "complete";
+  std::string failure;
   std::string scenario, controller_type, controller_file, vehicle_file, estimator;
   /// LQR/LQI designed at start (no gains file): an experiment; the vehicle flies only gains files.
   bool gains_designed_at_start = false;
@@ -65,8 +73,15 @@ struct SimRun {
 [[nodiscard]] SimRun run_scenario(const config::Scenario& sc, const std::string& controller_file,
                                   const SimOptions& opt);
 
-/// Write log.csv and summary.json into dir (created). Returns the summary JSON text.
+/// Before flying: dir exists or is created, is a directory and is writable, and holds no summary.json of an
+/// earlier run. Throws config::ConfigError naming `what` (the option) and the path.
+void prepare_output_dir(const std::string& dir, const std::string& what);
+/// Write log.csv and summary.json (via a temporary file and a rename) into dir. Every write is checked: a
+/// failed one throws OutputError naming the path and the reason. Returns the summary JSON text.
 std::string write_outputs(const SimRun& run, const std::string& dir);
+struct OutputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 /// The summary JSON (dof metrics, thrusters, loop, wall time, events).
 [[nodiscard]] std::string summary_json(const SimRun& run);

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "firmware/app/run_program.hpp"
 #include "firmware/app/scoreboard.hpp"
 #include "firmware/configio/toml_doc.hpp"
 
@@ -95,11 +96,9 @@ int main(int argc, char** argv) {
     write(fs::path(docs) / "scoreboard.json", sb::json(scores) + "\n");
     std::cout << "wrote " << (fs::path(docs) / "scoreboard.md").string() << " and scoreboard.json\n";
     if (!no_plot) {
-      const std::string cmd = "/usr/bin/python3 '" +
-                              (fs::path(root) / "host_sim/plot_scoreboard.py").string() + "' '" +
-                              (fs::path(out) / "step_traces.csv").string() + "' '" +
-                              (fs::path(docs) / "scoreboard_steps.png").string() + "'";
-      if (std::system(cmd.c_str()) != 0) {
+      if (firmware::run_program({"/usr/bin/python3", (fs::path(root) / "host_sim/plot_scoreboard.py").string(),
+                                 (fs::path(out) / "step_traces.csv").string(),
+                                 (fs::path(docs) / "scoreboard_steps.png").string()}) != 0) {
         std::cerr << "rov-scoreboard: plotting failed (is python3-matplotlib installed?)\n";
         return 1;
       }

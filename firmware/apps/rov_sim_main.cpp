@@ -1,11 +1,13 @@
 // rov-sim: host-in-the-loop runs of the firmware against the nonlinear plant.
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
 
+#include "firmware/app/run_program.hpp"
 #include "firmware/app/sim_runner.hpp"
 #include "firmware/configio/scenario_config.hpp"
 #include "firmware/configio/toml_doc.hpp"
@@ -19,8 +21,22 @@ namespace {
 int plot(const std::string& dir) {
   std::string script = "host_sim/plot_run.py";
   if (!std::filesystem::exists(script)) script = std::string(ROV_SOURCE_DIR) + "/host_sim/plot_run.py";
-  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + dir + "'";
-  return std::system(cmd.c_str());
+  return firmware::run_program({"/usr/bin/python3", script, dir});
+}
+
+// SIGINT/SIGTERM end the run at the next step as on the vehicle (thrusters neutral, outputs written, summary
+// status "interrupted"); the exit status is then 128 + the signal.
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_stop_signal(int sig) {
+  if (g_signal == 0) g_signal = sig;
+}
+void install_stop_handlers() {
+  for (int sig : {SIGINT, SIGTERM}) {
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(sig, &sa, nullptr);
+  }
 }
 }  // namespace
 
@@ -106,13 +122,29 @@ int main(int argc, char** argv) {
       std::cerr << "rov-sim: command channel on " << command_bind << ":" << port << std::endl;
     };
     const bool variants = sc.controller_files.size() > 1;
+    const auto dir_of = [&](const std::string& cf) {
+      return variants ? out_dir + "/" + std::filesystem::path(cf).stem().string() : out_dir;
+    };
+    // Every output folder is checked before anything flies.
+    for (const auto& cf : sc.controller_files) firmware::prepare_output_dir(dir_of(cf), "--out");
+    install_stop_handlers();
+    opt.stop = &g_signal;
     int rc = 0;
     for (const auto& cf : sc.controller_files) {
-      const std::string dir = variants ? out_dir + "/" + std::filesystem::path(cf).stem().string() : out_dir;
+      const std::string dir = dir_of(cf);
       const firmware::SimRun run = firmware::run_scenario(sc, cf, opt);
       const std::string summary = firmware::write_outputs(run, dir);
       if (json) std::cout << summary << "\n";
       else if (!quiet) std::cout << firmware::summary_table(run) << "outputs: " << dir << "/{log.csv,summary.json}\n";
+      if (run.status == "failed") {
+        std::cerr << "rov-sim: error: " << run.failure << " (outputs up to then: " << dir << ")\n";
+        return 1;
+      }
+      if (run.status == "interrupted") {
+        std::cerr << "rov-sim: interrupted by signal " << g_signal << "; thrusters neutral, outputs: " << dir
+                  << "\n";
+        return 128 + g_signal;
+      }
       if (!no_plots && plot(dir) != 0) {
         std::cerr << "rov-sim: plotting failed for " << dir << " (is python3-matplotlib installed?)\n";
         rc = 1;
@@ -122,6 +154,9 @@ int main(int argc, char** argv) {
   } catch (const firmware::config::ConfigError& e) {
     std::cerr << "rov-sim: " << e.what() << "\n";
     return 2;
+  } catch (const firmware::OutputError& e) {
+    std::cerr << "rov-sim: error: " << e.what() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "rov-sim: error: " << e.what() << "\n";
     return 1;

@@ -108,8 +108,7 @@ std::string magnetometer_table_toml(const MagCalibrationRecord& r) {
 }
 
 void write_vehicle_magnetometer(const std::string& path, const MagCalibrationRecord& r) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot read the vehicle file");
+  std::istringstream in(read_input_file(path, kMaxConfigBytes));
   std::string line, kept;
   bool skipping = false;
   while (std::getline(in, line)) {

@@ -1,5 +1,11 @@
 #include "firmware/configio/toml_doc.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -99,13 +105,45 @@ TomlDoc TomlDoc::parse(std::string_view text, std::string name) {
   }
 }
 
-TomlDoc TomlDoc::load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path + ": cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse(ss.str(), path);
+std::string read_input_file(const std::string& path, std::size_t max_bytes) {
+  // O_NONBLOCK: opening a FIFO must not wait for a writer; fstat then refuses it with everything else that is
+  // not a regular file (a directory, /dev/zero, a socket).
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw ConfigError(path + ": cannot open file (" + std::strerror(errno) + ")");
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw ConfigError(path + ": cannot read file (" + std::strerror(errno) + ")");
+  if (!S_ISREG(st.st_mode)) {
+    const char* kind = S_ISDIR(st.st_mode)    ? "a directory"
+                       : S_ISFIFO(st.st_mode) ? "a FIFO"
+                       : S_ISCHR(st.st_mode)  ? "a character device"
+                       : S_ISBLK(st.st_mode)  ? "a block device"
+                       : S_ISSOCK(st.st_mode) ? "a socket"
+                                              : "not a regular file";
+    throw ConfigError(path + ": is " + kind + "; an input file must be a regular file");
+  }
+  if (static_cast<std::uintmax_t>(st.st_size) > max_bytes)
+    throw ConfigError(path + ": is " + std::to_string(st.st_size) + " bytes; input files of this kind are at most " +
+                      std::to_string(max_bytes) + " bytes");
+  std::string text;
+  text.resize(static_cast<std::size_t>(st.st_size));
+  std::size_t got = 0;
+  // A file that grows while it is read is cut at its size at fstat: never more than max_bytes.
+  while (got < text.size()) {
+    const ssize_t n = ::read(fd, text.data() + got, text.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw ConfigError(path + ": cannot read file (" + std::strerror(errno) + ")");
+    if (n == 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  text.resize(got);
+  return text;
 }
+
+TomlDoc TomlDoc::load(const std::string& path) { return parse(read_input_file(path, kMaxConfigBytes), path); }
 
 const toml::node* TomlDoc::node(std::string_view key) const {
   return root_->at_path(key).node();
@@ -160,7 +198,10 @@ std::string TomlDoc::value_text(std::string_view key) const {
 
 void TomlDoc::fail(std::string_view key, std::string_view rule) const {
   std::ostringstream os;
-  os << file_ << ": " << key << " = " << value_text(key) << ": " << rule;
+  // A key is cut like a value: a hostile file's megabyte-long key is not echoed whole.
+  const std::string_view shown = key.size() > 80 ? key.substr(0, 77) : key;
+  os << file_ << ": " << shown << (shown.size() < key.size() ? "..." : "") << " = " << value_text(key) << ": "
+     << rule;
   throw ConfigError(os.str());
 }
 

@@ -2,6 +2,7 @@
 /// Strict, typed access to a TOML file with errors that name the file, the key, the value and the rule broken.
 /// Used by every loader (vehicle, controllers, scenarios, hardware). Start-up code only: it allocates and throws.
 #include <Eigen/Core>
+#include <cstddef>
 #include <initializer_list>
 #include <memory>
 #include <optional>
@@ -24,6 +25,13 @@ class ConfigError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// Configuration files (TOML) are at most this big: a vehicle, hardware or scenario file is a few kB.
+inline constexpr std::size_t kMaxConfigBytes = 1u << 20;
+
+/// The bytes of an input file: a regular file only (a directory, FIFO or device is refused without waiting
+/// on it) of at most max_bytes; otherwise a ConfigError naming the path and what is wrong.
+[[nodiscard]] std::string read_input_file(const std::string& path, std::size_t max_bytes);
 
 class TomlDoc {
  public:

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "control/model/model.hpp"
+#include "control/physics.hpp"
 
 namespace firmware::config {
 
@@ -27,7 +28,7 @@ control::VehicleParams parse_vehicle(const TomlDoc& doc) {
   doc.check_known("", {"vehicle", "thruster", "magnetometer"});  // [magnetometer]: mag_config.hpp
   doc.check_known("vehicle", {"name", "mass_kg", "inertia_kgm2", "inertia_products_kgm2", "cg_m", "cb_m",
                               "weight_n", "buoyancy_n", "added_mass", "linear_damping", "quadratic_damping",
-                              "thruster_time_constant_s", "fluid_density_kgm3"});
+                              "thruster_time_constant_s", "fluid_density_kgm3", "weight_tolerance_pct"});
   control::VehicleParams p;
   p.mass_kg = doc.number("vehicle.mass_kg");
   p.inertia_kgm2 = doc.vec<3>("vehicle.inertia_kgm2");
@@ -69,12 +70,77 @@ control::VehicleParams parse_vehicle(const TomlDoc& doc) {
       doc.fail(base + ".direction", "must be a unit vector within 1e-3 (norm " + fmt(th.direction.norm()) + ")");
     if (th.max_thrust_n <= 0) doc.fail(base + ".max_thrust_n", "must be > 0");
   }
+  // The file's weight is the mass under gravity, within its stated tolerance (a scenario's [truth] may set
+  // others: validate_vehicle's wider range applies there).
+  const double tol_pct = doc.number_or("vehicle.weight_tolerance_pct", 5.0);
+  if (!(tol_pct >= 0.0 && tol_pct <= 100.0)) doc.fail("vehicle.weight_tolerance_pct", "must be in [0, 100] %");
+  const double mg = p.mass_kg * control::kStandardGravityMps2;
+  if (p.mass_kg > 0 && std::abs(p.weight_n - mg) > tol_pct / 100.0 * mg)
+    doc.fail("vehicle.weight_n", "must be mass_kg·g = " + fmt(mg) + " N within weight_tolerance_pct = " +
+                                     fmt(tol_pct) + " % (is " + fmt(100.0 * (p.weight_n - mg) / mg) + " %)");
   validate_vehicle(p, doc.file());
   return p;
 }
 
 void validate_vehicle(const control::VehicleParams& p, const std::string& file) {
-  if (!(p.mass_kg > 0)) fail_value(file, "vehicle.mass_kg", fmt(p.mass_kg), "mass must be > 0");
+  // Plausibility (docs/config.md, "Vehicle plausibility"): the ranges of vehicles an ROV autopilot flies, from
+  // a 0.1 kg model to a 10 t work-class vehicle, wide enough for any real one and narrow enough that a typo by
+  // orders of magnitude or a swapped field is refused before the model or a design uses it.
+  const double g = control::kStandardGravityMps2;
+  if (!(p.mass_kg >= kVehicleMassMinKg && p.mass_kg <= kVehicleMassMaxKg))
+    fail_value(file, "vehicle.mass_kg", fmt(p.mass_kg),
+               "must be in [" + fmt(kVehicleMassMinKg) + ", " + fmt(kVehicleMassMaxKg) + "] kg");
+  const double w_ratio = p.weight_n / (p.mass_kg * g);
+  if (!(w_ratio >= 0.2 && w_ratio <= 5.0))
+    fail_value(file, "vehicle.weight_n", fmt(p.weight_n),
+               "weight must be within a factor 5 of mass_kg·g = " + fmt(p.mass_kg * g) + " N");
+  if (!(p.buoyancy_n >= 0.0 && p.buoyancy_n <= 3.0 * p.weight_n))
+    fail_value(file, "vehicle.buoyancy_n", fmt(p.buoyancy_n),
+               "must be in [0, 3·weight_n = " + fmt(3.0 * p.weight_n) + "] N");
+  {
+    control::Mat3 ic;  // inertia about the CG, as the file gives it
+    const control::Vec3& d = p.inertia_kgm2;
+    const control::Vec3& x = p.inertia_products_kgm2;
+    ic << d(0), -x(0), -x(1), -x(0), d(1), -x(2), -x(1), -x(2), d(2);
+    Eigen::SelfAdjointEigenSolver<control::Mat3> es(ic);
+    const control::Vec3 l = es.eigenvalues();
+    std::ostringstream v;
+    v << "[" << d.transpose() << "]";
+    if (p.inertia_products_kgm2 != control::Vec3::Zero()) v << " products [" << x.transpose() << "]";
+    if (!(l.minCoeff() > 0))
+      fail_value(file, "vehicle.inertia_kgm2", v.str(),
+                 "inertia tensor must be positive definite (smallest principal moment " + fmt(l.minCoeff()) + ")");
+    // A rigid body's principal moments obey the triangle inequality (I1 + I2 >= I3).
+    for (int i = 0; i < 3; ++i) {
+      const double others = l.sum() - l(i);
+      if (l(i) > others * (1.0 + 1e-9))
+        fail_value(file, "vehicle.inertia_kgm2", v.str(),
+                   "principal moments break the triangle inequality (" + fmt(l(i)) + " > " + fmt(others) +
+                       "): no rigid body has them");
+    }
+    const double r_max = std::sqrt(l.maxCoeff() / p.mass_kg), r_min = std::sqrt(l.minCoeff() / p.mass_kg);
+    if (r_max > 10.0 || r_min < 1e-3)
+      fail_value(file, "vehicle.inertia_kgm2", v.str(),
+                 "radius of gyration sqrt(I/mass_kg) must be in [0.001, 10] m (is " + fmt(r_min) + "…" + fmt(r_max) +
+                     " m)");
+  }
+  if (p.cg_m.norm() > 10.0) fail_value(file, "vehicle.cg_m", fmt(p.cg_m.norm()) + " m from the origin", "must be within 10 m");
+  if (p.cb_m.norm() > 10.0) fail_value(file, "vehicle.cb_m", fmt(p.cb_m.norm()) + " m from the origin", "must be within 10 m");
+  for (std::size_t i = 0; i < p.thrusters.size(); ++i) {
+    const std::string base = "thruster[" + std::to_string(i) + "]";
+    const auto& t = p.thrusters[i];
+    if (!(t.max_thrust_n >= kThrustMinN && t.max_thrust_n <= kThrustMaxN))
+      fail_value(file, base + ".max_thrust_n", fmt(t.max_thrust_n),
+                 "must be in [" + fmt(kThrustMinN) + ", " + fmt(kThrustMaxN) + "] N");
+    if (t.position_m.norm() > 20.0)
+      fail_value(file, base + ".position_m", fmt(t.position_m.norm()) + " m from the origin", "must be within 20 m");
+    for (std::size_t j = 0; j < i; ++j) {
+      const double dist = (t.position_m - p.thrusters[j].position_m).norm();
+      if (dist < 0.01)
+        fail_value(file, base + ".position_m", fmt(dist) + " m from thruster[" + std::to_string(j) + "]",
+                   "two thrusters cannot sit within 1 cm of each other");
+    }
+  }
   const control::Model model(p);
   const control::Mat6 m = model.M();
   // Inertia about the origin must be positive definite (and so must M).
@@ -102,11 +168,8 @@ void validate_vehicle(const control::VehicleParams& p, const std::string& file) 
 control::VehicleParams load_vehicle(const std::string& path) { return parse_vehicle(TomlDoc::load(path)); }
 
 std::string file_hash(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path + ": cannot open file");
   std::uint64_t h = 1469598103934665603ull;
-  char c;
-  while (in.get(c)) {
+  for (const char c : read_input_file(path, kMaxConfigBytes)) {
     h ^= static_cast<unsigned char>(c);
     h *= 1099511628211ull;
   }

@@ -10,7 +10,11 @@ namespace firmware::config {
 /// Parse [vehicle] and the eight [[thruster]] tables. Throws ConfigError naming file, key, value and rule.
 [[nodiscard]] control::VehicleParams load_vehicle(const std::string& path);
 [[nodiscard]] control::VehicleParams parse_vehicle(const TomlDoc& doc);
-/// Physical checks that apply however the parameters were made (also used after scenario overrides).
+/// Plausible ranges (validate_vehicle): mass, and each thruster's rated thrust.
+inline constexpr double kVehicleMassMinKg = 0.1, kVehicleMassMaxKg = 10000.0;
+inline constexpr double kThrustMinN = 0.01, kThrustMaxN = 20000.0;
+/// Physical checks and plausible ranges that apply however the parameters were made (also used after scenario
+/// overrides): each refusal names file, key, value and rule.
 void validate_vehicle(const control::VehicleParams& p, const std::string& file);
 
 /// FNV-1a 64 of the file's bytes, hex: ties a gains file to the vehicle file it was designed from.

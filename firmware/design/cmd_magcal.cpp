@@ -38,8 +38,8 @@ struct MagcalArgs {
 
 /// t_s,mx_ut,my_ut,mz_ut (header optional) or mx,my,mz; blank lines and # comments skipped.
 std::vector<control::Vec3> read_samples(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw config::ConfigError(path + ": cannot open the samples file");
+  // A recording at 100 Hz for an hour is ~15 MB.
+  std::istringstream in(config::read_input_file(path, std::size_t{64} << 20));
   std::vector<control::Vec3> out;
   std::string line;
   std::size_t line_no = 0;

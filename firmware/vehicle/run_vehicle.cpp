@@ -161,6 +161,7 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
     hooks.after_step(t_s, *loop, pilot && !mavlink ? &pilot_out : nullptr);
     LogRecord r;
     while (loop->log().pop(r)) hooks.record(r);
+    if (hooks.failed(run.failure)) break;
     if (setup.print_events) {  // outside the step: allocation here is off the control path
       if (loop->mode() != last_mode) {
         last_mode = loop->mode();

@@ -81,11 +81,15 @@ class VehicleHooks {
   virtual void after_step(double /*t_s*/, Loop& /*loop*/, link::PilotOutbox* /*unsent*/) {}
   /// Each log record of the step.
   virtual void record(const LogRecord& /*r*/) {}
+  /// After each step: true ends the run there (loop shut down, thrusters neutral) with `why` as
+  /// VehicleRun::failure (a simulated plant whose state is no longer finite).
+  virtual bool failed(std::string& /*why*/) { return false; }
 };
 
 struct VehicleRun {
   uint64_t steps = 0, deadline_misses = 0, log_dropped = 0;
   bool stopped_by_signal = false;
+  std::string failure;  ///< VehicleHooks::failed ended the run: why
   TimingStats step_time, jitter;
   std::vector<Event> events;
   std::vector<std::pair<std::string, TimingStats>> task_times;
