@@ -9,7 +9,8 @@ constexpr double kPi = 3.14159265358979323846;
 void parse_failsafe(const TomlDoc& d, const std::string& t, FailsafeConfig& f) {
   d.check_known(t, {"leak", "imu_lost", "depth_lost", "nav_lost", "depth_limit", "crash", "link_lost",
                     "sensor_timeout_s", "stuck_samples", "max_depth_m", "crash_attitude_deg", "crash_time_s",
-                    "link_timeout_s", "link_surface_s"});
+                    "link_timeout_s", "link_surface_s", "runaway", "controller_fault", "max_rate_dps",
+                    "max_speed_mps", "runaway_time_s"});
   auto action = [&](const char* key, FailsafeAction& a) {
     const std::string k = t + "." + key;
     if (!d.has(k)) return;
@@ -32,6 +33,8 @@ void parse_failsafe(const TomlDoc& d, const std::string& t, FailsafeConfig& f) {
   action("depth_limit", f.depth_limit);
   action("crash", f.crash);
   action("link_lost", f.link_lost);
+  action("runaway", f.runaway);
+  action("controller_fault", f.controller_fault);
   f.sensor_timeout_s = positive_or(d, t + ".sensor_timeout_s", f.sensor_timeout_s);
   const long long stuck = d.integer_or(t + ".stuck_samples", f.stuck_samples);
   if (stuck < 2 || stuck > 100000) d.fail(t + ".stuck_samples", "must be in [2, 100000]");
@@ -43,6 +46,12 @@ void parse_failsafe(const TomlDoc& d, const std::string& t, FailsafeConfig& f) {
   f.crash_time_s = positive_or(d, t + ".crash_time_s", f.crash_time_s);
   f.link_timeout_s = positive_or(d, t + ".link_timeout_s", f.link_timeout_s);
   f.link_surface_s = non_negative_or(d, t + ".link_surface_s", f.link_surface_s);
+  const double dps = positive_or(d, t + ".max_rate_dps", f.max_rate_radps * 180.0 / kPi);
+  if (dps > 3600) d.fail(t + ".max_rate_dps", "must be <= 3600 °/s");
+  f.max_rate_radps = dps * kPi / 180.0;
+  f.max_speed_mps = positive_or(d, t + ".max_speed_mps", f.max_speed_mps);
+  if (f.max_speed_mps > 50) d.fail(t + ".max_speed_mps", "must be <= 50 m/s");
+  f.runaway_time_s = positive_or(d, t + ".runaway_time_s", f.runaway_time_s);
 }
 
 }  // namespace firmware::config

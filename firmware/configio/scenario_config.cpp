@@ -1,5 +1,6 @@
 #include "firmware/configio/scenario_config.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 #include "firmware/configio/failsafe_config.hpp"
@@ -50,7 +51,12 @@ Scenario parse_scenario(const TomlDoc& d) {
     d.fail("scenario.plant_rate_hz", "must be between rate_hz and 100000 Hz");
   s.estimator = d.string_or("scenario.estimator", "truth");
   if (s.estimator != "truth" && s.estimator != "sensors") d.fail("scenario.estimator", "must be \"truth\" or \"sensors\"");
+  // A scenario that cannot run is refused: fewer than 10 steps, or arming after the end.
+  if (s.duration_s * s.rate_hz < 10.0)
+    d.fail("scenario.duration_s", "must last at least 10 loop steps (10 / rate_hz = " + std::to_string(10.0 / s.rate_hz) +
+                                      " s)");
   s.arm_at_s = non_negative_or(d, "scenario.arm_at_s", 0.0);
+  if (s.arm_at_s >= s.duration_s) d.fail("scenario.arm_at_s", "must be before the end (duration_s)");
   const long long seed = d.integer_or("scenario.seed", 1);
   if (seed < 0) d.fail("scenario.seed", "must be >= 0");
   s.seed = static_cast<uint64_t>(seed);
@@ -171,6 +177,19 @@ Scenario parse_scenario(const TomlDoc& d) {
         if (f.value.size() != 3) d.fail(b + ".value", "must be [x, y, z] (m/s, µT or rad/s by kind)");
         break;
     }
+    if (f.t_s >= s.duration_s) d.fail(b + ".t_s", "must be before the end (duration_s)");
+    // The same physical bounds as the steady values elsewhere in the scenario.
+    if (f.value.size() == 3) {
+      const double n = std::sqrt(f.value[0] * f.value[0] + f.value[1] * f.value[1] + f.value[2] * f.value[2]);
+      if (f.kind == FaultKind::kCurrentNedMps && n > 5.0)
+        d.fail(b + ".value", "a current over 5 m/s is not physical here (as environment.current_ned_mps)");
+      if (f.kind == FaultKind::kGyroBiasRadps && n > 40.0)
+        d.fail(b + ".value", "must be under 40 rad/s in norm (the IMU's range)");
+      if (f.kind == FaultKind::kMagDisturbanceNedUt && n > 500.0)
+        d.fail(b + ".value", "must be under 500 µT in norm");
+    }
+    if (f.kind == FaultKind::kBuoyancyN && f.value.size() == 1 && f.value[0] > 1e5)
+      d.fail(b + ".value", "must be at most 1e5 N");
     s.faults.push_back(f);
   }
   parse_failsafe(d, "failsafe", s.failsafe);

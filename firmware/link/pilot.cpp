@@ -292,6 +292,8 @@ void Pilot::after_step(Loop& loop, double t_s) noexcept {
       case EventCode::kOverrunSupervisor:
       case EventCode::kAllocationRefused:
       case EventCode::kNonFiniteOutput:
+      case EventCode::kRateRunaway:
+      case EventCode::kSpeedRunaway:
         sev = mav::kSeverityCritical;
         std::snprintf(buf, sizeof buf, "%s", to_string(e.code));
         break;

@@ -35,6 +35,8 @@ enum class EventCode : uint8_t {
   kHeadingLost,  ///< no accepted magnetometer sample for mag timeout_s: yaw on the gyro alone (detail: rejections)
   kHeadingBack,
   kLinkBack,  ///< topside heartbeats again after a link loss
+  kRateRunaway,   ///< |ω| beyond max_rate_radps for runaway_time_s (value: |ω|)
+  kSpeedRunaway,  ///< |(u, v, w)| beyond max_speed_mps for runaway_time_s (value: the speed)
 };
 
 [[nodiscard]] const char* to_string(EventCode c) noexcept;

@@ -20,11 +20,21 @@ struct FailsafeConfig {
   FailsafeAction depth_limit = FailsafeAction::kSurface;
   FailsafeAction crash = FailsafeAction::kDisarm;
   FailsafeAction link_lost = FailsafeAction::kHold;  ///< then surface after link_surface_s
+  /// Angular rate or speed beyond what the vehicle can do: a tumble, or an estimate running away.
+  FailsafeAction runaway = FailsafeAction::kDisarm;
+  /// The controller's output is not finite: hold (the hold set-point is finite), and disarm if it stays so
+  /// for sensor_timeout_s.
+  FailsafeAction controller_fault = FailsafeAction::kHold;
   double sensor_timeout_s = 0.5;  ///< stale, non-finite, stuck or out of range for longer → lost
   uint32_t stuck_samples = 50;    ///< bit-identical consecutive samples that mean "stuck"
   double max_depth_m = 100.0;
   double crash_attitude_rad = 0.5236;  ///< 30°
+  /// Crash: time beyond crash_attitude_rad, counted up while beyond and down while inside (never below 0),
+  /// so a vehicle rolling over and over trips it although no single excursion lasts this long.
   double crash_time_s = 2.0;
+  double max_rate_radps = 3.1416;  ///< |ω| of the estimate (180°/s)
+  double max_speed_mps = 3.0;      ///< |(u, v, w)| of the estimate
+  double runaway_time_s = 1.0;     ///< beyond either limit this long (counted as crash_time_s)
   double link_timeout_s = 3.0;
   double link_surface_s = 10.0;  ///< after link loss: hold this long, then surface
 };

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "control/model/kinematics.hpp"
 #include "control/physics.hpp"
 
 namespace firmware {
@@ -107,8 +108,8 @@ void Loop::apply(SupervisorEvent e, EventCode why) noexcept {
     dev_.thrusters->disarm();
   }
   if (x.rearm_detectors) {
-    depth_limit_ = crashed_ = link_lost_ = link_surfacing_ = false;
-    crash_s_ = 0.0;
+    depth_limit_ = crashed_ = link_lost_ = link_surfacing_ = runaway_ = false;
+    crash_s_ = rate_s_ = speed_s_ = fault_s_ = gravity_s_ = 0.0;
   }
   if (x.armed_event) events_.add(t_s_, EventCode::kArmed);
   if (x.disarmed_event) events_.add(t_s_, EventCode::kDisarmed);
@@ -178,13 +179,39 @@ void Loop::supervise(double dt_s) noexcept {
     depth_limit_ = true;
     trigger(f.depth_limit, EventCode::kDepthLimit, 0);
   }
-  // Crash: roll/pitch error beyond 30° for 2 s.
+  // Counted up while the condition holds, down while it does not (never below 0): an excursion that keeps
+  // coming back adds up although no single one lasts the whole time.
+  const auto window = [dt_s](double& t, bool beyond) { t = beyond ? t + dt_s : std::max(0.0, t - dt_s); };
+  // Crash: roll/pitch error beyond crash_attitude_rad (30°) for crash_time_s (2 s), by the window count.
   const double e_roll = std::abs(control::wrap_angle(sp_.eta_d(3) - state_.eta(3)));
   const double e_pitch = std::abs(control::wrap_angle(sp_.eta_d(4) - state_.eta(4)));
-  crash_s_ = (e_roll > f.crash_attitude_rad || e_pitch > f.crash_attitude_rad) ? crash_s_ + dt_s : 0.0;
-  if (!crashed_ && crash_s_ > f.crash_time_s) {
+  window(crash_s_, e_roll > f.crash_attitude_rad || e_pitch > f.crash_attitude_rad);
+  // The same check on the estimate's own health (sensors mode): gravity as the accelerometer measures it
+  // against gravity as the estimated attitude predicts it. A vehicle tumbling under a gyro bias holds its
+  // estimate level while the measured gravity turns round (detail 1).
+  if (cfg_.estimator == EstimatorMode::kSensors && s_.imu_fresh) {
+    const control::Vec3 f_meas(s_.imu.accel_mps2[0], s_.imu.accel_mps2[1], s_.imu.accel_mps2[2]);
+    const control::Vec3 f_pred =
+        control::rotation_zyx(state_.eta(3), state_.eta(4), state_.eta(5)).transpose() * control::Vec3(0, 0, -1.0);
+    const double n = f_meas.norm();
+    const double cos_angle = n > 0.0 ? f_meas.dot(f_pred) / n : 1.0;
+    window(gravity_s_, cos_angle < std::cos(f.crash_attitude_rad));
+  }
+  if (!crashed_ && (crash_s_ > f.crash_time_s || gravity_s_ > f.crash_time_s)) {
     crashed_ = true;
-    trigger(f.crash, EventCode::kCrash, 0);
+    trigger(f.crash, EventCode::kCrash, crash_s_ > f.crash_time_s ? 0 : 1);
+  }
+  // Runaway: an angular rate or a speed the vehicle cannot make (a tumble, or an estimate running away).
+  // Non-finite counts as beyond.
+  const double rate = state_.nu.tail<3>().norm(), speed = state_.nu.head<3>().norm();
+  window(rate_s_, !(rate <= f.max_rate_radps));
+  window(speed_s_, !(speed <= f.max_speed_mps));
+  if (!runaway_ && rate_s_ > f.runaway_time_s) {
+    runaway_ = true;
+    trigger(f.runaway, EventCode::kRateRunaway, 0);
+  } else if (!runaway_ && speed_s_ > f.runaway_time_s) {
+    runaway_ = true;
+    trigger(f.runaway, EventCode::kSpeedRunaway, 0);
   }
   // Topside link: hold, then surface.
   if (dev_.heartbeat_ns != nullptr) {
@@ -323,12 +350,22 @@ bool Loop::run_controller(const control::ControlInput& in) noexcept {
   if (flying) {
     out_ = controller_->step(in, sp_);
     if (!out_.valid || !out_.tau.allFinite()) {
-      if (!nonfinite_latched_) events_.add(t_s_, EventCode::kNonFiniteOutput);
-      nonfinite_latched_ = true;
+      // Never fly τ = 0 while armed: the controller-fault action (hold: a finite set-point) with the
+      // controller started afresh, and disarm when the output stays non-finite for sensor_timeout_s.
+      const FailsafeConfig& f = cfg_.failsafe;
+      fault_s_ += in.dt_s;
+      if (!nonfinite_latched_) {
+        nonfinite_latched_ = true;
+        trigger(f.controller_fault, EventCode::kNonFiniteOutput, 0);
+        controller_->reset(in, control::hold_setpoint(state_.eta));
+      } else if (fault_s_ > f.sensor_timeout_s) {
+        trigger(FailsafeAction::kDisarm, EventCode::kNonFiniteOutput, 1);
+      }
       out_.tau.setZero();
       out_.valid = false;
     } else {
       nonfinite_latched_ = false;
+      fault_s_ = 0.0;
     }
   }
   return flying;

@@ -144,6 +144,9 @@ class Loop {
   control::Vec6 fs_hold_eta_ = control::Vec6::Zero();
   bool leak_latched_ = false;
   double imu_bad_s_ = 0.0, depth_bad_s_ = 0.0, nav_bad_s_ = 0.0, crash_s_ = 0.0;
+  double rate_s_ = 0.0, speed_s_ = 0.0, fault_s_ = 0.0;  ///< runaway timers; non-finite output while holding
+  double gravity_s_ = 0.0;  ///< crash: the accelerometer's gravity disagrees with the estimated attitude
+  bool runaway_ = false;
   uint32_t imu_same_ = 0, depth_same_ = 0;
   std::array<double, 3> imu_prev_gyro_{};
   double depth_prev_pa_ = 0.0;
