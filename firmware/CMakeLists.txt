@@ -26,6 +26,7 @@ add_library(rov_vehicle_core STATIC
   link/pilot.cpp
   link/topside.cpp
   link/udp_socket.cpp
+  loop/envelope.cpp
   loop/events.cpp
   loop/flight_mode.cpp
   loop/loop.cpp

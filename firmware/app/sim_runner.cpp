@@ -141,6 +141,22 @@ class ScenarioHooks final : public VehicleHooks {
 
 }  // namespace
 
+void check_scenario_envelope(const config::Scenario& sc, const Envelope& e) {
+  control::Vec6 from = sc.eta0;  // each step from the pose the previous set-point asked for
+  for (std::size_t i = 0; i < sc.setpoints.size(); ++i) {
+    const EnvelopeCheck c = check_setpoint(sc.setpoints[i].sp, from, e);
+    if (!c.ok()) {
+      char why[96];
+      std::ostringstream v;
+      v << "[" << sc.setpoints[i].sp.eta_d.transpose() << "]";
+      throw config::ConfigError(sc.file + ": setpoint[" + std::to_string(i) + "].eta_d = " + v.str() + ": " +
+                                describe(c, why, sizeof why) + ", outside the vehicle's [envelope] (" +
+                                sc.vehicle_file + ")");
+    }
+    from = sc.setpoints[i].sp.eta_d;
+  }
+}
+
 SimRun run_scenario(const config::Scenario& sc, const std::string& controller_file, const SimOptions& opt) {
   const control::VehicleParams vehicle = config::load_vehicle(sc.vehicle_file);
   const control::VehicleParams truth = config::apply_truth(vehicle, sc.truth);
@@ -157,6 +173,8 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   setup.loop.start_depth_m = sc.eta0(2);
   setup.loop.initial_eta = sc.eta0;
   setup.loop.failsafe = sc.failsafe;
+  setup.loop.envelope = config::load_vehicle_envelope(sc.vehicle_file);
+  check_scenario_envelope(sc, setup.loop.envelope);
   setup.loop.estimator_params.mag = config::load_vehicle_magnetometer(sc.vehicle_file).fusion;
   setup.links.command_port = opt.command_port;
   setup.links.command_bind = opt.command_bind;

@@ -69,6 +69,10 @@ struct SimRun {
   control::Vec3 gyro_bias_final = control::Vec3::Zero();
 };
 
+/// The scenario's set-points against the vehicle's envelope (each step from the previous set-point, the first
+/// from the initial pose): a ConfigError naming setpoint[i] and the reason.
+void check_scenario_envelope(const config::Scenario& sc, const Envelope& e);
+
 /// Run one scenario with one controller file. Throws config::ConfigError for bad input.
 [[nodiscard]] SimRun run_scenario(const config::Scenario& sc, const std::string& controller_file,
                                   const SimOptions& opt);

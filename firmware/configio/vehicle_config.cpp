@@ -25,7 +25,7 @@ std::string fmt(double v) {
 }  // namespace
 
 control::VehicleParams parse_vehicle(const TomlDoc& doc) {
-  doc.check_known("", {"vehicle", "thruster", "magnetometer"});  // [magnetometer]: mag_config.hpp
+  doc.check_known("", {"vehicle", "thruster", "magnetometer", "envelope"});  // [magnetometer]: mag_config.hpp
   doc.check_known("vehicle", {"name", "mass_kg", "inertia_kgm2", "inertia_products_kgm2", "cg_m", "cb_m",
                               "weight_n", "buoyancy_n", "added_mass", "linear_damping", "quadratic_damping",
                               "thruster_time_constant_s", "fluid_density_kgm3", "weight_tolerance_pct"});
@@ -79,8 +79,34 @@ control::VehicleParams parse_vehicle(const TomlDoc& doc) {
     doc.fail("vehicle.weight_n", "must be mass_kg·g = " + fmt(mg) + " N within weight_tolerance_pct = " +
                                      fmt(tol_pct) + " % (is " + fmt(100.0 * (p.weight_n - mg) / mg) + " %)");
   validate_vehicle(p, doc.file());
+  (void)parse_envelope(doc);
   return p;
 }
+
+Envelope parse_envelope(const TomlDoc& d) {
+  d.check_known("envelope", {"min_depth_m", "max_depth_m", "max_roll_deg", "max_pitch_deg", "max_step_m",
+                             "max_speed_mps", "max_rate_dps"});
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  Envelope e;
+  const auto in = [&](const char* key, double def, double lo, double hi, bool lo_open) {
+    const std::string k = std::string("envelope.") + key;
+    const double v = d.number_or(k, def);
+    if (v > hi || v < lo || (lo_open && v == lo))
+      d.fail(k, std::string("must be in ") + (lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + "]");
+    return v;
+  };
+  e.min_depth_m = in("min_depth_m", e.min_depth_m, -10.0, 11000.0, false);
+  e.max_depth_m = in("max_depth_m", e.max_depth_m, -10.0, 11000.0, false);
+  if (e.max_depth_m <= e.min_depth_m) d.fail("envelope.max_depth_m", "must be deeper than envelope.min_depth_m");
+  e.max_roll_rad = in("max_roll_deg", e.max_roll_rad / kDeg, 0.0, 180.0, false) * kDeg;
+  e.max_pitch_rad = in("max_pitch_deg", e.max_pitch_rad / kDeg, 0.0, 80.0, false) * kDeg;  // below the singularity
+  e.max_step_m = in("max_step_m", e.max_step_m, 0.0, 10000.0, true);
+  e.max_speed_mps = in("max_speed_mps", e.max_speed_mps, 0.0, 20.0, true);
+  e.max_rate_radps = in("max_rate_dps", e.max_rate_radps / kDeg, 0.0, 720.0, true) * kDeg;
+  return e;
+}
+
+Envelope load_vehicle_envelope(const std::string& path) { return parse_envelope(TomlDoc::load(path)); }
 
 void validate_vehicle(const control::VehicleParams& p, const std::string& file) {
   // Plausibility (docs/config.md, "Vehicle plausibility"): the ranges of vehicles an ROV autopilot flies, from

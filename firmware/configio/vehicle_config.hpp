@@ -4,12 +4,18 @@
 
 #include "control/vehicle_params.hpp"
 #include "firmware/configio/toml_doc.hpp"
+#include "firmware/loop/envelope.hpp"
 
 namespace firmware::config {
 
 /// Parse [vehicle] and the eight [[thruster]] tables. Throws ConfigError naming file, key, value and rule.
 [[nodiscard]] control::VehicleParams load_vehicle(const std::string& path);
 [[nodiscard]] control::VehicleParams parse_vehicle(const TomlDoc& doc);
+/// The vehicle file's [envelope] (all keys optional; defaults: firmware/loop/envelope.hpp). ConfigError naming
+/// the key otherwise.
+[[nodiscard]] Envelope parse_envelope(const TomlDoc& doc);
+[[nodiscard]] Envelope load_vehicle_envelope(const std::string& path);
+
 /// Plausible ranges (validate_vehicle): mass, and each thruster's rated thrust.
 inline constexpr double kVehicleMassMinKg = 0.1, kVehicleMassMaxKg = 10000.0;
 inline constexpr double kThrustMinN = 0.01, kThrustMaxN = 20000.0;

@@ -101,6 +101,8 @@ void CommandChannel::handle(const char* data, std::size_t n, std::size_t wire_n,
   (void)wire_n;
   const ParseResult res = parser_.parse(std::string_view(data, n), cmd);
   char reply[256];
+  char why[96] = "";
+  bool refused = false;
   int len = 0;
   if (res.ok()) {
     accepted_.fetch_add(1, std::memory_order_relaxed);
@@ -115,6 +117,10 @@ void CommandChannel::handle(const char* data, std::size_t n, std::size_t wire_n,
         mailbox_.post_disarm();
         break;
       case CommandType::kSetpoint: {
+        if (check_ && !check_(cmd, why, sizeof why)) {
+          refused = true;
+          break;
+        }
         CommandMailbox::SetpointMsg sp;
         sp.eta_d = cmd.eta_d;
         if (cmd.has_nu_d) sp.nu_d = cmd.nu_d;
@@ -125,7 +131,12 @@ void CommandChannel::handle(const char* data, std::size_t n, std::size_t wire_n,
         mailbox_.post_mode(cmd.mode);
         break;
     }
-    if (cmd.has_seq)
+    if (refused) {
+      // A well-formed datagram (the topside is alive: heartbeat kept), a set-point the vehicle will not fly.
+      rejected_[static_cast<std::size_t>(RejectReason::kEnvelope)].fetch_add(1, std::memory_order_relaxed);
+      len = std::snprintf(reply, sizeof reply, "{\"ok\":false,\"reason\":\"%s\",\"field\":\"eta_d\",\"detail\":\"%s\"}\n",
+                          reason_name(RejectReason::kEnvelope), why);
+    } else if (cmd.has_seq)
       len = std::snprintf(reply, sizeof reply, "{\"ok\":true,\"type\":\"%s\",\"seq\":%lld}\n",
                           type_name(cmd.type), static_cast<long long>(cmd.seq));
     else

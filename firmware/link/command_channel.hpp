@@ -80,6 +80,10 @@ class CommandChannel {
 
   /// Set before start().
   void set_state_hook(StateHook hook) { hook_ = std::move(hook); }
+  /// Judges each parsed set-point before it is published (the vehicle's envelope): false refuses it, with
+  /// `why` (NUL-terminated, at most cap bytes) in the reply's "detail". Called from the channel thread.
+  using SetpointCheck = std::function<bool(const Command& c, char* why, std::size_t cap)>;
+  void set_setpoint_check(SetpointCheck check) { check_ = std::move(check); }
 
   /// Start-up: binds the socket and starts the thread; stamps heartbeat_ns with now so link-loss counts from
   /// here. Throws std::runtime_error naming the address, port and errno text on a bad address or a failed
@@ -103,6 +107,7 @@ class CommandChannel {
   hal::Clock& clock_;
   CommandMailbox& mailbox_;
   StateHook hook_;
+  SetpointCheck check_;
   CommandParser parser_;
   int fd_ = -1;
   uint16_t bound_port_ = 0;

@@ -37,6 +37,8 @@ const char* reason_name(RejectReason r) noexcept {
       return "non_finite";
     case RejectReason::kBadValue:
       return "bad_value";
+    case RejectReason::kEnvelope:
+      return "envelope";
     case RejectReason::kCount:
       break;
   }

@@ -31,6 +31,7 @@ enum class RejectReason : uint8_t {
   kWrongLength,  ///< an array with other than 6 elements
   kNonFinite,    ///< NaN / Infinity literals or a number that overflows a double (1e999)
   kBadValue,     ///< a value outside its set (unknown mode, negative or huge seq)
+  kEnvelope,     ///< a set-point outside the vehicle's envelope (the channel's check, not the parser's)
   kCount
 };
 

@@ -94,6 +94,13 @@ const char* Pilot::arm_refusal(const Loop& loop) const noexcept {
   return nullptr;
 }
 
+void Pilot::refuse(const char* what, const EnvelopeCheck& c) noexcept {
+  char why[40];
+  char buf[50];
+  std::snprintf(buf, sizeof buf, "%s refused: %s", what, describe(c, why, sizeof why));
+  text(mav::kSeverityWarning, buf);
+}
+
 bool Pilot::set_mode(FlightMode m, const Loop& loop) noexcept {
   const FlightMode before = modes_.mode();
   char buf[50];
@@ -174,11 +181,19 @@ void Pilot::before_step(Loop& loop, int64_t t_ns) noexcept {
   AttitudeTarget at;
   if (in_.attitude_target.count() != att_count_ && in_.attitude_target.read(at)) {
     att_count_ = in_.attitude_target.count();
-    if ((at.type_mask & 0x80) == 0 && std::isfinite(at.roll_rad) && std::isfinite(at.pitch_rad) &&
-        std::isfinite(at.yaw_rad)) {
-      hold_(3) = std::clamp(static_cast<double>(at.roll_rad), -cfg_.max_tilt_rad, cfg_.max_tilt_rad);
-      hold_(4) = std::clamp(static_cast<double>(at.pitch_rad), -cfg_.max_tilt_rad, cfg_.max_tilt_rad);
-      hold_(5) = at.yaw_rad;
+    if ((at.type_mask & 0x80) == 0) {
+      control::Setpoint t = control::hold_setpoint(loop.state().eta);
+      t.eta_d(3) = at.roll_rad;
+      t.eta_d(4) = at.pitch_rad;
+      t.eta_d(5) = at.yaw_rad;
+      const EnvelopeCheck c = check_setpoint(t, loop.state().eta, cfg_.envelope);
+      if (!c.ok()) {
+        refuse("attitude", c);
+      } else {
+        hold_(3) = std::clamp(static_cast<double>(at.roll_rad), -cfg_.max_tilt_rad, cfg_.max_tilt_rad);
+        hold_(4) = std::clamp(static_cast<double>(at.pitch_rad), -cfg_.max_tilt_rad, cfg_.max_tilt_rad);
+        hold_(5) = at.yaw_rad;
+      }
     }
   }
   PositionTarget pt;
@@ -188,13 +203,18 @@ void Pilot::before_step(Loop& loop, int64_t t_ns) noexcept {
     control::Vec6 t = base;
     t(3) = 0.0;
     t(4) = 0.0;
-    if ((pt.type_mask & 0x1) == 0 && std::isfinite(pt.x_m)) t(0) = pt.x_m;
-    if ((pt.type_mask & 0x2) == 0 && std::isfinite(pt.y_m)) t(1) = pt.y_m;
-    if ((pt.type_mask & 0x4) == 0 && std::isfinite(pt.z_m)) t(2) = pt.z_m;
-    if ((pt.type_mask & 0x400) == 0 && std::isfinite(pt.yaw_rad)) t(5) = pt.yaw_rad;
-    guided_target_ = t;
-    have_guided_target_ = true;
-    guided_target_new_ = true;
+    if ((pt.type_mask & 0x1) == 0) t(0) = pt.x_m;
+    if ((pt.type_mask & 0x2) == 0) t(1) = pt.y_m;
+    if ((pt.type_mask & 0x4) == 0) t(2) = pt.z_m;
+    if ((pt.type_mask & 0x400) == 0) t(5) = pt.yaw_rad;
+    const EnvelopeCheck c = check_setpoint(control::hold_setpoint(t), loop.state().eta, cfg_.envelope);
+    if (!c.ok()) {
+      refuse("target", c);
+    } else {
+      guided_target_ = t;
+      have_guided_target_ = true;
+      guided_target_new_ = true;
+    }
   }
 }
 

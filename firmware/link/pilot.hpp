@@ -88,6 +88,9 @@ struct PilotConfig {
   double max_tilt_rad = 0.35;          ///< commanded roll/pitch limit (SET_ATTITUDE_TARGET)
   double fluid_density_kgm3 = 1000.0;  ///< SCALED_PRESSURE from the depth estimate
   FlightMode initial_mode = FlightMode::kStabilize;  ///< the owner starts its FlightModes in it
+  /// Position and attitude targets outside it are refused with a STATUSTEXT naming why (the owner passes the
+  /// vehicle's; the loop checks every set-point again).
+  Envelope envelope{};
   /// guided: targets are reached through a trajectory within these limits (the owner derives them from the
   /// allocation's capacity: control::limits_from_allocation).
   control::TrajectoryLimits guided_limits{};
@@ -150,6 +153,8 @@ class Pilot {
   friend class PilotController;
   bool make_setpoint(const control::VehicleState& state, control::Setpoint& out) noexcept;
   void text(uint8_t severity, const char* msg, uint8_t sysid = 0, uint8_t compid = 0) noexcept;
+  /// STATUSTEXT "<what> refused: <reason>" for a target outside the envelope.
+  void refuse(const char* what, const EnvelopeCheck& c) noexcept;
   void ack(uint16_t command, uint8_t result, uint8_t sysid, uint8_t compid) noexcept;
   [[nodiscard]] const char* arm_refusal(const Loop& loop) const noexcept;
   void handle(const PilotRequest& r, Loop& loop) noexcept;

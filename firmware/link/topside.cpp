@@ -29,6 +29,18 @@ std::size_t TopsideStatus::format(char* buf, std::size_t cap) const noexcept {
 Topside::Topside(const TopsideConfig& cfg, hal::Clock& clock, FlightModes& modes)
     : channel_(cfg.channel, clock, mailbox_), setpoints_(mailbox_), modes_(modes) {
   channel_.set_state_hook([this](char* buf, std::size_t cap) { return status_.format(buf, cap); });
+  channel_.set_setpoint_check([this, env = cfg.envelope](const Command& c, char* why, std::size_t cap) {
+    control::Setpoint sp;
+    control::Vec6 eta;
+    for (std::size_t i = 0; i < 6; ++i) {
+      sp.eta_d(static_cast<int>(i)) = c.eta_d[i];
+      sp.nu_d(static_cast<int>(i)) = c.nu_d[i];
+      eta(static_cast<int>(i)) = status_.eta[i].load(std::memory_order_relaxed);
+    }
+    const EnvelopeCheck r = check_setpoint(sp, eta, env);
+    if (!r.ok()) (void)describe(r, why, cap);
+    return r.ok();
+  });
 }
 
 void Topside::before_step(Loop& loop) noexcept {

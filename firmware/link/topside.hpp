@@ -11,6 +11,7 @@
 
 #include "firmware/link/command_channel.hpp"
 #include "firmware/link/command_setpoints.hpp"
+#include "firmware/loop/envelope.hpp"
 #include "firmware/loop/flight_mode.hpp"
 #include "firmware/loop/loop.hpp"
 #include "firmware/loop/setpoint_source.hpp"
@@ -53,6 +54,9 @@ struct TopsideStatus {
 
 struct TopsideConfig {
   CommandChannelConfig channel{};
+  /// Set-points outside it are refused in the reply ("reason":"envelope"), judged against the last published
+  /// pose; the loop checks them again when it flies them.
+  Envelope envelope{};
 };
 
 /// Owns the mailbox and the channel; drives the vehicle's FlightModes with the `mode` messages, and its

@@ -37,6 +37,7 @@ enum class EventCode : uint8_t {
   kLinkBack,  ///< topside heartbeats again after a link loss
   kRateRunaway,   ///< |ω| beyond max_rate_radps for runaway_time_s (value: |ω|)
   kSpeedRunaway,  ///< |(u, v, w)| beyond max_speed_mps for runaway_time_s (value: the speed)
+  kSetpointRefused,  ///< a set-point outside the envelope (detail: EnvelopeViolation, value: the value)
 };
 
 [[nodiscard]] const char* to_string(EventCode c) noexcept;

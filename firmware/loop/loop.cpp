@@ -296,6 +296,23 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
 void Loop::select_setpoint() noexcept {
   const bool have_sp = setpoints_.setpoint_at(t_s_, state_, sp_);
   if (!have_sp) sp_ = control::hold_setpoint(state_.eta);  // no set-point yet: hold where we are
+  // The envelope, for every source: a set-point outside it is not flown.
+  const EnvelopeCheck env = check_setpoint(sp_, state_.eta, cfg_.envelope);
+  if (env.ok()) {
+    last_ok_sp_ = sp_;
+    have_ok_sp_ = true;
+    refused_ = EnvelopeViolation::kNone;
+  } else {
+    if (refused_ != env.violation)
+      events_.add(t_s_, EventCode::kSetpointRefused, static_cast<int32_t>(env.violation), env.value);
+    refused_ = env.violation;
+    if (!have_ok_sp_) {
+      last_ok_sp_ = control::hold_setpoint(state_.eta);
+      last_ok_sp_.eta_d(3) = last_ok_sp_.eta_d(4) = 0.0;  // level: the pose may itself be outside
+      have_ok_sp_ = true;
+    }
+    sp_ = last_ok_sp_;
+  }
   apply_failsafe_setpoint();
   // Depth lost: no depth control (the vehicle's positive buoyancy takes it up slowly).
   if (depth_lost_) {

@@ -11,6 +11,7 @@
 #include "control/estimation/estimator.hpp"
 #include "firmware/loop/controller_slot.hpp"
 #include "firmware/loop/events.hpp"
+#include "firmware/loop/envelope.hpp"
 #include "firmware/loop/failsafe_config.hpp"
 #include "firmware/loop/log_ring.hpp"
 #include "firmware/loop/sensor_front_end.hpp"
@@ -47,6 +48,9 @@ struct LoopConfig {
   /// Per-task budgets in µs; a task over budget counts an overrun of that task.
   std::array<double, static_cast<std::size_t>(Task::kCount)> budget_us{20, 10, 5, 20, 5, 20, 5};
   FailsafeConfig failsafe{};
+  /// Every set-point the loop flies is inside it; one outside is refused (event setpoint_refused) and the last
+  /// accepted one (or a hold of the pose) is flown instead.
+  Envelope envelope{};
 };
 
 struct LoopDevices {
@@ -147,6 +151,9 @@ class Loop {
   double rate_s_ = 0.0, speed_s_ = 0.0, fault_s_ = 0.0;  ///< runaway timers; non-finite output while holding
   double gravity_s_ = 0.0;  ///< crash: the accelerometer's gravity disagrees with the estimated attitude
   bool runaway_ = false;
+  control::Setpoint last_ok_sp_{};  ///< the last set-point inside the envelope
+  bool have_ok_sp_ = false;
+  EnvelopeViolation refused_ = EnvelopeViolation::kNone;  ///< logged once per refused run
   uint32_t imu_same_ = 0, depth_same_ = 0;
   std::array<double, 3> imu_prev_gyro_{};
   double depth_prev_pa_ = 0.0;

@@ -215,6 +215,7 @@ int run_fw(const FwOptions& opt, const BoardFactory& make_board, std::ostream& o
   setup.loop.estimator = EstimatorMode::kSensors;
   setup.loop.fluid_density_kgm3 = setup.vehicle.fluid_density_kgm3;
   setup.loop.failsafe = hw.failsafe;
+  setup.loop.envelope = config::load_vehicle_envelope(opt.vehicle_file);
   setup.arm_at_s = opt.arm && missing_required.empty() ? 0.0 : -1.0;
   setup.steps = opt.duration_s > 0 ? static_cast<uint64_t>(std::llround(opt.duration_s * opt.rate_hz)) : UINT64_MAX;
   setup.record_mag = opt.record_mag;

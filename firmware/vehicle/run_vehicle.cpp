@@ -79,6 +79,7 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
     link::TopsideConfig tc;
     tc.channel.bind_address = lo.command_bind;
     tc.channel.port = static_cast<uint16_t>(lo.command_port);
+    tc.envelope = setup.loop.envelope;
     topside = std::make_unique<link::Topside>(tc, link_clock, modes);
     dev.heartbeat_ns = topside->heartbeat_ns();
   }
@@ -91,6 +92,7 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
     link::PilotConfig pc = lo.pilot;
     pc.dvl_present = dev.dvl != nullptr;
     pc.fluid_density_kgm3 = setup.vehicle.fluid_density_kgm3;
+    pc.envelope = setup.loop.envelope;
     pc.guided_limits = control::limits_from_allocation(control::Model(setup.vehicle), allocator);
     pilot = std::make_unique<link::Pilot>(pc, pilot_in, pilot_out, allocator, setup.loop.rate_hz, modes);
     setup.controller.slot = pilot->wrap(std::move(setup.controller.slot));

@@ -166,8 +166,10 @@ TEST(CommandParser, RejectsEachCaseWithReasonAndFieldAndCountsIt) {
     EXPECT_EQ(r.reason, RejectReason::kOversized);
     ++expected[static_cast<std::size_t>(RejectReason::kOversized)];
   }
-  // Every reason is exercised at least once and counted exactly.
+  // Every reason of the parser is exercised at least once and counted exactly (envelope is the channel's:
+  // Envelope.TheCommandChannelRefusesASetpointOutsideWithTheReason).
   for (std::size_t i = 1; i < expected.size(); ++i) {
+    if (static_cast<RejectReason>(i) == RejectReason::kEnvelope) continue;
     EXPECT_GT(expected[i], 0u) << "no case for " << firmware::link::reason_name(static_cast<RejectReason>(i));
     EXPECT_EQ(p.rejected(static_cast<RejectReason>(i)), expected[i])
         << firmware::link::reason_name(static_cast<RejectReason>(i));

@@ -261,6 +261,22 @@ TEST(PilotModes, AnUnknownModeNumberIsDeniedAndTheModeStays) {
   EXPECT_EQ(r.final_flight_mode, "stabilize");
 }
 
+// A guided target outside the vehicle's envelope (150 m, the Heavy's is 100 m) is refused with the reason, and
+// the vehicle holds where it was.
+TEST(PilotModes, AGuidedTargetOutsideTheEnvelopeIsRefusedWithTheReason) {
+  const auto sc = scenario("guided_outside",
+                           "duration_s = 10.0\nestimator = \"truth\"\n[initial]\neta = [0.0, 0.0, 1.0, "
+                           "0.0, 0.0, 0.0]\n");
+  Script s;
+  s.custom_mode = 4;
+  s.target_at_s = 1.0;
+  s.target = {0.0f, 0.0f, 150.0f, 0.0f};
+  const SimRun r = run_scenario(sc, sc.controller_files.at(0), with_script(s));
+  EXPECT_TRUE(has(r, "target refused: below_max_depth 150 m beyond 100"))
+      << (r.pilot_messages.empty() ? "" : r.pilot_messages.back());
+  EXPECT_NEAR(r.records.back().eta_true(2), 1.0, 0.05);
+}
+
 TEST(PilotModes, ArmingIsRefusedWithAReasonWhileCalibrating) {
   const auto sc = scenario("arm_cal", "duration_s = 3.0\nestimator = \"sensors\"\n");
   Script s;

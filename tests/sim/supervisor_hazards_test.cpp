@@ -242,5 +242,53 @@ TEST(SupervisorHazards, RollingOverAndOverTripsTheCrashCheckOverAWindow) {
   EXPECT_EQ(rig.loop->failsafe_action(), FailsafeAction::kDisarm);
 }
 
+// The envelope in the loop: a set-point outside it (pitch π/2, the example) from a source that did not
+// check it is not flown; the last accepted one is, and the refusal is logged once with its reason.
+TEST(SupervisorHazards, ASetpointOutsideTheEnvelopeIsNotFlown) {
+  LoopConfig cfg;
+  cfg.envelope.max_pitch_rad = 1.0472;  // the shipped BlueROV2 Heavy's 60°
+  Rig rig(0, nullptr, cfg);
+  control::Setpoint bad;
+  bad.eta_d << 0, 0, 1, 0, 1.5708, 0;
+  (void)rig.sp.add(3.0, bad);
+  control::Setpoint far;
+  far.eta_d << 1e308, 0, 1, 0, 0, 0;
+  (void)rig.sp.add(5.0, far);
+  double max_pitch = 0.0;
+  for (int k = 0; k < 800; ++k) {
+    ASSERT_TRUE(rig.fly(rig.t_s_ + 0.005));
+    max_pitch = std::max(max_pitch, std::abs(rig.world.plant().state().eta(4)));
+  }
+  int refusals = 0;
+  for (std::size_t i = 0; i < rig.loop->events().size(); ++i) {
+    const Event& e = rig.loop->events()[i];
+    if (e.code != EventCode::kSetpointRefused) continue;
+    ++refusals;
+    EXPECT_TRUE(e.detail == static_cast<int32_t>(EnvelopeViolation::kPitch) ||
+                e.detail == static_cast<int32_t>(EnvelopeViolation::kStep))
+        << e.detail;
+  }
+  EXPECT_EQ(refusals, 2) << "once per refused set-point";
+  EXPECT_EQ(rig.loop->mode(), Mode::kArmed);
+  EXPECT_LT(max_pitch, 0.05) << "pitch π/2 was flown";
+  EXPECT_NEAR(rig.world.plant().state().eta(2), 1.0, 0.05) << "the last accepted set-point is held";
+  EXPECT_GT(rig.loop->allocation().u.norm(), 0.0) << "armed and holding, not τ = 0";
+}
+
+TEST(SupervisorHazards, AScenarioSetpointOutsideTheEnvelopeIsRefusedAtLoad) {
+  const auto sc = scenario("outside", "duration_s = 5.0\n[[setpoint]]\nt_s = 0.0\neta_d = [0.0, 0.0, 2.0, 0.0, 0.0, "
+                                      "0.0]\n[[setpoint]]\nt_s = 1.0\neta_d = [0.0, 0.0, 150.0, 0.0, 0.0, 0.0]\n");
+  try {
+    (void)run_scenario(sc, sc.controller_files.at(0), SimOptions{});
+    FAIL() << "flown";
+  } catch (const config::ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("setpoint[1].eta_d = [  0   0 150   0   0   0]: below_max_depth 150 m beyond 100"),
+              std::string::npos)
+        << m;
+    EXPECT_NE(m.find("bluerov2_heavy.toml"), std::string::npos) << m;
+  }
+}
+
 }  // namespace
 }  // namespace firmware
