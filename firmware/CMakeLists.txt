@@ -47,6 +47,7 @@ target_link_libraries(rov_vehicle PUBLIC rov_vehicle_core rov_drivers rov_platfo
 
 add_library(rov_sim_app STATIC
   app/device_backends.cpp
+  app/log_writer.cpp
   app/metrics.cpp
   app/run_program.cpp
   app/scoreboard.cpp

@@ -16,6 +16,7 @@
 #include "control/trajectory/trajectory.hpp"
 #include "firmware/app/controller_factory.hpp"
 #include "firmware/configio/lqr_design_config.hpp"
+#include "firmware/app/log_writer.hpp"
 #include "firmware/app/mag_recorder.hpp"
 #include "firmware/app/metrics.hpp"
 #include "firmware/configio/mag_config.hpp"
@@ -120,11 +121,19 @@ class ScenarioHooks final : public VehicleHooks {
     why = o.str();
     return true;
   }
+  /// log: every record streamed there (null: none); every `keep_every`-th record is kept for the metrics.
+  void set_log(LogWriter* log, uint64_t keep_every) {
+    log_ = log;
+    keep_every_ = keep_every;
+  }
   void record(const LogRecord& rec) override {
     LogRecord r = rec;
     r.eta_true = board_.world().plant().state().eta;
+    const control::Vec6& nu = board_.world().plant().state().nu;
+    if (log_ != nullptr) log_->push(r, nu);
+    if (n_records_++ % keep_every_ != 0) return;
     run_.records.push_back(r);
-    run_.nu_true.push_back(board_.world().plant().state().nu);
+    run_.nu_true.push_back(nu);
   }
 
  private:
@@ -137,6 +146,8 @@ class ScenarioHooks final : public VehicleHooks {
   std::size_t next_fault_ = 0;
   bool has_link_ = false, link_up_ = true;
   std::atomic<int64_t> heartbeat_ns_{0};
+  LogWriter* log_ = nullptr;
+  uint64_t keep_every_ = 1, n_records_ = 0;
 };
 
 }  // namespace
@@ -221,14 +232,27 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   run.plant_rate_hz = sc.plant_rate_hz;
   run.realtime = opt.realtime;
   run.duration_s = duration_s;
-  run.records.reserve(setup.steps + 1);
-  run.nu_true.reserve(setup.steps + 1);
+  // Memory does not grow with the mission: every record goes to the streamed log.csv; the metrics keep at most
+  // max_records_in_memory of them, evenly spaced (all of them for missions up to that many steps).
+  const uint64_t limit = std::max<uint64_t>(opt.max_records_in_memory, 1);
+  run.metrics_every_nth_step = std::max<uint64_t>(1, (setup.steps + limit - 1) / limit);  // one record per step
+  run.records.reserve(std::min<uint64_t>(setup.steps, limit) + 1);
+  run.nu_true.reserve(std::min<uint64_t>(setup.steps, limit) + 1);
+  std::unique_ptr<LogWriter> log;
+  if (!opt.log_csv.empty()) log = std::make_unique<LogWriter>(opt.log_csv, opt.realtime);
 
   ScenarioHooks hooks(sc, opt, board, truth, scenario_setpoints, run);
+  hooks.set_log(log.get(), run.metrics_every_nth_step);
   const auto wall0 = std::chrono::steady_clock::now();
   std::ostringstream quiet;
   const VehicleRun v = run_vehicle(board, std::move(setup), hooks, quiet);
   if (!v.mag_error.empty()) throw std::runtime_error(v.mag_error);
+  if (log) {
+    log->finish();  // throws OutputError naming log.csv when a write failed
+    run.log_file = log->path();
+    run.log_records_written = log->written();
+    run.log_records_dropped = log->dropped();
+  }
   if (!v.failure.empty()) {
     run.status = "failed";
     run.failure = v.failure;
@@ -303,6 +327,12 @@ std::string summary_json(const SimRun& run) {
       .num("steps", static_cast<double>(run.steps))
       .num("heap_allocations_after_start", static_cast<double>(run.heap_allocations_after_start))
       .num("log_records_dropped", static_cast<double>(run.log_dropped))
+      .raw("log_csv", json::Object()
+                          .str("file", run.log_file)
+                          .num("records_written", static_cast<double>(run.log_records_written))
+                          .num("records_dropped", static_cast<double>(run.log_records_dropped))
+                          .num("metrics_every_nth_step", static_cast<double>(run.metrics_every_nth_step))
+                          .str())
       .num("rate_hz", run.rate_hz)
       .num("plant_rate_hz", run.plant_rate_hz)
       .boolean("realtime", run.realtime)
@@ -405,32 +435,14 @@ namespace {
 }  // namespace
 
 std::string write_outputs(const SimRun& run, const std::string& dir) {
-  {
+  if (run.log_file.empty()) {  // not streamed while flying: from the records in memory
     const std::string path = dir + "/log.csv";
     std::ofstream csv(path);
     if (!csv) write_failed(path);
-    csv << "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,x_d,y_d,z_d,phi_d,theta_d,psi_d,tau_1,tau_2,tau_3,tau_4,tau_5,tau_6,"
-           "u_1,u_2,u_3,u_4,u_5,u_6,u_7,u_8,mode,step_us,est_x,est_y,est_z,est_phi,est_theta,est_psi,est_u,est_v,"
-           "est_w,est_p,est_q,est_r,saturated\n";
-    char buf[64];
-    auto put = [&](double v) {
-      std::snprintf(buf, sizeof buf, "%.6g,", v);
-      csv << buf;
-    };
-    for (std::size_t k = 0; k < run.records.size() && csv; ++k) {
-      const LogRecord& r = run.records[k];
-      put(r.t_s);
-      for (int i = 0; i < 6; ++i) put(r.eta_true(i));
-      for (int i = 0; i < 6; ++i) put(run.nu_true[k](i));
-      for (int i = 0; i < 6; ++i) put(r.eta_d(i));
-      for (int i = 0; i < 6; ++i) put(r.tau(i));
-      for (int i = 0; i < 8; ++i) put(r.u(i));
-      csv << to_string(static_cast<Mode>(r.mode)) << ",";
-      put(r.step_us);
-      for (int i = 0; i < 6; ++i) put(r.eta(i));
-      for (int i = 0; i < 6; ++i) put(r.nu(i));
-      csv << (r.saturated ? 1 : 0) << "\n";
-    }
+    csv << kLogCsvHeader;
+    char row[1024];
+    for (std::size_t k = 0; k < run.records.size() && csv; ++k)
+      csv.write(row, static_cast<std::streamsize>(format_log_row(run.records[k], run.nu_true[k], row, sizeof row)));
     csv.close();  // flushes: a full disk shows here
     if (!csv) write_failed(path);
   }

@@ -39,6 +39,12 @@ struct SimOptions {
   /// simulated time). Enables the pilot modes like mavlink_port; it must stamp in.heartbeat_ns itself.
   std::function<void(double t_s, int64_t t_ns, link::PilotInbox& in)> pilot_script;
   link::PilotConfig pilot{};  ///< dvl_present and fluid density come from the scenario
+  /// Stream every log record to this CSV while flying (rov-sim: OUT/log.csv); "": keep them in SimRun::records
+  /// and let write_outputs write them.
+  std::string log_csv;
+  /// SimRun::records keeps at most this many records, evenly spaced, for the metrics (all of them for a
+  /// mission of up to this many steps); the streamed log.csv has every one.
+  uint64_t max_records_in_memory = 200000;
   /// Non-zero (a signal handler's flag): end the run at the next step, as rov-fw does; status "interrupted".
   const volatile std::sig_atomic_t* stop = nullptr;
 };
@@ -52,7 +58,10 @@ struct SimRun {
   /// LQR/LQI designed at start (no gains file): an experiment; the vehicle flies only gains files.
   bool gains_designed_at_start = false;
   double rate_hz = 100.0, plant_rate_hz = 1000.0, duration_s = 0.0;
-  std::vector<LogRecord> records;  ///< eta_true filled from the plant
+  std::vector<LogRecord> records;  ///< eta_true filled from the plant; every metrics_every_nth_step-th record
+  uint64_t metrics_every_nth_step = 1;
+  std::string log_file;  ///< the streamed log.csv ("" when none was streamed)
+  uint64_t log_records_written = 0, log_records_dropped = 0;
   std::vector<control::Vec6> nu_true;
   std::vector<Event> events;
   TimingStats step_time, jitter;

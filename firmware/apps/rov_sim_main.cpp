@@ -132,6 +132,7 @@ int main(int argc, char** argv) {
     int rc = 0;
     for (const auto& cf : sc.controller_files) {
       const std::string dir = dir_of(cf);
+      opt.log_csv = dir + "/log.csv";
       const firmware::SimRun run = firmware::run_scenario(sc, cf, opt);
       const std::string summary = firmware::write_outputs(run, dir);
       if (json) std::cout << summary << "\n";

@@ -7,6 +7,7 @@
   diverged plant   a [truth] that makes the plant's state non-finite: exit 1, summary.json status "failed"
   SIGINT           a real-time run interrupted: exit 130, thrusters neutral, summary.json status "interrupted"
   quoted --out     a path with a quote and $(...) in it: plotted as one argument, nothing runs
+  soak             memory flat in the mission's length: twice the mission, the same peak resident size
 
 usage: rov_sim_outputs.py ROV_SIM REPO_ROOT WORK_DIR
 """
@@ -109,6 +110,26 @@ def main():
     check(not os.path.exists(marker), "quoted --out: nothing ran")
     check(p.returncode == 0 and os.path.exists(out + "/summary.json"), "quoted --out: flown and written",
           "rc %d, stderr %r" % (p.returncode, p.stderr))
+
+    # Soak: memory does not grow with the mission. Two missions longer than the records kept for the metrics
+    # (at most 200 000, evenly spaced: every 2nd and every 4th step here, so both keep 200 000), one twice the
+    # other, peak resident sizes compared (log.csv streamed to /dev/null: no disk).
+    peaks = {}
+    for d in (4000, 8000):
+        out = work + "/soak_%d" % d
+        os.makedirs(out)
+        os.symlink("/dev/null", out + "/log.csv")
+        proc = subprocess.Popen([rov_sim, "--scenario", scenario, "--out", out, "--duration", str(d), "--no-plots",
+                                 "-q"], cwd=root, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        _, status, usage = os.wait4(proc.pid, 0)
+        peaks[d] = usage.ru_maxrss / 1024.0  # MiB
+        summary = json.load(open(out + "/summary.json"))
+        check(os.waitstatus_to_exitcode(status) == 0 and summary["loop"]["log_csv"]["records_written"] == d * 100,
+              "soak %d s: every record streamed" % d, json.dumps(summary["loop"]["log_csv"]))
+    print("     peak resident: %.1f MiB (400k steps), %.1f MiB (800k steps)" % (peaks[4000], peaks[8000]))
+    check(peaks[8000] - peaks[4000] < 8.0, "soak: flat memory (%.1f MiB more for twice the mission)"
+          % (peaks[8000] - peaks[4000]))
+    check(peaks[8000] < 200.0, "soak: under 200 MiB resident (%.1f MiB)" % peaks[8000])
 
     if FAILURES:
         print("%d failed: %s" % (len(FAILURES), ", ".join(FAILURES)))
