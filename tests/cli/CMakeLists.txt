@@ -138,7 +138,7 @@ if(NOT CMAKE_CROSSCOMPILING)
     # cli.rov_sim_outputs: --out refused before flying, a full disk, a diverged plant, SIGINT, a quoted path.
     add_test(NAME cli.rov_sim_outputs
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/rov_sim_outputs.py $<TARGET_FILE:rov-sim>
-                     ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/cli_rov_sim_outputs)
+                     ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/cli_rov_sim_outputs $<IF:$<BOOL:${ROV_SANITIZE}>,sanitized,full>)
     set_tests_properties(cli.rov_sim_outputs PROPERTIES LABELS "cli;realtime" TIMEOUT 120)
   endif()
 endif()

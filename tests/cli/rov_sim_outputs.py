@@ -9,7 +9,8 @@
   quoted --out     a path with a quote and $(...) in it: plotted as one argument, nothing runs
   soak             memory flat in the mission's length: twice the mission, the same peak resident size
 
-usage: rov_sim_outputs.py ROV_SIM REPO_ROOT WORK_DIR
+usage: rov_sim_outputs.py ROV_SIM REPO_ROOT WORK_DIR [sanitized]
+(sanitized: an ASan build, whose shadow memory makes resident sizes meaningless: no soak)
 """
 import json
 import os
@@ -36,6 +37,7 @@ def run(rov_sim, args, root, timeout=120):
 
 def main():
     rov_sim, root, work = sys.argv[1:4]
+    sanitized = len(sys.argv) > 4 and sys.argv[4] == "sanitized"
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(work)
     scenario = root + "/host_sim/scenarios/default_mission.toml"
@@ -115,7 +117,7 @@ def main():
     # (at most 200 000, evenly spaced: every 2nd and every 4th step here, so both keep 200 000), one twice the
     # other, peak resident sizes compared (log.csv streamed to /dev/null: no disk).
     peaks = {}
-    for d in (4000, 8000):
+    for d in (() if sanitized else (4000, 8000)):
         out = work + "/soak_%d" % d
         os.makedirs(out)
         os.symlink("/dev/null", out + "/log.csv")
@@ -126,10 +128,11 @@ def main():
         summary = json.load(open(out + "/summary.json"))
         check(os.waitstatus_to_exitcode(status) == 0 and summary["loop"]["log_csv"]["records_written"] == d * 100,
               "soak %d s: every record streamed" % d, json.dumps(summary["loop"]["log_csv"]))
-    print("     peak resident: %.1f MiB (400k steps), %.1f MiB (800k steps)" % (peaks[4000], peaks[8000]))
-    check(peaks[8000] - peaks[4000] < 8.0, "soak: flat memory (%.1f MiB more for twice the mission)"
-          % (peaks[8000] - peaks[4000]))
-    check(peaks[8000] < 200.0, "soak: under 200 MiB resident (%.1f MiB)" % peaks[8000])
+    if not sanitized:
+        print("     peak resident: %.1f MiB (400k steps), %.1f MiB (800k steps)" % (peaks[4000], peaks[8000]))
+        check(peaks[8000] - peaks[4000] < 8.0, "soak: flat memory (%.1f MiB more for twice the mission)"
+              % (peaks[8000] - peaks[4000]))
+        check(peaks[8000] < 200.0, "soak: under 200 MiB resident (%.1f MiB)" % peaks[8000])
 
     if FAILURES:
         print("%d failed: %s" % (len(FAILURES), ", ".join(FAILURES)))
