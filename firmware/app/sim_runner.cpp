@@ -204,8 +204,8 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   setup.record_mag_s = duration_s;
   setup.record_mag_rate_hz = sc.mag_field.rate_hz;
   if (!setup.record_mag.empty() && !sc.magnetometer)
-    throw config::ConfigError(sc.file + ": sensors.record_mag = \"" + setup.record_mag +
-                              "\": the scenario has no magnetometer (sensors.magnetometer = true)");
+    throw config::ConfigError(setup.record_mag_what + " = \"" + setup.record_mag + "\": the scenario " + sc.file +
+                              " has no magnetometer (sensors.magnetometer = true)");
 
   SimBoard board(sc, truth, opt.devices, opt.realtime, opt.can_ifaces);
   (void)board.open();

@@ -68,6 +68,17 @@ void CommandChannel::start() {
 void CommandChannel::stop() noexcept {
   stop_.store(true);
   if (thread_.joinable()) thread_.join();
+  // The vehicle's last state to the last topside that spoke (the owner updates it after its shutdown), so the
+  // topside learns the vehicle stopped without waiting for a reply that will not come.
+  if (fd_ >= 0 && peer_len_ > 0 && hook_) {
+    std::array<char, kMaxDatagramBytes> state{};
+    const std::size_t sn = hook_(state.data(), state.size() - 1);
+    if (sn > 0 && sn < state.size()) {
+      std::size_t m = sn;
+      if (state[m - 1] != '\n') state[m++] = '\n';
+      ::sendto(fd_, state.data(), m, 0, reinterpret_cast<const sockaddr*>(peer_.data()), peer_len_);
+    }
+  }
   if (fd_ >= 0) {
     ::close(fd_);
     fd_ = -1;
@@ -153,6 +164,10 @@ void CommandChannel::handle(const char* data, std::size_t n, std::size_t wire_n,
                         reason_name(res.reason), field);
   }
   const auto* to = static_cast<const sockaddr*>(from);
+  if (res.ok() && from_len <= peer_.size()) {
+    std::memcpy(peer_.data(), from, from_len);
+    peer_len_ = from_len;
+  }
   if (len > 0) ::sendto(fd_, reply, static_cast<std::size_t>(len), 0, to, from_len);
   if (res.ok() && hook_) {
     std::array<char, kMaxDatagramBytes> state{};

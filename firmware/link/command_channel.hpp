@@ -70,7 +70,8 @@ struct CommandChannelConfig {
 class CommandChannel {
  public:
   /// Writes the owner's state line (no newline needed) into buf[0, cap) and returns its length (0 = none).
-  /// Called from the channel thread after each accepted datagram; must be thread-safe against the loop.
+  /// Called from the channel thread after each accepted datagram, and once by stop() for the last state sent to
+  /// the last topside that spoke; must be thread-safe against the loop.
   using StateHook = std::function<std::size_t(char* buf, std::size_t cap)>;
 
   CommandChannel(CommandChannelConfig cfg, hal::Clock& clock, CommandMailbox& mailbox);
@@ -108,6 +109,8 @@ class CommandChannel {
   CommandMailbox& mailbox_;
   StateHook hook_;
   SetpointCheck check_;
+  std::array<uint8_t, 128> peer_{};  ///< sockaddr bytes of the last topside that sent a valid datagram
+  unsigned peer_len_ = 0;
   CommandParser parser_;
   int fd_ = -1;
   uint16_t bound_port_ = 0;

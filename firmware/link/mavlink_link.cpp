@@ -92,9 +92,31 @@ void MavlinkLink::start() {
   thread_ = std::thread([this] { run(); });
 }
 
+namespace {
+mav::Heartbeat heartbeat_of(const Telemetry& t) noexcept {
+  mav::Heartbeat h;
+  h.type = mav::kMavTypeSubmarine;
+  h.autopilot = mav::kMavAutopilotGeneric;
+  const auto fm = static_cast<FlightMode>(t.flight_mode);
+  h.custom_mode = custom_mode(fm);
+  h.base_mode = mav::kModeFlagCustomModeEnabled | mav::kModeFlagManualInputEnabled |
+                (fm != FlightMode::kManual ? mav::kModeFlagStabilizeEnabled : 0) |
+                (fm == FlightMode::kGuided || fm == FlightMode::kAuto ? mav::kModeFlagGuidedEnabled : 0) |
+                (fm == FlightMode::kAuto ? mav::kModeFlagAutoEnabled : 0) | (t.armed ? mav::kModeFlagSafetyArmed : 0);
+  h.system_status = t.loop_mode == static_cast<uint8_t>(Mode::kFailsafe) ? mav::kMavStateCritical
+                    : t.armed                                            ? mav::kMavStateActive
+                                                                         : mav::kMavStateStandby;
+  return h;
+}
+}  // namespace
+
 void MavlinkLink::stop() noexcept {
   stop_.store(true);
   if (thread_.joinable()) thread_.join();
+  // The vehicle's last state (after its shutdown: disarmed) to the ground station, so it does not wait for a
+  // heartbeat timeout to learn it. The link thread is gone: nothing else sends on the socket now.
+  Telemetry t;
+  if (fd_ >= 0 && out_.telemetry.read(t)) send(heartbeat_of(t));
   if (fd_ >= 0) {
     ::close(fd_);
     fd_ = -1;
@@ -270,23 +292,9 @@ void MavlinkLink::send_telemetry(int64_t now_ns) noexcept {
     const auto period = static_cast<int64_t>(1e9 / hz[s]);
     next_due_ns_[s] = std::max(next_due_ns_[s] + period, now_ns);  // no bursts after a stall
     switch (s) {
-      case kHeartbeat: {
-        mav::Heartbeat h;
-        h.type = mav::kMavTypeSubmarine;
-        h.autopilot = mav::kMavAutopilotGeneric;
-        const auto fm = static_cast<FlightMode>(t.flight_mode);
-        h.custom_mode = custom_mode(fm);
-        h.base_mode = mav::kModeFlagCustomModeEnabled | mav::kModeFlagManualInputEnabled |
-                      (fm != FlightMode::kManual ? mav::kModeFlagStabilizeEnabled : 0) |
-                      (fm == FlightMode::kGuided || fm == FlightMode::kAuto ? mav::kModeFlagGuidedEnabled : 0) |
-                      (fm == FlightMode::kAuto ? mav::kModeFlagAutoEnabled : 0) |
-                      (t.armed ? mav::kModeFlagSafetyArmed : 0);
-        h.system_status = t.loop_mode == static_cast<uint8_t>(Mode::kFailsafe) ? mav::kMavStateCritical
-                          : t.armed                                            ? mav::kMavStateActive
-                                                                               : mav::kMavStateStandby;
-        send(h);
+      case kHeartbeat:
+        send(heartbeat_of(t));
         break;
-      }
       case kSysStatus: {
         mav::SysStatus ss;
         constexpr uint32_t kGyro = 1, kAccel = 2, kPressure = 8, kMotors = 0x8000;  // MAV_SYS_STATUS_SENSOR

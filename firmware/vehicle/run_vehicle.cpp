@@ -138,6 +138,7 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
   if (mavlink) start_link(*mavlink, TopsideLink::kMavlink, lo.mavlink.bind_address);
 
   VehicleRun run;
+  double t_last_s = 0.0;
   for (uint64_t k = 0; k < setup.steps; ++k) {
     if (setup.stop != nullptr && *setup.stop != 0) {
       run.stopped_by_signal = true;
@@ -145,6 +146,7 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
     }
     const int64_t t = sched.wait_next();
     const double t_s = static_cast<double>(t - t0) * 1e-9;
+    t_last_s = t_s;
     hooks.before_step(t_s, t - t0, *loop, pilot ? &pilot_in : nullptr);
     if (!arm_sent && t_s >= setup.arm_at_s) {
       loop->request_arm();  // the loop keeps the request until calibration is done
@@ -177,6 +179,9 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
     }
   }
   loop->shutdown();
+  // The state after the shutdown (disarmed) is what the links send last when they stop.
+  if (topside) topside->after_step(*loop, t_last_s);
+  if (pilot) pilot->after_step(*loop, t_last_s);
   if (mag_recorder) {
     try {
       write_mag_csv(setup.record_mag, mag_recorder->records());

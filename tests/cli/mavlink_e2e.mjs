@@ -2,7 +2,7 @@
 // this script is the ground station on loopback, rov-sim --realtime --mavlink-port 0 the vehicle.
 // HEARTBEAT → depth_hold (DO_SET_MODE) → arm (ARM_DISARM) → MANUAL_CONTROL dive → centre → silence; checks
 // our HEARTBEAT (type, armed flag, custom_mode), COMMAND_ACKs, ATTITUDE, SCALED_PRESSURE (the dive) and the
-// link-loss STATUSTEXT.
+// link-loss STATUSTEXT; then SIGINT: exit 130 and a last HEARTBEAT that says disarmed.
 //
 // usage: node mavlink_e2e.mjs ROV_SIM REPO_ROOT OUT_DIR   (NODE_PATH or cwd must resolve node-mavlink)
 import { createRequire } from 'node:module'
@@ -123,6 +123,19 @@ const lossText = seen.texts.find((s) => s.t > silentSince && /link_lost/.test(s.
 console.log('STATUSTEXT after', Date.now() - silentSince, 'ms of silence:', JSON.stringify(lossText.text),
   'severity', lossText.severity)
 console.log('all STATUSTEXT:', seen.texts.map((s) => s.text).join(' | '))
+
+// SIGINT: rov-sim stops like rov-fw (thrusters neutral, exit 130) and its last HEARTBEAT says disarmed.
+const killedAt = Date.now()
+const exited = new Promise((resolve) => sim.on('exit', (code, signal) => resolve({ code, signal })))
+sim.kill('SIGINT')
+const ex = await Promise.race([exited, sleep(5000).then(() => null)])
+if (!ex) fail('rov-sim did not stop within 5 s of SIGINT')
+else if (ex.code !== 130) fail('rov-sim exit ' + JSON.stringify(ex) + ' after SIGINT, expected 130')
+await sleep(100)
+const final = seen.heartbeats.filter((h) => h.t >= killedAt).at(-1)
+if (!final) fail('no HEARTBEAT after SIGINT')
+else if (final.baseMode & 128) fail('last HEARTBEAT still armed: ' + JSON.stringify(final))
+else console.log('last HEARTBEAT after SIGINT: base_mode', final.baseMode, 'system_status', final.systemStatus)
 clearTimeout(watchdog)
 cleanup()
 console.log(process.exitCode ? 'FAILED' : 'PASS')

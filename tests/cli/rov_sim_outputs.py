@@ -50,6 +50,12 @@ def main():
     check('--out = "%s": not a folder' % not_dir in p.stderr, "bad --out: names the option and path", p.stderr)
     check(s < 3.0, "bad --out: refused before flying (%.2f s)" % s)
 
+    # The message blames what the user gave: --record-mag, not the scenario's key.
+    p, _ = run(rov_sim, ["--scenario", scenario, "--out", work + "/rm", "--record-mag", work + "/m.csv", "--no-plots",
+                         "-q"], root)
+    check(p.returncode == 2 and p.stderr.startswith('rov-sim: --record-mag = "%s/m.csv": the scenario' % work),
+          "--record-mag without a magnetometer: blames the option", p.stderr)
+
     # full disk: log.csv is /dev/full; a stale summary.json from an earlier run must not survive.
     full = work + "/full"
     os.makedirs(full)

@@ -167,6 +167,9 @@ TEST(VehicleProgram, TheCommandChannelDrivesTheFlightModes) {
   }
   fw.join();
   ASSERT_EQ(fw.rc, 0) << fw.out.str() << fw.err.str();
+  // At the end of the run the channel sends the last state, after the shutdown, unasked.
+  const std::string last = top.drain();
+  EXPECT_NE(last.find(R"("state":"disarmed")"), std::string::npos) << last;
 
   EXPECT_NE(refused.find(R"("mode":"guided")"), std::string::npos) << refused;
   EXPECT_NE(refused.find(R"("refused":"auto: no mission")"), std::string::npos) << refused;
