@@ -27,8 +27,8 @@ int main(int argc, char** argv) {
                  "write the raw magnetometer samples to this CSV at exit (rov-design magcal input; first 10 min "
                  "without --duration)");
   app.add_flag("--arm", opt.arm, "bench use: arm once the estimator is calibrated (disarms on exit)");
-  app.add_option("--duration", opt.duration_s,
-                 "stop after this many seconds (default: until SIGINT/SIGTERM)");
+  app.add_option("--duration", opt.duration_s, "stop after this many seconds (default: until SIGINT/SIGTERM)")
+      ->check(CLI::Range(0.001, 1e9));
   app.add_option("--rate-hz", opt.rate_hz, "control rate (default 100 Hz)");
   app.add_option("--command-port", opt.command_port,
                  "serve the topside UDP command channel on this port (heartbeat/arm/disarm/setpoint/mode, "

@@ -22,6 +22,8 @@ void write(const fs::path& p, const std::string& text) {
   std::ofstream f(p);
   if (!f) throw std::runtime_error("cannot write " + p.string());
   f << text;
+  f.close();  // flushes: a full disk shows here
+  if (!f) throw std::runtime_error("cannot write " + p.string() + " (write failed)");
 }
 }  // namespace
 

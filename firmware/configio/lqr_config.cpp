@@ -168,7 +168,8 @@ void write_text_file(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw ConfigError(path + ": cannot open for writing");
   out << text;
-  if (!out.good()) throw ConfigError(path + ": write failed");
+  out.close();  // flushes: a full disk shows here
+  if (!out) throw ConfigError(path + ": write failed");
 }
 
 std::string lqr_gains_command(const std::string& vehicle_path, const std::string& controller_path,

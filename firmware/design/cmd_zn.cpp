@@ -187,6 +187,7 @@ void run_zn(const ZnArgs& a) {
       std::ofstream out(a.write, std::ios::binary | std::ios::trunc);
       if (!out) throw config::ConfigError("zn: --write = " + a.write + ": cannot open for writing");
       out << text;
+      out.close();  // flushes: a full disk shows here
       if (!out) throw config::ConfigError("zn: --write = " + a.write + ": write failed");
     }
     (void)config::load_pid_config(a.write);  // what we wrote must load

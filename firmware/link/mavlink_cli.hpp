@@ -26,7 +26,7 @@ inline void add_mavlink_options(CLI::App& app, MavlinkCli& m, const std::string&
                  "before it speaks");
   app.add_option("--mavlink-rate", m.rates,
                  "telemetry rate NAME=HZ (heartbeat, sys_status, attitude, local_position, scaled_pressure, "
-                 "servo_output; 0 = off), repeatable");
+                 "servo_output, vfr_hud; 0 = off), repeatable");
 }
 
 /// After parsing: the rates and the ground-station address into m.config. False with the option and the rule

@@ -19,7 +19,31 @@
 namespace firmware::link {
 
 namespace {
-enum Stream : std::size_t { kHeartbeat, kSysStatus, kAttitude, kLocalPosition, kPressure, kServo };
+enum Stream : std::size_t { kHeartbeat, kSysStatus, kAttitude, kLocalPosition, kPressure, kServo, kVfrHud };
+/// The telemetry streams: their --mavlink-rate names, message ids (SET_MESSAGE_INTERVAL, REQUEST_MESSAGE) and
+/// rates. One table for parsing, sending and the ground station's requests.
+struct StreamInfo {
+  Stream stream;
+  const char* name;
+  uint32_t msgid;
+  double MavlinkRates::*rate_hz;
+};
+constexpr std::array<StreamInfo, 7> kStreams{{
+    {kHeartbeat, "heartbeat", mav::Heartbeat::kId, &MavlinkRates::heartbeat_hz},
+    {kSysStatus, "sys_status", mav::SysStatus::kId, &MavlinkRates::sys_status_hz},
+    {kAttitude, "attitude", mav::Attitude::kId, &MavlinkRates::attitude_hz},
+    {kLocalPosition, "local_position", mav::LocalPositionNed::kId, &MavlinkRates::local_position_hz},
+    {kPressure, "scaled_pressure", mav::ScaledPressure::kId, &MavlinkRates::scaled_pressure_hz},
+    {kServo, "servo_output", mav::ServoOutputRaw::kId, &MavlinkRates::servo_output_hz},
+    {kVfrHud, "vfr_hud", mav::VfrHud::kId, &MavlinkRates::vfr_hud_hz},
+}};
+constexpr double kMaxRateHz = 100.0;
+
+const StreamInfo* stream_of_msgid(uint32_t msgid) noexcept {
+  for (const StreamInfo& i : kStreams)
+    if (i.msgid == msgid) return &i;
+  return nullptr;
+}
 
 uint16_t to_us(double u) noexcept {
   // Normalised command → the PWM convention of the ESCs (1500 µs neutral, ±400 µs full scale).
@@ -43,21 +67,18 @@ bool parse_rate(const std::string& spec, MavlinkRates& r, std::string& why) {
     why = "'" + spec + "': HZ must be a number";
     return false;
   }
-  if (!(hz >= 0.0 && hz <= 100.0)) {
+  if (!(hz >= 0.0 && hz <= kMaxRateHz)) {
     why = "'" + spec + "': HZ must be in [0, 100]";
     return false;
   }
-  double* slot = name == "heartbeat"         ? &r.heartbeat_hz
-                 : name == "sys_status"      ? &r.sys_status_hz
-                 : name == "attitude"        ? &r.attitude_hz
-                 : name == "local_position"  ? &r.local_position_hz
-                 : name == "scaled_pressure" ? &r.scaled_pressure_hz
-                 : name == "servo_output"    ? &r.servo_output_hz
-                                             : nullptr;
+  double* slot = nullptr;
+  std::string names;
+  for (const StreamInfo& i : kStreams) {
+    if (name == i.name) slot = &(r.*i.rate_hz);
+    names += names.empty() ? i.name : std::string(", ") + i.name;
+  }
   if (slot == nullptr) {
-    why =
-        "'" + name +
-        "': unknown stream (heartbeat, sys_status, attitude, local_position, scaled_pressure, servo_output)";
+    why = "'" + name + "': unknown stream (" + names + ")";
     return false;
   }
   *slot = hz;
@@ -220,29 +241,69 @@ void MavlinkLink::on_frame(const mav::Frame& f, const void* from, unsigned from_
       mav::CommandLong c;
       decode(f, c);
       if (!for_us(c.target_system)) break;
+      on_command(c.command, c.param, f.sysid, f.compid);
+      return;
+    }
+    case mav::CommandInt::kId: {  // the same commands; x, y, z are params 5-7
+      mav::CommandInt c;
+      decode(f, c);
+      if (!for_us(c.target_system)) break;
+      on_command(c.command,
+                 {c.param1, c.param2, c.param3, c.param4, static_cast<float>(c.x), static_cast<float>(c.y), c.z},
+                 f.sysid, f.compid);
+      return;
+    }
+    case mav::SetMode::kId: {  // the legacy mode message: as DO_SET_MODE, answered by STATUSTEXT only
+      mav::SetMode m;
+      decode(f, m);
+      if (!for_us(m.target_system) || (m.base_mode & mav::kModeFlagCustomModeEnabled) == 0) break;
       PilotRequest r;
-      r.command = c.command;
+      r.kind = PilotRequest::Kind::kSetMode;
+      r.custom_mode = m.custom_mode;
       r.sysid = f.sysid;
       r.compid = f.compid;
-      if (c.command == mav::kCmdComponentArmDisarm && (c.param[0] == 1.0f || c.param[0] == 0.0f)) {
-        r.kind = c.param[0] == 1.0f ? PilotRequest::Kind::kArm : PilotRequest::Kind::kDisarm;
-        post(r);  // a "force" param2 is not honoured: arming checks always apply
-        return;
+      post(r);
+      return;
+    }
+    case mav::TimeSync::kId: {  // a request (tc1 = 0) is answered with our time; answers to others are not ours
+      mav::TimeSync t;
+      decode(f, t);
+      if (t.tc1 != 0) break;
+      mav::TimeSync reply;
+      reply.tc1 = clock_.now_ns();
+      reply.ts1 = t.ts1;
+      reply.target_system = f.sysid;
+      reply.target_component = f.compid;
+      send(reply);
+      return;
+    }
+    case mav::MissionRequestList::kId: {  // no mission on board: an empty list of any mission type
+      mav::MissionRequestList m;
+      decode(f, m);
+      if (!for_us(m.target_system)) break;
+      mav::MissionCount c;
+      c.count = 0;
+      c.target_system = f.sysid;
+      c.target_component = f.compid;
+      c.mission_type = m.mission_type;
+      send(c);
+      return;
+    }
+    case mav::RequestDataStream::kId: {  // the legacy stream groups, mapped onto our streams
+      mav::RequestDataStream m;
+      decode(f, m);
+      if (!for_us(m.target_system)) break;
+      const double hz = m.start_stop == 0 ? 0.0 : std::min<double>(m.req_message_rate_hz, kMaxRateHz);
+      if (m.start_stop != 0 && m.req_message_rate_hz == 0) return;  // "start at rate 0": nothing to change
+      // MAV_DATA_STREAM: 0 all, 1 raw sensors, 2 extended status, 3 RC channels, 6 position, 10/11 extra 1/2.
+      for (const StreamInfo& i : kStreams) {
+        if (i.stream == kHeartbeat) continue;
+        const uint8_t id = m.req_stream_id;
+        const bool in = id == 0 || (id == 1 && i.stream == kPressure) || (id == 2 && i.stream == kSysStatus) ||
+                        (id == 3 && i.stream == kServo) || (id == 6 && i.stream == kLocalPosition) ||
+                        (id == 10 && i.stream == kAttitude) || (id == 11 && i.stream == kVfrHud);
+        if (in) cfg_.rates.*i.rate_hz = hz;
       }
-      if (c.command == mav::kCmdDoSetMode &&
-          (static_cast<uint32_t>(c.param[0]) & mav::kModeFlagCustomModeEnabled) && c.param[1] >= 0.0f &&
-          c.param[1] < 1e6f) {
-        r.kind = PilotRequest::Kind::kSetMode;
-        r.custom_mode = static_cast<uint32_t>(c.param[1]);
-        post(r);
-        return;
-      }
-      mav::CommandAck a;  // anything else: unsupported, answered here
-      a.command = c.command;
-      a.result = mav::kResultUnsupported;
-      a.target_system = f.sysid;
-      a.target_component = f.compid;
-      send(a);
       return;
     }
     case mav::SetPositionTargetLocalNed::kId: {
@@ -280,17 +341,115 @@ void MavlinkLink::on_frame(const mav::Frame& f, const void* from, unsigned from_
   ignored_.fetch_add(1, std::memory_order_relaxed);
 }
 
+void MavlinkLink::on_command(uint16_t command, const std::array<float, 7>& param, uint8_t sysid,
+                             uint8_t compid) noexcept {
+  const auto ack = [&](uint8_t result) {
+    mav::CommandAck a;
+    a.command = command;
+    a.result = result;
+    a.target_system = sysid;
+    a.target_component = compid;
+    send(a);
+  };
+  PilotRequest r;
+  r.command = command;
+  r.sysid = sysid;
+  r.compid = compid;
+  const auto post = [&](const PilotRequest& q) {
+    if (!in_.requests.push(q)) in_.requests_dropped.fetch_add(1, std::memory_order_relaxed);
+  };
+  switch (command) {
+    case mav::kCmdComponentArmDisarm:
+      if (param[0] == 1.0f || param[0] == 0.0f) {
+        r.kind = param[0] == 1.0f ? PilotRequest::Kind::kArm : PilotRequest::Kind::kDisarm;
+        post(r);  // a "force" param2 is not honoured: arming checks always apply
+        return;
+      }
+      break;
+    case mav::kCmdDoSetMode:
+      if ((static_cast<uint32_t>(param[0]) & mav::kModeFlagCustomModeEnabled) && param[1] >= 0.0f &&
+          param[1] < 1e6f) {
+        r.kind = PilotRequest::Kind::kSetMode;
+        r.custom_mode = static_cast<uint32_t>(param[1]);
+        post(r);
+        return;
+      }
+      break;
+    case mav::kCmdRequestAutopilotCapabilities:
+      ack(mav::kResultAccepted);
+      send_autopilot_version();
+      return;
+    case mav::kCmdRequestProtocolVersion:
+      ack(mav::kResultAccepted);
+      send(mav::ProtocolVersion{});
+      return;
+    case mav::kCmdRequestMessage: {
+      const auto id = static_cast<uint32_t>(param[0]);
+      if (!(param[0] >= 0.0f) || static_cast<float>(id) != param[0]) break;
+      if (id == mav::AutopilotVersion::kId) {
+        ack(mav::kResultAccepted);
+        send_autopilot_version();
+        return;
+      }
+      if (id == mav::ProtocolVersion::kId) {
+        ack(mav::kResultAccepted);
+        send(mav::ProtocolVersion{});
+        return;
+      }
+      if (const StreamInfo* i = stream_of_msgid(id)) {
+        ack(mav::kResultAccepted);
+        next_due_ns_[i->stream] = 0;  // sent now, even when the stream is off
+        force_[i->stream] = true;
+        return;
+      }
+      break;
+    }
+    case mav::kCmdSetMessageInterval: {
+      const StreamInfo* i = param[0] >= 0.0f ? stream_of_msgid(static_cast<uint32_t>(param[0])) : nullptr;
+      if (i == nullptr) break;
+      const float us = param[1];
+      double hz;
+      if (us == -1.0f)
+        hz = 0.0;  // off
+      else if (us == 0.0f)
+        hz = MavlinkRates{}.*i->rate_hz;  // the default
+      else if (us > 0.0f)
+        hz = std::min(1e6 / static_cast<double>(us), kMaxRateHz);
+      else
+        break;
+      cfg_.rates.*i->rate_hz = hz;
+      next_due_ns_[i->stream] = 0;
+      ack(mav::kResultAccepted);
+      return;
+    }
+    default:
+      break;
+  }
+  ack(mav::kResultUnsupported);
+}
+
+void MavlinkLink::send_autopilot_version() noexcept {
+  mav::AutopilotVersion v;
+  v.capabilities = mav::kCapMavlink2 | mav::kCapCommandInt | mav::kCapMissionInt | mav::kCapSetAttitudeTarget |
+                   mav::kCapSetPositionTargetLocalNed;
+  v.flight_sw_version = kFlightSwVersion;
+  v.uid = cfg_.sysid;
+  send(v);
+}
+
 void MavlinkLink::send_telemetry(int64_t now_ns) noexcept {
   Telemetry t;
   if (!out_.telemetry.read(t)) return;
-  const std::array<double, 6> hz{cfg_.rates.heartbeat_hz,       cfg_.rates.sys_status_hz,
-                                 cfg_.rates.attitude_hz,        cfg_.rates.local_position_hz,
-                                 cfg_.rates.scaled_pressure_hz, cfg_.rates.servo_output_hz};
   const auto ms = static_cast<uint32_t>(std::max(0.0, t.t_s * 1000.0));
-  for (std::size_t s = 0; s < hz.size(); ++s) {
-    if (hz[s] <= 0.0 || now_ns < next_due_ns_[s]) continue;
-    const auto period = static_cast<int64_t>(1e9 / hz[s]);
-    next_due_ns_[s] = std::max(next_due_ns_[s] + period, now_ns);  // no bursts after a stall
+  for (const StreamInfo& info : kStreams) {
+    const std::size_t s = info.stream;
+    const double hz = cfg_.rates.*info.rate_hz;
+    if (!force_[s] && (hz <= 0.0 || now_ns < next_due_ns_[s])) continue;
+    force_[s] = false;
+    if (hz > 0.0) {
+      const auto period = static_cast<int64_t>(1e9 / hz);
+      next_due_ns_[s] = std::max(next_due_ns_[s] + period, now_ns);  // no bursts after a stall
+    }
     switch (s) {
       case kHeartbeat:
         send(heartbeat_of(t));
@@ -349,6 +508,22 @@ void MavlinkLink::send_telemetry(int64_t now_ns) noexcept {
         so.time_usec = static_cast<uint32_t>(static_cast<uint64_t>(t.t_s * 1e6));
         for (std::size_t i = 0; i < 8; ++i) so.servo_us[i] = to_us(t.u[i]);
         send(so);
+        break;
+      }
+      case kVfrHud: {  // ArduSub's convention: depth as negative altitude
+        mav::VfrHud h;
+        const control::Vec3 v = control::rotation_zyx(t.eta[3], t.eta[4], t.eta[5]) *
+                                control::Vec3(t.nu[0], t.nu[1], t.nu[2]);  // body → NED
+        h.groundspeed_mps = static_cast<float>(std::hypot(v(0), v(1)));
+        h.airspeed_mps = h.groundspeed_mps;  // no water-speed sensor: speed over ground
+        h.alt_m = static_cast<float>(-t.eta[2]);
+        h.climb_mps = static_cast<float>(-v(2));
+        const double deg = std::fmod(t.eta[5] * 180.0 / 3.14159265358979323846 + 360.0, 360.0);
+        h.heading_deg = static_cast<int16_t>(std::isfinite(deg) ? std::lround(deg) % 360 : 0);
+        double sum = 0.0;
+        for (double u : t.u) sum += std::abs(u);
+        h.throttle_pct = static_cast<uint16_t>(std::lround(std::clamp(100.0 * sum / 8.0, 0.0, 100.0)));
+        send(h);
         break;
       }
       default:

@@ -21,6 +21,7 @@ struct MavlinkRates {
   double local_position_hz = 10.0;
   double scaled_pressure_hz = 5.0;
   double servo_output_hz = 5.0;
+  double vfr_hud_hz = 4.0;
 };
 
 struct MavlinkConfig {
@@ -35,7 +36,7 @@ struct MavlinkConfig {
   int poll_timeout_ms = 5;  ///< bounds telemetry timing and stop() latency
 };
 
-/// "NAME=HZ" (heartbeat, sys_status, attitude, local_position, scaled_pressure, servo_output; 0 = off,
+/// "NAME=HZ" (heartbeat, sys_status, attitude, local_position, scaled_pressure, servo_output, vfr_hud; 0 = off,
 /// up to 100). False with a reason for anything else.
 bool parse_rate(const std::string& spec, MavlinkRates& rates, std::string& why);
 
@@ -67,6 +68,11 @@ class MavlinkLink {
   void run() noexcept;
   void on_frame(const mav::Frame& f, const void* from, unsigned from_len) noexcept;
   void send_telemetry(int64_t now_ns) noexcept;
+  /// COMMAND_LONG and COMMAND_INT alike; every command gets a COMMAND_ACK (here, or from the loop's pilot).
+  void on_command(uint16_t command, const std::array<float, 7>& param, uint8_t sysid, uint8_t compid) noexcept;
+  void send_autopilot_version() noexcept;
+  /// 0.1.0, development (major << 24 | minor << 16 | patch << 8 | FIRMWARE_VERSION_TYPE).
+  static constexpr uint32_t kFlightSwVersion = (0u << 24) | (1u << 16) | (0u << 8) | 0u;
   template <class M>
   void send(const M& m) noexcept;
 
@@ -82,7 +88,8 @@ class MavlinkLink {
   uint8_t seq_ = 0;
   std::array<uint8_t, 128> dest_{};  ///< sockaddr_storage bytes of the ground station
   unsigned dest_len_ = 0;
-  std::array<int64_t, 6> next_due_ns_{};
+  std::array<int64_t, 7> next_due_ns_{};  ///< per telemetry stream (kStreams in mavlink_link.cpp)
+  std::array<bool, 7> force_{};            ///< REQUEST_MESSAGE: send this stream once now
   std::atomic<uint64_t> frames_in_{0}, frames_out_{0}, lost_{0}, ignored_{0}, unhandled_{0};
   std::array<std::atomic<uint64_t>, static_cast<std::size_t>(mav::Drop::kCount)> drops_{};
 };

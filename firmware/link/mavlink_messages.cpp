@@ -22,6 +22,15 @@ struct W {
     u16(static_cast<uint16_t>(v >> 16));
   }
   void i32(int32_t v) { u32(static_cast<uint32_t>(v)); }
+  void u64(uint64_t v) {
+    u32(static_cast<uint32_t>(v));
+    u32(static_cast<uint32_t>(v >> 32));
+  }
+  void i64(int64_t v) { u64(static_cast<uint64_t>(v)); }
+  template <std::size_t N>
+  void bytes(const std::array<uint8_t, N>& a) {
+    for (uint8_t b : a) u8(b);
+  }
   void f32(float v) {
     uint32_t b;
     std::memcpy(&b, &v, 4);
@@ -44,6 +53,15 @@ struct R {
     return lo | static_cast<uint32_t>(u16()) << 16;
   }
   int32_t i32() { return static_cast<int32_t>(u32()); }
+  uint64_t u64() {
+    const uint64_t lo = u32();
+    return lo | static_cast<uint64_t>(u32()) << 32;
+  }
+  int64_t i64() { return static_cast<int64_t>(u64()); }
+  template <std::size_t N>
+  void bytes(std::array<uint8_t, N>& a) {
+    for (uint8_t& b : a) b = u8();
+  }
   float f32() {
     const uint32_t b = u32();
     float v;
@@ -320,6 +338,191 @@ void decode(const Frame& f, StatusText& m) noexcept {
   for (char& c : m.text) c = static_cast<char>(r.u8());
   m.id = r.u16();
   m.chunk_seq = r.u8();
+}
+
+// Wire order: mavlink-mappings (node-mavlink) field offsets; cli.mavlink_e2e decodes them with node-mavlink.
+std::size_t encode(const SetMode& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u32(m.custom_mode);
+  w.u8(m.target_system);
+  w.u8(m.base_mode);
+  return w.k;
+}
+void decode(const Frame& f, SetMode& m) noexcept {
+  R r{f.payload.data()};
+  m.custom_mode = r.u32();
+  m.target_system = r.u8();
+  m.base_mode = r.u8();
+}
+
+std::size_t encode(const MissionRequestList& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u8(m.target_system);
+  w.u8(m.target_component);
+  w.u8(m.mission_type);
+  return w.k;
+}
+void decode(const Frame& f, MissionRequestList& m) noexcept {
+  R r{f.payload.data()};
+  m.target_system = r.u8();
+  m.target_component = r.u8();
+  m.mission_type = r.u8();
+}
+
+std::size_t encode(const MissionCount& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u16(m.count);
+  w.u8(m.target_system);
+  w.u8(m.target_component);
+  w.u8(m.mission_type);
+  w.u32(m.opaque_id);
+  return w.k;
+}
+void decode(const Frame& f, MissionCount& m) noexcept {
+  R r{f.payload.data()};
+  m.count = r.u16();
+  m.target_system = r.u8();
+  m.target_component = r.u8();
+  m.mission_type = r.u8();
+  m.opaque_id = r.u32();
+}
+
+std::size_t encode(const RequestDataStream& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u16(m.req_message_rate_hz);
+  w.u8(m.target_system);
+  w.u8(m.target_component);
+  w.u8(m.req_stream_id);
+  w.u8(m.start_stop);
+  return w.k;
+}
+void decode(const Frame& f, RequestDataStream& m) noexcept {
+  R r{f.payload.data()};
+  m.req_message_rate_hz = r.u16();
+  m.target_system = r.u8();
+  m.target_component = r.u8();
+  m.req_stream_id = r.u8();
+  m.start_stop = r.u8();
+}
+
+std::size_t encode(const VfrHud& m, uint8_t* p) noexcept {
+  W w{p};
+  w.f32(m.airspeed_mps);
+  w.f32(m.groundspeed_mps);
+  w.f32(m.alt_m);
+  w.f32(m.climb_mps);
+  w.i16(m.heading_deg);
+  w.u16(m.throttle_pct);
+  return w.k;
+}
+void decode(const Frame& f, VfrHud& m) noexcept {
+  R r{f.payload.data()};
+  m.airspeed_mps = r.f32();
+  m.groundspeed_mps = r.f32();
+  m.alt_m = r.f32();
+  m.climb_mps = r.f32();
+  m.heading_deg = r.i16();
+  m.throttle_pct = r.u16();
+}
+
+std::size_t encode(const CommandInt& m, uint8_t* p) noexcept {
+  W w{p};
+  w.f32(m.param1);
+  w.f32(m.param2);
+  w.f32(m.param3);
+  w.f32(m.param4);
+  w.i32(m.x);
+  w.i32(m.y);
+  w.f32(m.z);
+  w.u16(m.command);
+  w.u8(m.target_system);
+  w.u8(m.target_component);
+  w.u8(m.frame);
+  w.u8(m.current);
+  w.u8(m.autocontinue);
+  return w.k;
+}
+void decode(const Frame& f, CommandInt& m) noexcept {
+  R r{f.payload.data()};
+  m.param1 = r.f32();
+  m.param2 = r.f32();
+  m.param3 = r.f32();
+  m.param4 = r.f32();
+  m.x = r.i32();
+  m.y = r.i32();
+  m.z = r.f32();
+  m.command = r.u16();
+  m.target_system = r.u8();
+  m.target_component = r.u8();
+  m.frame = r.u8();
+  m.current = r.u8();
+  m.autocontinue = r.u8();
+}
+
+std::size_t encode(const TimeSync& m, uint8_t* p) noexcept {
+  W w{p};
+  w.i64(m.tc1);
+  w.i64(m.ts1);
+  w.u8(m.target_system);
+  w.u8(m.target_component);
+  return w.k;
+}
+void decode(const Frame& f, TimeSync& m) noexcept {
+  R r{f.payload.data()};
+  m.tc1 = r.i64();
+  m.ts1 = r.i64();
+  m.target_system = r.u8();
+  m.target_component = r.u8();
+}
+
+std::size_t encode(const AutopilotVersion& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u64(m.capabilities);
+  w.u64(m.uid);
+  w.u32(m.flight_sw_version);
+  w.u32(m.middleware_sw_version);
+  w.u32(m.os_sw_version);
+  w.u32(m.board_version);
+  w.u16(m.vendor_id);
+  w.u16(m.product_id);
+  w.bytes(m.flight_custom_version);
+  w.bytes(m.middleware_custom_version);
+  w.bytes(m.os_custom_version);
+  w.bytes(m.uid2);
+  return w.k;
+}
+void decode(const Frame& f, AutopilotVersion& m) noexcept {
+  R r{f.payload.data()};
+  m.capabilities = r.u64();
+  m.uid = r.u64();
+  m.flight_sw_version = r.u32();
+  m.middleware_sw_version = r.u32();
+  m.os_sw_version = r.u32();
+  m.board_version = r.u32();
+  m.vendor_id = r.u16();
+  m.product_id = r.u16();
+  r.bytes(m.flight_custom_version);
+  r.bytes(m.middleware_custom_version);
+  r.bytes(m.os_custom_version);
+  r.bytes(m.uid2);
+}
+
+std::size_t encode(const ProtocolVersion& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u16(m.version);
+  w.u16(m.min_version);
+  w.u16(m.max_version);
+  w.bytes(m.spec_version_hash);
+  w.bytes(m.library_version_hash);
+  return w.k;
+}
+void decode(const Frame& f, ProtocolVersion& m) noexcept {
+  R r{f.payload.data()};
+  m.version = r.u16();
+  m.min_version = r.u16();
+  m.max_version = r.u16();
+  r.bytes(m.spec_version_hash);
+  r.bytes(m.library_version_hash);
 }
 
 }  // namespace firmware::link::mav

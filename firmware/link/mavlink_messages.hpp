@@ -23,6 +23,13 @@ inline constexpr uint8_t kModeFlagSafetyArmed = 128;        // MAV_MODE_FLAG_SAF
 inline constexpr uint8_t kMavStateStandby = 3, kMavStateActive = 4, kMavStateCritical = 5;  // MAV_STATE
 inline constexpr uint16_t kCmdDoSetMode = 176;           // MAV_CMD_DO_SET_MODE
 inline constexpr uint16_t kCmdComponentArmDisarm = 400;  // MAV_CMD_COMPONENT_ARM_DISARM
+inline constexpr uint16_t kCmdSetMessageInterval = 511;  // MAV_CMD_SET_MESSAGE_INTERVAL
+inline constexpr uint16_t kCmdRequestMessage = 512;      // MAV_CMD_REQUEST_MESSAGE
+inline constexpr uint16_t kCmdRequestProtocolVersion = 519;       // MAV_CMD_REQUEST_PROTOCOL_VERSION
+inline constexpr uint16_t kCmdRequestAutopilotCapabilities = 520;  // MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES
+// MAV_PROTOCOL_CAPABILITY bits rovctl can honour.
+inline constexpr uint64_t kCapMissionInt = 4, kCapCommandInt = 8, kCapSetAttitudeTarget = 64,
+                          kCapSetPositionTargetLocalNed = 128, kCapMavlink2 = 8192;
 inline constexpr uint8_t kResultAccepted = 0, kResultTemporarilyRejected = 1, kResultDenied = 2,
                          kResultUnsupported = 3, kResultFailed = 4;  // MAV_RESULT
 inline constexpr uint8_t kSeverityCritical = 2, kSeverityError = 3, kSeverityWarning = 4, kSeverityNotice = 5,
@@ -107,6 +114,58 @@ struct SetPositionTargetLocalNed {  // #84
   uint16_t type_mask = 0;
   uint8_t target_system = 0, target_component = 0, coordinate_frame = kFrameLocalNed;
 };
+struct SetMode {  // #11 (deprecated, still sent by MAVProxy and older ground stations)
+  static constexpr uint32_t kId = 11;
+  uint32_t custom_mode = 0;
+  uint8_t target_system = 0, base_mode = 0;
+};
+struct MissionRequestList {  // #43
+  static constexpr uint32_t kId = 43;
+  uint8_t target_system = 0, target_component = 0, mission_type = 0;
+};
+struct MissionCount {  // #44
+  static constexpr uint32_t kId = 44;
+  uint16_t count = 0;
+  uint8_t target_system = 0, target_component = 0, mission_type = 0;
+  uint32_t opaque_id = 0;
+};
+struct RequestDataStream {  // #66
+  static constexpr uint32_t kId = 66;
+  uint16_t req_message_rate_hz = 0;
+  uint8_t target_system = 0, target_component = 0, req_stream_id = 0, start_stop = 0;
+};
+struct VfrHud {  // #74
+  static constexpr uint32_t kId = 74;
+  float airspeed_mps = 0, groundspeed_mps = 0, alt_m = 0, climb_mps = 0;
+  int16_t heading_deg = 0;
+  uint16_t throttle_pct = 0;
+};
+struct CommandInt {  // #75
+  static constexpr uint32_t kId = 75;
+  float param1 = 0, param2 = 0, param3 = 0, param4 = 0;
+  int32_t x = 0, y = 0;
+  float z = 0;
+  uint16_t command = 0;
+  uint8_t target_system = 0, target_component = 0, frame = 0, current = 0, autocontinue = 0;
+};
+struct TimeSync {  // #111
+  static constexpr uint32_t kId = 111;
+  int64_t tc1 = 0, ts1 = 0;
+  uint8_t target_system = 0, target_component = 0;
+};
+struct AutopilotVersion {  // #148
+  static constexpr uint32_t kId = 148;
+  uint64_t capabilities = 0, uid = 0;
+  uint32_t flight_sw_version = 0, middleware_sw_version = 0, os_sw_version = 0, board_version = 0;
+  uint16_t vendor_id = 0, product_id = 0;
+  std::array<uint8_t, 8> flight_custom_version{}, middleware_custom_version{}, os_custom_version{};
+  std::array<uint8_t, 18> uid2{};
+};
+struct ProtocolVersion {  // #300
+  static constexpr uint32_t kId = 300;
+  uint16_t version = 200, min_version = 100, max_version = 200;
+  std::array<uint8_t, 8> spec_version_hash{}, library_version_hash{};
+};
 struct StatusText {  // #253
   static constexpr uint32_t kId = 253;
   uint8_t severity = kSeverityInfo;
@@ -128,6 +187,15 @@ std::size_t encode(const CommandAck& m, uint8_t* p) noexcept;
 std::size_t encode(const SetAttitudeTarget& m, uint8_t* p) noexcept;
 std::size_t encode(const SetPositionTargetLocalNed& m, uint8_t* p) noexcept;
 std::size_t encode(const StatusText& m, uint8_t* p) noexcept;
+std::size_t encode(const SetMode& m, uint8_t* p) noexcept;
+std::size_t encode(const MissionRequestList& m, uint8_t* p) noexcept;
+std::size_t encode(const MissionCount& m, uint8_t* p) noexcept;
+std::size_t encode(const RequestDataStream& m, uint8_t* p) noexcept;
+std::size_t encode(const VfrHud& m, uint8_t* p) noexcept;
+std::size_t encode(const CommandInt& m, uint8_t* p) noexcept;
+std::size_t encode(const TimeSync& m, uint8_t* p) noexcept;
+std::size_t encode(const AutopilotVersion& m, uint8_t* p) noexcept;
+std::size_t encode(const ProtocolVersion& m, uint8_t* p) noexcept;
 
 /// Decode from a frame's (zero-filled) payload. The caller checks f.msgid == M::kId.
 void decode(const Frame& f, Heartbeat& m) noexcept;
@@ -142,6 +210,15 @@ void decode(const Frame& f, CommandAck& m) noexcept;
 void decode(const Frame& f, SetAttitudeTarget& m) noexcept;
 void decode(const Frame& f, SetPositionTargetLocalNed& m) noexcept;
 void decode(const Frame& f, StatusText& m) noexcept;
+void decode(const Frame& f, SetMode& m) noexcept;
+void decode(const Frame& f, MissionRequestList& m) noexcept;
+void decode(const Frame& f, MissionCount& m) noexcept;
+void decode(const Frame& f, RequestDataStream& m) noexcept;
+void decode(const Frame& f, VfrHud& m) noexcept;
+void decode(const Frame& f, CommandInt& m) noexcept;
+void decode(const Frame& f, TimeSync& m) noexcept;
+void decode(const Frame& f, AutopilotVersion& m) noexcept;
+void decode(const Frame& f, ProtocolVersion& m) noexcept;
 
 /// One message as one frame into out (kMaxFrame bytes); returns the frame length.
 template <class M>

@@ -36,6 +36,12 @@ rov_cli_test(lqr_missing_controller RC 2 CMD ${design} lqr ERR "--controller")
 rov_cli_test(lqr_not_a_controller RC 2 CMD ${design} lqr --controller firmware/config/bluerov2_heavy.toml
              ERR "lqr")
 
+# rov-fw's command line refuses what it cannot honour before touching any device (exit 2).
+if(NOT CMAKE_CROSSCOMPILING)
+  rov_cli_test(fw_negative_duration RC 2
+               CMD $<TARGET_FILE:rov-fw> --config tests/sim/data/hardware_simboard.toml --duration -1 ERR "--duration")
+endif()
+
 # Static checks of the loop path (label cli):
 #   cli.no_alloc_symbols         nm on the objects of the loop-path translation units: no heap, no throw
 #   cli.no_alloc_symbols.canary  the same script on an object that allocates and throws must fail (the check

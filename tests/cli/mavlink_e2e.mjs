@@ -1,6 +1,7 @@
 // End to end against an independent MAVLink implementation (npm node-mavlink, pinned in the test command):
 // this script is the ground station on loopback, rov-sim --realtime --mavlink-port 0 the vehicle.
-// HEARTBEAT → depth_hold (DO_SET_MODE) → arm (ARM_DISARM) → MANUAL_CONTROL dive → centre → silence; checks
+// HEARTBEAT → AUTOPILOT_VERSION, PROTOCOL_VERSION, TIMESYNC, empty mission, SET_MESSAGE_INTERVAL, SET_MODE →
+// depth_hold (DO_SET_MODE) → arm (ARM_DISARM) → MANUAL_CONTROL dive → centre → silence; checks
 // our HEARTBEAT (type, armed flag, custom_mode), COMMAND_ACKs, ATTITUDE, SCALED_PRESSURE (the dive) and the
 // link-loss STATUSTEXT; then SIGINT: exit 130 and a last HEARTBEAT that says disarmed.
 //
@@ -10,8 +11,9 @@ import { startRovSim } from './rov_sim_process.mjs'
 import { PassThrough } from 'node:stream'
 
 const require = createRequire(process.cwd() + '/')
-const { MavLinkProtocolV2, MavLinkPacketSplitter, MavLinkPacketParser, minimal, common } = require('node-mavlink')
-const REGISTRY = { ...minimal.REGISTRY, ...common.REGISTRY }
+const { MavLinkProtocolV2, MavLinkPacketSplitter, MavLinkPacketParser, minimal, common, standard,
+  MSG_ID_MAGIC_NUMBER } = require('node-mavlink')
+const REGISTRY = { ...minimal.REGISTRY, ...standard.REGISTRY, ...common.REGISTRY }
 
 import path from 'node:path'
 const [rovSim, root, out] = process.argv.slice(2).map((p) => path.resolve(p))
@@ -26,10 +28,19 @@ let seq = 0
 const send = (msg) => sock.send(proto.serialize(msg, seq++ & 255), port, '127.0.0.1')
 
 // Everything we receive, decoded by node-mavlink.
-const seen = { heartbeats: [], acks: [], texts: [], attitude: 0, pressures: [], positions: [] }
+const seen = { heartbeats: [], acks: [], texts: [], attitude: 0, pressures: [], positions: [], versions: [],
+  protocols: [], timesyncs: [], counts: [], huds: [] }
 const input = new PassThrough()
-const reader = input.pipe(new MavLinkPacketSplitter()).pipe(new MavLinkPacketParser())
+// PROTOCOL_VERSION (300) is not in the npm mappings: its CRC_EXTRA (217, the C headers') is added so the frame
+// is CRC-checked and kept; its payload is read by hand below.
+const reader = input.pipe(new MavLinkPacketSplitter({}, { magicNumbers: { ...MSG_ID_MAGIC_NUMBER, 300: 217 } }))
+  .pipe(new MavLinkPacketParser())
 reader.on('data', (packet) => {
+  if (packet.header.msgid === 300) {
+    const p = Buffer.concat([packet.payload, Buffer.alloc(22)])
+    seen.protocols.push({ version: p.readUInt16LE(0), min: p.readUInt16LE(2), max: p.readUInt16LE(4) })
+    return
+  }
   const clazz = REGISTRY[packet.header.msgid]
   if (!clazz) return
   const d = packet.protocol.data(packet.payload, clazz)
@@ -39,6 +50,10 @@ reader.on('data', (packet) => {
   else if (clazz === common.Attitude) seen.attitude++
   else if (clazz === common.ScaledPressure) seen.pressures.push({ t: Date.now(), p: d.pressAbs })
   else if (clazz === common.LocalPositionNed) seen.positions.push({ t: Date.now(), z: d.z })
+  else if (clazz === standard.AutopilotVersion) seen.versions.push(d)
+  else if (clazz === common.TimeSync) seen.timesyncs.push(d)
+  else if (clazz === common.MissionCount) seen.counts.push(d)
+  else if (clazz === common.VfrHud) seen.huds.push({ t: Date.now(), ...d })
 })
 sock.on('message', (m) => input.write(m))
 await new Promise((r) => sock.bind(0, '127.0.0.1', r))
@@ -52,6 +67,15 @@ const gcsHeartbeat = () => {
   hb.systemStatus = 4
   hb.mavlinkVersion = 3
   send(hb)
+}
+const commandInt = (cmd, p1, p2 = 0) => {
+  const c = new common.CommandInt()
+  c.targetSystem = 1
+  c.targetComponent = 1
+  c.command = cmd
+  c._param1 = p1
+  c._param2 = p2
+  send(c)
 }
 const command = (cmd, p1, p2 = 0) => {
   const c = new common.CommandLong()
@@ -87,6 +111,50 @@ const hb0 = seen.heartbeats[0]
 if (hb0.type !== 12 || hb0.sys !== 1) fail('HEARTBEAT type/sysid ' + hb0.type + '/' + hb0.sys)
 console.log('first HEARTBEAT: type', hb0.type, 'base_mode', hb0.baseMode, 'custom_mode', hb0.customMode)
 
+// What a ground station asks on connect: AUTOPILOT_VERSION (REQUEST_MESSAGE by COMMAND_LONG), PROTOCOL_VERSION
+// (by COMMAND_INT), TIMESYNC, the mission list, a message interval; each acknowledged or answered.
+command(512, 148) // MAV_CMD_REQUEST_MESSAGE AUTOPILOT_VERSION
+if (!await waitFor('AUTOPILOT_VERSION', () => seen.versions.length > 0 &&
+  seen.acks.some((a) => a.command === 512 && a.result === 0), 2000)) process.exit()
+const caps = BigInt(seen.versions[0].capabilities)
+for (const [bit, name] of [[8192n, 'MAVLINK2'], [8n, 'COMMAND_INT'], [64n, 'SET_ATTITUDE_TARGET'],
+  [128n, 'SET_POSITION_TARGET_LOCAL_NED']]) if (!(caps & bit)) fail('AUTOPILOT_VERSION lacks ' + name)
+const acks512 = seen.acks.filter((a) => a.command === 512).length
+commandInt(512, 300) // the same by COMMAND_INT: PROTOCOL_VERSION
+if (!await waitFor('PROTOCOL_VERSION + COMMAND_INT ack', () => seen.protocols.length > 0 &&
+  seen.acks.filter((a) => a.command === 512).length > acks512, 2000)) process.exit()
+if (seen.protocols[0].version !== 200 || seen.protocols[0].min !== 100) fail('PROTOCOL_VERSION ' + JSON.stringify(seen.protocols[0]))
+const ts = new common.TimeSync()
+ts.tc1 = 0n
+ts.ts1 = 123456789n
+send(ts)
+const ml = new common.MissionRequestList()
+ml.targetSystem = 1
+ml.targetComponent = 1
+ml.missionType = 0
+send(ml)
+command(511, 74, 100000) // MAV_CMD_SET_MESSAGE_INTERVAL VFR_HUD every 100 ms
+if (!await waitFor('TIMESYNC answer', () => seen.timesyncs.some((t) => BigInt(t.ts1) === 123456789n && BigInt(t.tc1) > 0n), 2000)) process.exit()
+if (!await waitFor('MISSION_COUNT 0', () => seen.counts.some((c) => c.count === 0), 2000)) process.exit()
+if (!await waitFor('SET_MESSAGE_INTERVAL ack', () => seen.acks.some((a) => a.command === 511 && a.result === 0), 2000)) process.exit()
+const hudFrom = Date.now()
+await sleep(1000)
+const huds = seen.huds.filter((h) => h.t >= hudFrom).length
+if (huds < 7 || huds > 13) fail('VFR_HUD at 10 Hz: ' + huds + ' in 1 s')
+command(31337, 0) // an unknown command: UNSUPPORTED, not silence
+if (!await waitFor('UNSUPPORTED ack', () => seen.acks.some((a) => a.command === 31337 && a.result === 3), 2000)) process.exit()
+// SET_MODE (the legacy message) to manual: the HEARTBEAT's custom_mode follows.
+const sm = new common.SetMode()
+sm.targetSystem = 1
+sm.baseMode = 1 // MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+sm.customMode = 19
+const smAt = Date.now()
+send(sm)
+if (!await waitFor('HEARTBEAT in manual after SET_MODE',
+  () => seen.heartbeats.some((h) => h.t > smAt && h.customMode === 19), 2500)) process.exit()
+console.log('connect: AUTOPILOT_VERSION capabilities', caps.toString(), '| PROTOCOL_VERSION', JSON.stringify(seen.protocols[0]),
+  '| TIMESYNC, MISSION_COUNT 0 | VFR_HUD', huds, 'in 1 s at 10 Hz')
+
 command(176, 1, 2) // MAV_CMD_DO_SET_MODE, custom mode 2 = depth_hold
 if (!await waitFor('DO_SET_MODE ack', () => seen.acks.some((a) => a.command === 176), 2000)) process.exit()
 if (seen.acks.find((a) => a.command === 176).result !== 0) fail('DO_SET_MODE not accepted')
@@ -112,6 +180,8 @@ if (!(dove_m > 0.4)) fail('did not dive: ' + dove_m.toFixed(3) + ' m')
 if (seen.attitude < 50) fail('too few ATTITUDE messages: ' + seen.attitude)
 const last = seen.heartbeats.at(-1)
 if (!(last.baseMode & 128) || last.customMode !== 2) fail('not armed in depth_hold: ' + JSON.stringify(last))
+const hud = seen.huds.at(-1)
+if (!(hud.alt < -0.4)) fail('VFR_HUD alt should be minus the depth: ' + JSON.stringify(hud))
 
 // Silence: no heartbeat, no sticks. The scenario's link timeout is 1 s.
 for (const t of timers) clearInterval(t)
