@@ -98,7 +98,8 @@ int main(int argc, char** argv) {
     write(fs::path(docs) / "scoreboard.json", sb::json(scores) + "\n");
     std::cout << "wrote " << (fs::path(docs) / "scoreboard.md").string() << " and scoreboard.json\n";
     if (!no_plot) {
-      if (firmware::run_program({"/usr/bin/python3", (fs::path(root) / "host_sim/plot_scoreboard.py").string(),
+      if (firmware::run_program({"/usr/bin/python3",
+                                 (fs::path(root) / "host_sim/plot_scoreboard.py").string(),
                                  (fs::path(out) / "step_traces.csv").string(),
                                  (fs::path(docs) / "scoreboard_steps.png").string()}) != 0) {
         std::cerr << "rov-scoreboard: plotting failed (is python3-matplotlib installed?)\n";

@@ -11,8 +11,8 @@ namespace firmware::config {
 /// Parse [vehicle] and the eight [[thruster]] tables. Throws ConfigError naming file, key, value and rule.
 [[nodiscard]] control::VehicleParams load_vehicle(const std::string& path);
 [[nodiscard]] control::VehicleParams parse_vehicle(const TomlDoc& doc);
-/// The vehicle file's [envelope] (all keys optional; defaults: firmware/loop/envelope.hpp). ConfigError naming
-/// the key otherwise.
+/// The vehicle file's [envelope] (all keys optional; defaults: firmware/loop/envelope.hpp). ConfigError
+/// naming the key otherwise.
 [[nodiscard]] Envelope parse_envelope(const TomlDoc& doc);
 [[nodiscard]] Envelope load_vehicle_envelope(const std::string& path);
 

@@ -145,7 +145,8 @@ void CommandChannel::handle(const char* data, std::size_t n, std::size_t wire_n,
     if (refused) {
       // A well-formed datagram (the topside is alive: heartbeat kept), a set-point the vehicle will not fly.
       rejected_[static_cast<std::size_t>(RejectReason::kEnvelope)].fetch_add(1, std::memory_order_relaxed);
-      len = std::snprintf(reply, sizeof reply, "{\"ok\":false,\"reason\":\"%s\",\"field\":\"eta_d\",\"detail\":\"%s\"}\n",
+      len = std::snprintf(reply, sizeof reply,
+                          "{\"ok\":false,\"reason\":\"%s\",\"field\":\"eta_d\",\"detail\":\"%s\"}\n",
                           reason_name(RejectReason::kEnvelope), why);
     } else if (cmd.has_seq)
       len = std::snprintf(reply, sizeof reply, "{\"ok\":true,\"type\":\"%s\",\"seq\":%lld}\n",

@@ -70,8 +70,8 @@ struct CommandChannelConfig {
 class CommandChannel {
  public:
   /// Writes the owner's state line (no newline needed) into buf[0, cap) and returns its length (0 = none).
-  /// Called from the channel thread after each accepted datagram, and once by stop() for the last state sent to
-  /// the last topside that spoke; must be thread-safe against the loop.
+  /// Called from the channel thread after each accepted datagram, and once by stop() for the last state sent
+  /// to the last topside that spoke; must be thread-safe against the loop.
   using StateHook = std::function<std::size_t(char* buf, std::size_t cap)>;
 
   CommandChannel(CommandChannelConfig cfg, hal::Clock& clock, CommandMailbox& mailbox);

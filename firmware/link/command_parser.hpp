@@ -44,7 +44,7 @@ struct Command {
   int64_t seq = 0;
   std::array<double, 6> eta_d{};  ///< setpoint: [x y z φ θ ψ] (m, rad), NED
   bool has_nu_d = false;
-  std::array<double, 6> nu_d{};  ///< setpoint: [u v w p q r] (m/s, rad/s), body; zero when absent
+  std::array<double, 6> nu_d{};           ///< setpoint: [u v w p q r] (m/s, rad/s), body; zero when absent
   FlightMode mode = FlightMode::kGuided;  ///< mode: a name of kFlightModes (flight_mode.hpp)
 };
 

@@ -123,7 +123,8 @@ mav::Heartbeat heartbeat_of(const Telemetry& t) noexcept {
   h.base_mode = mav::kModeFlagCustomModeEnabled | mav::kModeFlagManualInputEnabled |
                 (fm != FlightMode::kManual ? mav::kModeFlagStabilizeEnabled : 0) |
                 (fm == FlightMode::kGuided || fm == FlightMode::kAuto ? mav::kModeFlagGuidedEnabled : 0) |
-                (fm == FlightMode::kAuto ? mav::kModeFlagAutoEnabled : 0) | (t.armed ? mav::kModeFlagSafetyArmed : 0);
+                (fm == FlightMode::kAuto ? mav::kModeFlagAutoEnabled : 0) |
+                (t.armed ? mav::kModeFlagSafetyArmed : 0);
   h.system_status = t.loop_mode == static_cast<uint8_t>(Mode::kFailsafe) ? mav::kMavStateCritical
                     : t.armed                                            ? mav::kMavStateActive
                                                                          : mav::kMavStateStandby;
@@ -248,9 +249,10 @@ void MavlinkLink::on_frame(const mav::Frame& f, const void* from, unsigned from_
       mav::CommandInt c;
       decode(f, c);
       if (!for_us(c.target_system)) break;
-      on_command(c.command,
-                 {c.param1, c.param2, c.param3, c.param4, static_cast<float>(c.x), static_cast<float>(c.y), c.z},
-                 f.sysid, f.compid);
+      on_command(
+          c.command,
+          {c.param1, c.param2, c.param3, c.param4, static_cast<float>(c.x), static_cast<float>(c.y), c.z},
+          f.sysid, f.compid);
       return;
     }
     case mav::SetMode::kId: {  // the legacy mode message: as DO_SET_MODE, answered by STATUSTEXT only
@@ -265,7 +267,8 @@ void MavlinkLink::on_frame(const mav::Frame& f, const void* from, unsigned from_
       post(r);
       return;
     }
-    case mav::TimeSync::kId: {  // a request (tc1 = 0) is answered with our time; answers to others are not ours
+    case mav::TimeSync::kId: {  // a request (tc1 = 0) is answered with our time; answers to others are not
+                                // ours
       mav::TimeSync t;
       decode(f, t);
       if (t.tc1 != 0) break;
@@ -299,9 +302,10 @@ void MavlinkLink::on_frame(const mav::Frame& f, const void* from, unsigned from_
       for (const StreamInfo& i : kStreams) {
         if (i.stream == kHeartbeat) continue;
         const uint8_t id = m.req_stream_id;
-        const bool in = id == 0 || (id == 1 && i.stream == kPressure) || (id == 2 && i.stream == kSysStatus) ||
-                        (id == 3 && i.stream == kServo) || (id == 6 && i.stream == kLocalPosition) ||
-                        (id == 10 && i.stream == kAttitude) || (id == 11 && i.stream == kVfrHud);
+        const bool in = id == 0 || (id == 1 && i.stream == kPressure) ||
+                        (id == 2 && i.stream == kSysStatus) || (id == 3 && i.stream == kServo) ||
+                        (id == 6 && i.stream == kLocalPosition) || (id == 10 && i.stream == kAttitude) ||
+                        (id == 11 && i.stream == kVfrHud);
         if (in) cfg_.rates.*i.rate_hz = hz;
       }
       return;
@@ -430,8 +434,8 @@ void MavlinkLink::on_command(uint16_t command, const std::array<float, 7>& param
 
 void MavlinkLink::send_autopilot_version() noexcept {
   mav::AutopilotVersion v;
-  v.capabilities = mav::kCapMavlink2 | mav::kCapCommandInt | mav::kCapMissionInt | mav::kCapSetAttitudeTarget |
-                   mav::kCapSetPositionTargetLocalNed;
+  v.capabilities = mav::kCapMavlink2 | mav::kCapCommandInt | mav::kCapMissionInt |
+                   mav::kCapSetAttitudeTarget | mav::kCapSetPositionTargetLocalNed;
   v.flight_sw_version = kFlightSwVersion;
   v.uid = cfg_.sysid;
   send(v);

@@ -36,8 +36,8 @@ struct MavlinkConfig {
   int poll_timeout_ms = 5;  ///< bounds telemetry timing and stop() latency
 };
 
-/// "NAME=HZ" (heartbeat, sys_status, attitude, local_position, scaled_pressure, servo_output, vfr_hud; 0 = off,
-/// up to 100). False with a reason for anything else.
+/// "NAME=HZ" (heartbeat, sys_status, attitude, local_position, scaled_pressure, servo_output, vfr_hud; 0 =
+/// off, up to 100). False with a reason for anything else.
 bool parse_rate(const std::string& spec, MavlinkRates& rates, std::string& why);
 
 class MavlinkLink {
@@ -69,7 +69,8 @@ class MavlinkLink {
   void on_frame(const mav::Frame& f, const void* from, unsigned from_len) noexcept;
   void send_telemetry(int64_t now_ns) noexcept;
   /// COMMAND_LONG and COMMAND_INT alike; every command gets a COMMAND_ACK (here, or from the loop's pilot).
-  void on_command(uint16_t command, const std::array<float, 7>& param, uint8_t sysid, uint8_t compid) noexcept;
+  void on_command(uint16_t command, const std::array<float, 7>& param, uint8_t sysid,
+                  uint8_t compid) noexcept;
   void send_autopilot_version() noexcept;
   /// 0.1.0, development (major << 24 | minor << 16 | patch << 8 | FIRMWARE_VERSION_TYPE).
   static constexpr uint32_t kFlightSwVersion = (0u << 24) | (1u << 16) | (0u << 8) | 0u;
@@ -89,7 +90,7 @@ class MavlinkLink {
   std::array<uint8_t, 128> dest_{};  ///< sockaddr_storage bytes of the ground station
   unsigned dest_len_ = 0;
   std::array<int64_t, 7> next_due_ns_{};  ///< per telemetry stream (kStreams in mavlink_link.cpp)
-  std::array<bool, 7> force_{};            ///< REQUEST_MESSAGE: send this stream once now
+  std::array<bool, 7> force_{};           ///< REQUEST_MESSAGE: send this stream once now
   std::atomic<uint64_t> frames_in_{0}, frames_out_{0}, lost_{0}, ignored_{0}, unhandled_{0};
   std::array<std::atomic<uint64_t>, static_cast<std::size_t>(mav::Drop::kCount)> drops_{};
 };

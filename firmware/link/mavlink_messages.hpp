@@ -21,11 +21,11 @@ inline constexpr uint8_t kModeFlagStabilizeEnabled = 16;    // MAV_MODE_FLAG_STA
 inline constexpr uint8_t kModeFlagManualInputEnabled = 64;  // MAV_MODE_FLAG_MANUAL_INPUT_ENABLED
 inline constexpr uint8_t kModeFlagSafetyArmed = 128;        // MAV_MODE_FLAG_SAFETY_ARMED
 inline constexpr uint8_t kMavStateStandby = 3, kMavStateActive = 4, kMavStateCritical = 5;  // MAV_STATE
-inline constexpr uint16_t kCmdDoSetMode = 176;           // MAV_CMD_DO_SET_MODE
-inline constexpr uint16_t kCmdComponentArmDisarm = 400;  // MAV_CMD_COMPONENT_ARM_DISARM
-inline constexpr uint16_t kCmdSetMessageInterval = 511;  // MAV_CMD_SET_MESSAGE_INTERVAL
-inline constexpr uint16_t kCmdRequestMessage = 512;      // MAV_CMD_REQUEST_MESSAGE
-inline constexpr uint16_t kCmdRequestProtocolVersion = 519;       // MAV_CMD_REQUEST_PROTOCOL_VERSION
+inline constexpr uint16_t kCmdDoSetMode = 176;                     // MAV_CMD_DO_SET_MODE
+inline constexpr uint16_t kCmdComponentArmDisarm = 400;            // MAV_CMD_COMPONENT_ARM_DISARM
+inline constexpr uint16_t kCmdSetMessageInterval = 511;            // MAV_CMD_SET_MESSAGE_INTERVAL
+inline constexpr uint16_t kCmdRequestMessage = 512;                // MAV_CMD_REQUEST_MESSAGE
+inline constexpr uint16_t kCmdRequestProtocolVersion = 519;        // MAV_CMD_REQUEST_PROTOCOL_VERSION
 inline constexpr uint16_t kCmdRequestAutopilotCapabilities = 520;  // MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES
 // MAV_PROTOCOL_CAPABILITY bits rovctl can honour.
 inline constexpr uint64_t kCapMissionInt = 4, kCapCommandInt = 8, kCapSetAttitudeTarget = 64,

@@ -14,14 +14,16 @@ std::size_t TopsideStatus::format(char* buf, std::size_t cap) const noexcept {
   char refused[96] = "";
   if (const char* why = mode_refusal.load(std::memory_order_acquire))
     std::snprintf(refused, sizeof refused, ",\"refused\":\"%s: %s\"",
-                  flight_mode_name(static_cast<FlightMode>(refused_mode.load(std::memory_order_relaxed))), why);
-  const int n = std::snprintf(buf, cap,
-                              "{\"state\":\"%s\",\"failsafe\":\"%s\",\"mode\":\"%s\",\"ready\":%s,\"t\":%.3f,"
-                              "\"eta\":[%.4f,%.4f,%.4f,%.4f,%.4f,%.4f]%s}",
-                              to_string(m), fs,
-                              flight_mode_name(static_cast<FlightMode>(flight_mode.load(std::memory_order_relaxed))),
-                              ready.load(std::memory_order_relaxed) ? "true" : "false",
-                              t_s.load(std::memory_order_relaxed), e[0], e[1], e[2], e[3], e[4], e[5], refused);
+                  flight_mode_name(static_cast<FlightMode>(refused_mode.load(std::memory_order_relaxed))),
+                  why);
+  const int n =
+      std::snprintf(buf, cap,
+                    "{\"state\":\"%s\",\"failsafe\":\"%s\",\"mode\":\"%s\",\"ready\":%s,\"t\":%.3f,"
+                    "\"eta\":[%.4f,%.4f,%.4f,%.4f,%.4f,%.4f]%s}",
+                    to_string(m), fs,
+                    flight_mode_name(static_cast<FlightMode>(flight_mode.load(std::memory_order_relaxed))),
+                    ready.load(std::memory_order_relaxed) ? "true" : "false",
+                    t_s.load(std::memory_order_relaxed), e[0], e[1], e[2], e[3], e[4], e[5], refused);
   if (n <= 0) return 0;
   return static_cast<std::size_t>(n) < cap ? static_cast<std::size_t>(n) : 0;
 }

@@ -38,13 +38,13 @@ class OffsetClock final : public hal::Clock {
 /// What the channel's state hook reports: written by the loop thread after each step, read by the channel
 /// thread. Fields are independent atomics (a status line, not a consistent snapshot).
 struct TopsideStatus {
-  std::atomic<uint8_t> loop_mode{0};   ///< firmware::Mode
-  std::atomic<uint8_t> failsafe{0};    ///< firmware::FailsafeAction, meaningful when loop_mode is kFailsafe
+  std::atomic<uint8_t> loop_mode{0};    ///< firmware::Mode
+  std::atomic<uint8_t> failsafe{0};     ///< firmware::FailsafeAction, meaningful when loop_mode is kFailsafe
   std::atomic<uint8_t> flight_mode{0};  ///< FlightMode
   /// Why the last `mode` request was refused (a literal from mode_refusal); null once a request is accepted.
   std::atomic<const char*> mode_refusal{nullptr};
   std::atomic<uint8_t> refused_mode{0};  ///< FlightMode the refusal is about
-  std::atomic<bool> ready{false};      ///< estimator calibrated (arming possible)
+  std::atomic<bool> ready{false};        ///< estimator calibrated (arming possible)
   std::array<std::atomic<double>, 6> eta{};
   std::atomic<double> t_s{0.0};
   /// The state line: {"state":"armed","failsafe":"none","mode":"guided","ready":true,"t":..,"eta":[..]},

@@ -18,7 +18,6 @@
 
 namespace firmware {
 
-
 const char* to_string(TopsideLink l) noexcept {
   return l == TopsideLink::kMavlink ? "mavlink" : "command channel";
 }
@@ -66,7 +65,9 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
   rules.sticks = pilot_modes;
   rules.dvl_present = dev.dvl != nullptr;
   rules.mission = mission != nullptr;
-  const FlightMode initial = pilot_modes ? lo.pilot.initial_mode : command ? FlightMode::kGuided : FlightMode::kAuto;
+  const FlightMode initial = pilot_modes ? lo.pilot.initial_mode
+                             : command   ? FlightMode::kGuided
+                                         : FlightMode::kAuto;
   if (const char* why = mode_refusal(initial, rules, /*xy_valid=*/true))
     throw config::ConfigError(std::string("initial flight mode ") + flight_mode_name(initial) + ": " + why);
   FlightModes modes(rules, initial);
