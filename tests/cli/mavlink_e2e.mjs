@@ -68,8 +68,9 @@ const gcsHeartbeat = () => {
   hb.mavlinkVersion = 3
   send(hb)
 }
-const commandInt = (cmd, p1, p2 = 0) => {
-  const c = new common.CommandInt()
+// COMMAND_LONG or COMMAND_INT to the vehicle (system 1, component 1) with param1 and param2.
+const commandAs = (Clazz) => (cmd, p1, p2 = 0) => {
+  const c = new Clazz()
   c.targetSystem = 1
   c.targetComponent = 1
   c.command = cmd
@@ -77,15 +78,8 @@ const commandInt = (cmd, p1, p2 = 0) => {
   c._param2 = p2
   send(c)
 }
-const command = (cmd, p1, p2 = 0) => {
-  const c = new common.CommandLong()
-  c.targetSystem = 1
-  c.targetComponent = 1
-  c.command = cmd
-  c._param1 = p1
-  c._param2 = p2
-  send(c)
-}
+const command = commandAs(common.CommandLong)
+const commandInt = commandAs(common.CommandInt)
 let stick = 500
 const manual = () => {
   const mc = new common.ManualControl()
