@@ -362,6 +362,15 @@ void MavlinkLink::on_command(uint16_t command, const std::array<float, 7>& param
   const auto post = [&](const PilotRequest& q) {
     if (!in_.requests.push(q)) in_.requests_dropped.fetch_add(1, std::memory_order_relaxed);
   };
+  // A float param as a whole number in [0, max): a hostile NaN, 1e30 or −1 is no id, mode or flag (and never
+  // reaches a float-to-integer conversion that could not hold it).
+  const auto whole = [&](int i, float max, uint32_t& out) {
+    const float v = param[static_cast<std::size_t>(i)];
+    if (!(v >= 0.0f && v < max) || v != std::floor(v)) return false;
+    out = static_cast<uint32_t>(v);
+    return true;
+  };
+  uint32_t a = 0, b = 0;
   switch (command) {
     case mav::kCmdComponentArmDisarm:
       if (param[0] == 1.0f || param[0] == 0.0f) {
@@ -371,10 +380,9 @@ void MavlinkLink::on_command(uint16_t command, const std::array<float, 7>& param
       }
       break;
     case mav::kCmdDoSetMode:
-      if ((static_cast<uint32_t>(param[0]) & mav::kModeFlagCustomModeEnabled) && param[1] >= 0.0f &&
-          param[1] < 1e6f) {
+      if (whole(0, 256.0f, a) && (a & mav::kModeFlagCustomModeEnabled) && whole(1, 1e6f, b)) {
         r.kind = PilotRequest::Kind::kSetMode;
-        r.custom_mode = static_cast<uint32_t>(param[1]);
+        r.custom_mode = b;
         post(r);
         return;
       }
@@ -388,8 +396,8 @@ void MavlinkLink::on_command(uint16_t command, const std::array<float, 7>& param
       send(mav::ProtocolVersion{});
       return;
     case mav::kCmdRequestMessage: {
-      const auto id = static_cast<uint32_t>(param[0]);
-      if (!(param[0] >= 0.0f) || static_cast<float>(id) != param[0]) break;
+      if (!whole(0, 16777216.0f, a)) break;  // message ids are 24 bits
+      const uint32_t id = a;
       if (id == mav::AutopilotVersion::kId) {
         ack(mav::kResultAccepted);
         send_autopilot_version();
@@ -409,7 +417,7 @@ void MavlinkLink::on_command(uint16_t command, const std::array<float, 7>& param
       break;
     }
     case mav::kCmdSetMessageInterval: {
-      const StreamInfo* i = param[0] >= 0.0f ? stream_of_msgid(static_cast<uint32_t>(param[0])) : nullptr;
+      const StreamInfo* i = whole(0, 16777216.0f, a) ? stream_of_msgid(a) : nullptr;
       if (i == nullptr) break;
       const float us = param[1];
       double hz;

@@ -137,6 +137,10 @@ const huds = seen.huds.filter((h) => h.t >= hudFrom).length
 if (huds < 7 || huds > 13) fail('VFR_HUD at 10 Hz: ' + huds + ' in 1 s')
 command(31337, 0) // an unknown command: UNSUPPORTED, not silence
 if (!await waitFor('UNSUPPORTED ack', () => seen.acks.some((a) => a.command === 31337 && a.result === 3), 2000)) process.exit()
+// Hostile params (no message id, no mode): UNSUPPORTED, and the link goes on.
+const unsupported512 = () => seen.acks.filter((a) => a.command === 512 && a.result === 3).length
+for (const p of [1e30, -1, NaN, 148.5]) command(512, p)
+if (!await waitFor('UNSUPPORTED for hostile REQUEST_MESSAGE params', () => unsupported512() === 4, 2000)) process.exit()
 // SET_MODE (the legacy message) to manual: the HEARTBEAT's custom_mode follows.
 const sm = new common.SetMode()
 sm.targetSystem = 1
