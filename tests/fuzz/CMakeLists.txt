@@ -51,7 +51,8 @@ target_compile_definitions(rov_fuzz_flags INTERFACE TOML_HEADER_ONLY=1 TOML_EXCE
 set(parser_srcs
     control/allocation/allocator.cpp control/allocation/allocator_setup.cpp control/model/model.cpp
     control/model/kinematics.cpp firmware/link/command_parser.cpp firmware/link/mavlink_codec.cpp
-    firmware/link/mavlink_messages.cpp drivers/dvl_a50/a50_protocol.cpp
+    firmware/link/mavlink_messages.cpp firmware/loop/flight_mode.cpp firmware/loop/envelope.cpp
+    drivers/dvl_a50/a50_protocol.cpp
     drivers/dronecan/codec.cpp drivers/dronecan/transport.cpp drivers/dronecan/esc.cpp drivers/esc_pwm/esc_pwm.cpp)
 list(TRANSFORM parser_srcs PREPEND "${ROV_ROOT}/")
 file(GLOB configio_srcs CONFIGURE_DEPENDS "${ROV_ROOT}/firmware/configio/*.cpp")  # every loader

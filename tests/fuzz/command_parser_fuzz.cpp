@@ -8,23 +8,23 @@
 #include "firmware/link/command_parser.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 
-namespace link = firmware::link;
+namespace cmd = firmware::link;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static link::CommandParser parser;  // kept across inputs, as the channel thread keeps it
+  static cmd::CommandParser parser;  // kept across inputs, as the channel thread keeps it
   const uint64_t before = parser.accepted() + parser.rejected_total();
-  link::Command c;
+  cmd::Command c;
   const std::string_view dg(reinterpret_cast<const char*>(data), size);
-  const link::ParseResult r = parser.parse(dg, c);
+  const cmd::ParseResult r = parser.parse(dg, c);
   rov_fuzz::require(parser.accepted() + parser.rejected_total() == before + 1, "datagram not counted once");
   rov_fuzz::require(r.field != nullptr, "null field");
-  rov_fuzz::require(static_cast<size_t>(r.reason) < static_cast<size_t>(link::RejectReason::kCount),
+  rov_fuzz::require(static_cast<size_t>(r.reason) < static_cast<size_t>(cmd::RejectReason::kCount),
                     "reason");
-  (void)link::reason_name(r.reason);
-  if (size > link::kMaxDatagramBytes) rov_fuzz::require(!r.ok(), "oversized datagram accepted");
+  (void)cmd::reason_name(r.reason);
+  if (size > cmd::kMaxDatagramBytes) rov_fuzz::require(!r.ok(), "oversized datagram accepted");
   if (!r.ok()) return 0;
-  rov_fuzz::require(static_cast<uint8_t>(c.type) <= static_cast<uint8_t>(link::CommandType::kMode), "type");
-  if (c.type == link::CommandType::kMode)
+  rov_fuzz::require(static_cast<uint8_t>(c.type) <= static_cast<uint8_t>(cmd::CommandType::kMode), "type");
+  if (c.type == cmd::CommandType::kMode)
     rov_fuzz::require(static_cast<std::size_t>(c.mode) < firmware::kFlightModes.size(), "mode");
   if (c.has_seq) rov_fuzz::require(c.seq >= 0, "negative seq accepted");
   for (double v : c.eta_d) rov_fuzz::require(std::isfinite(v), "non-finite eta_d accepted");
