@@ -14,6 +14,7 @@ add_library(rov_vehicle_core STATIC
   configio/ipv4.cpp
   configio/lqr_config.cpp
   configio/mag_config.cpp
+  configio/params_file.cpp
   configio/pid_config.cpp
   configio/toml_doc.cpp
   configio/vehicle_config.cpp
@@ -23,6 +24,7 @@ add_library(rov_vehicle_core STATIC
   link/mavlink_codec.cpp
   link/mavlink_link.cpp
   link/mavlink_messages.cpp
+  link/params.cpp
   link/pilot.cpp
   link/topside.cpp
   link/udp_socket.cpp

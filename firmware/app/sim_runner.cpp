@@ -193,6 +193,7 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   setup.links.mavlink = opt.mavlink;
   setup.links.scripted_pilot = static_cast<bool>(opt.pilot_script);
   setup.links.pilot = opt.pilot;
+  setup.params_file = opt.params_file;
   setup.stop = opt.stop;
   check_links(setup.links, opt.realtime);
   setup.arm_at_s = sc.arm_at_s;

@@ -35,6 +35,7 @@ struct SimOptions {
   int mavlink_port = -1;
   link::MavlinkConfig mavlink{};  ///< port is taken from mavlink_port
   std::function<void(uint16_t port)> on_mavlink_port;
+  std::string params_file;  ///< --params (docs/pilot.md, "Parameters"); "" = none
   /// Tests: a scripted ground station that writes the pilot inbox each step on the loop thread (no UDP,
   /// simulated time). Enables the pilot modes like mavlink_port; it must stamp in.heartbeat_ns itself.
   std::function<void(double t_s, int64_t t_ns, link::PilotInbox& in)> pilot_script;

@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
   }
   opt.mavlink_port = mavlink.port;
   opt.mavlink = mavlink.config;
+  opt.params_file = mavlink.params_file;
   try {
     return firmware::vehicle::run_fw(opt, std::cout, std::cerr);
   } catch (const std::exception& e) {

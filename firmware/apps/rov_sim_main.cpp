@@ -114,6 +114,7 @@ int main(int argc, char** argv) {
     if (!firmware::link::finish_mavlink_options(mavlink, why)) throw firmware::config::ConfigError(why);
     opt.mavlink_port = mavlink.port;
     opt.mavlink = mavlink.config;
+    opt.params_file = mavlink.params_file;
     opt.on_mavlink_port = [&](uint16_t port) {
       std::cerr << "rov-sim: mavlink on " << mavlink.config.bind_address << ":" << port << std::endl;
     };

@@ -1,6 +1,6 @@
 #pragma once
 /// The MAVLink command-line options of rov-fw and rov-sim, defined once: --mavlink-port, --mavlink-bind,
-/// --mavlink-gcs, --mavlink-rate (docs/pilot.md). Start-up only (the executables' main()).
+/// --mavlink-gcs, --mavlink-rate, --params (docs/pilot.md). Start-up only (the executables' main()).
 #include <CLI/CLI.hpp>
 #include <string>
 #include <vector>
@@ -15,6 +15,7 @@ struct MavlinkCli {
   MavlinkConfig config{};
   std::string gcs;
   std::vector<std::string> rates;
+  std::string params_file;  ///< --params: the parameters file ("" = none)
 };
 
 /// `port_help` says what the port does for this program (e.g. that rov-sim needs --realtime).
@@ -26,7 +27,11 @@ inline void add_mavlink_options(CLI::App& app, MavlinkCli& m, const std::string&
                  "before it speaks");
   app.add_option("--mavlink-rate", m.rates,
                  "telemetry rate NAME=HZ (heartbeat, sys_status, attitude, local_position, scaled_pressure, "
-                 "servo_output, vfr_hud; 0 = off), repeatable");
+                 "servo_output, vfr_hud, global_position, scaled_imu, system_time, named_values; 0 = off), "
+                 "repeatable");
+  app.add_option("--params", m.params_file,
+                 "parameters file: read at start over the configuration, written when a ground station changes a "
+                 "parameter (NAME VALUE lines; created on the first change; docs/pilot.md)");
 }
 
 /// After parsing: the rates and the ground-station address into m.config. False with the option and the rule

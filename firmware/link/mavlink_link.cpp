@@ -9,8 +9,11 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <stdexcept>
+#include <utility>
 
 #include "control/model/kinematics.hpp"
 #include "firmware/link/mavlink_messages.hpp"
@@ -19,7 +22,19 @@
 namespace firmware::link {
 
 namespace {
-enum Stream : std::size_t { kHeartbeat, kSysStatus, kAttitude, kLocalPosition, kPressure, kServo, kVfrHud };
+enum Stream : std::size_t {
+  kHeartbeat,
+  kSysStatus,
+  kAttitude,
+  kLocalPosition,
+  kPressure,
+  kServo,
+  kVfrHud,
+  kGlobalPosition,
+  kScaledImu,
+  kSystemTime,
+  kNamedValues,
+};
 /// The telemetry streams: their --mavlink-rate names, message ids (SET_MESSAGE_INTERVAL, REQUEST_MESSAGE) and
 /// rates. One table for parsing, sending and the ground station's requests.
 struct StreamInfo {
@@ -28,7 +43,7 @@ struct StreamInfo {
   uint32_t msgid;
   double MavlinkRates::*rate_hz;
 };
-constexpr std::array<StreamInfo, 7> kStreams{{
+constexpr std::array<StreamInfo, 11> kStreams{{
     {kHeartbeat, "heartbeat", mav::Heartbeat::kId, &MavlinkRates::heartbeat_hz},
     {kSysStatus, "sys_status", mav::SysStatus::kId, &MavlinkRates::sys_status_hz},
     {kAttitude, "attitude", mav::Attitude::kId, &MavlinkRates::attitude_hz},
@@ -36,7 +51,12 @@ constexpr std::array<StreamInfo, 7> kStreams{{
     {kPressure, "scaled_pressure", mav::ScaledPressure::kId, &MavlinkRates::scaled_pressure_hz},
     {kServo, "servo_output", mav::ServoOutputRaw::kId, &MavlinkRates::servo_output_hz},
     {kVfrHud, "vfr_hud", mav::VfrHud::kId, &MavlinkRates::vfr_hud_hz},
+    {kGlobalPosition, "global_position", mav::GlobalPositionInt::kId, &MavlinkRates::global_position_hz},
+    {kScaledImu, "scaled_imu", mav::ScaledImu::kId, &MavlinkRates::scaled_imu_hz},
+    {kSystemTime, "system_time", mav::SystemTime::kId, &MavlinkRates::system_time_hz},
+    {kNamedValues, "named_values", mav::NamedValueFloat::kId, &MavlinkRates::named_values_hz},
 }};
+static_assert(kStreams.size() == MavlinkLink::kStreamCount);
 constexpr double kMaxRateHz = 100.0;
 
 const StreamInfo* stream_of_msgid(uint32_t msgid) noexcept {
@@ -85,8 +105,9 @@ bool parse_rate(const std::string& spec, MavlinkRates& r, std::string& why) {
   return true;
 }
 
-MavlinkLink::MavlinkLink(MavlinkConfig cfg, hal::Clock& clock, PilotInbox& in, PilotOutbox& out)
-    : cfg_(std::move(cfg)), clock_(clock), in_(in), out_(out) {}
+MavlinkLink::MavlinkLink(MavlinkConfig cfg, hal::Clock& clock, PilotInbox& in, PilotOutbox& out,
+                         ParamStore& params, ParamSaver save)
+    : cfg_(std::move(cfg)), clock_(clock), in_(in), out_(out), params_(params), save_(std::move(save)) {}
 
 MavlinkLink::~MavlinkLink() {
   stop();
@@ -117,7 +138,7 @@ namespace {
 mav::Heartbeat heartbeat_of(const Telemetry& t) noexcept {
   mav::Heartbeat h;
   h.type = mav::kMavTypeSubmarine;
-  h.autopilot = mav::kMavAutopilotGeneric;
+  h.autopilot = mav::kMavAutopilotArdupilotmega;  // ArduSub's identity (docs/pilot.md, "Identity")
   const auto fm = static_cast<FlightMode>(t.flight_mode);
   h.custom_mode = custom_mode(fm);
   h.base_mode = mav::kModeFlagCustomModeEnabled | mav::kModeFlagManualInputEnabled |
@@ -196,6 +217,8 @@ void MavlinkLink::run() noexcept {
         send(t);
       }
     }
+    // The parameter list, paced: a few per pass so a command behind the request is not queued behind 80.
+    for (int k = 0; k < 8 && param_next_ < kParamCount; ++k) send_param(param_next_++);
     send_telemetry(clock_.now_ns());
   }
 }
@@ -227,7 +250,8 @@ void MavlinkLink::on_frame(const mav::Frame& f, const void* from, unsigned from_
     case mav::ManualControl::kId: {
       mav::ManualControl mc;
       decode(f, mc);
-      if (!for_us(mc.target)) break;
+      if (!for_us(mc.target) || f.sysid != params_.get_int(Param::kSysidMygcs)) break;
+      last_buttons_ = mc.buttons;
       ManualInput mi;
       mi.x = mc.x;
       mi.y = mc.y;
@@ -310,6 +334,64 @@ void MavlinkLink::on_frame(const mav::Frame& f, const void* from, unsigned from_
       }
       return;
     }
+    case mav::RcChannelsOverride::kId: {  // ArduSub's channels: 3 throttle, 4 yaw, 5 forward, 6 lateral
+      mav::RcChannelsOverride rc;
+      decode(f, rc);
+      if (!for_us(rc.target_system) || f.sysid != params_.get_int(Param::kSysidMygcs)) break;
+      // 0 and UINT16_MAX release a channel (centred); otherwise 1100…1900 µs, 1500 centre.
+      const auto axis = [](uint16_t us) -> int16_t {
+        if (us == 0 || us == UINT16_MAX) return 0;
+        return static_cast<int16_t>(std::clamp((static_cast<int>(us) - 1500) * 5 / 2, -1000, 1000));
+      };
+      ManualInput mi;
+      mi.x = axis(rc.chan_raw[4]);
+      mi.y = axis(rc.chan_raw[5]);
+      mi.z = static_cast<int16_t>(500 + axis(rc.chan_raw[2]) / 2);
+      mi.r = axis(rc.chan_raw[3]);
+      mi.buttons = last_buttons_;  // no buttons on RC channels: no false press or release
+      mi.t_ns = clock_.now_ns();
+      in_.manual.write(mi);
+      return;
+    }
+    case mav::ParamRequestList::kId: {
+      mav::ParamRequestList m;
+      decode(f, m);
+      if (!for_us(m.target_system)) break;
+      param_next_ = 0;  // a second request restarts the list
+      return;
+    }
+    case mav::ParamRequestRead::kId: {
+      mav::ParamRequestRead m;
+      decode(f, m);
+      if (!for_us(m.target_system)) break;
+      Param p{};
+      if (m.param_index >= 0 && static_cast<std::size_t>(m.param_index) < kParamCount)
+        send_param(static_cast<std::size_t>(m.param_index));
+      else if (m.param_index < 0 && find_param(m.param_id.data(), m.param_id.size(), p))
+        send_param(static_cast<std::size_t>(p));
+      else
+        break;  // no such parameter: nothing to answer (the ground station times out)
+      return;
+    }
+    case mav::ParamSet::kId: {
+      mav::ParamSet m;
+      decode(f, m);
+      if (!for_us(m.target_system)) break;
+      std::array<char, 17> id{};
+      std::memcpy(id.data(), m.param_id.data(), m.param_id.size());
+      on_param_set(id.data(), m.param_value);
+      return;
+    }
+    case mav::Ping::kId: {  // a request (target 0) is answered to its sender with the same time and sequence
+      mav::Ping p;
+      decode(f, p);
+      if (p.target_system != 0) break;
+      mav::Ping reply = p;
+      reply.target_system = f.sysid;
+      reply.target_component = f.compid;
+      send(reply);
+      return;
+    }
     case mav::SetPositionTargetLocalNed::kId: {
       mav::SetPositionTargetLocalNed p;
       decode(f, p);
@@ -387,6 +469,18 @@ void MavlinkLink::on_command(uint16_t command, const std::array<float, 7>& param
         return;
       }
       break;
+    case mav::kCmdDoMountControl: {  // param1 pitch (deg, + up); roll, yaw and the mount mode are ignored
+      const float pitch = param[0];
+      if (!std::isfinite(pitch)) break;
+      r.kind = PilotRequest::Kind::kMountTilt;
+      r.tilt_deg = pitch;
+      post(r);
+      return;
+    }
+    case mav::kCmdGetHomePosition:
+      ack(mav::kResultAccepted);
+      send_home();
+      return;
     case mav::kCmdRequestAutopilotCapabilities:
       ack(mav::kResultAccepted);
       send_autopilot_version();
@@ -406,6 +500,11 @@ void MavlinkLink::on_command(uint16_t command, const std::array<float, 7>& param
       if (id == mav::ProtocolVersion::kId) {
         ack(mav::kResultAccepted);
         send(mav::ProtocolVersion{});
+        return;
+      }
+      if (id == mav::HomePosition::kId) {
+        ack(mav::kResultAccepted);
+        send_home();
         return;
       }
       if (const StreamInfo* i = stream_of_msgid(id)) {
@@ -442,11 +541,66 @@ void MavlinkLink::on_command(uint16_t command, const std::array<float, 7>& param
 
 void MavlinkLink::send_autopilot_version() noexcept {
   mav::AutopilotVersion v;
-  v.capabilities = mav::kCapMavlink2 | mav::kCapCommandInt | mav::kCapMissionInt |
-                   mav::kCapSetAttitudeTarget | mav::kCapSetPositionTargetLocalNed;
+  v.capabilities = mav::kCapMavlink2 | mav::kCapCommandInt | mav::kCapMissionInt | mav::kCapParamFloat |
+                   mav::kCapParamEncodeCCast | mav::kCapSetAttitudeTarget | mav::kCapSetPositionTargetLocalNed;
   v.flight_sw_version = kFlightSwVersion;
   v.uid = cfg_.sysid;
   send(v);
+}
+
+void MavlinkLink::send_text(uint8_t severity, const char* text) noexcept {
+  mav::StatusText t;
+  t.severity = severity;
+  for (std::size_t i = 0; i < t.text.size() && text[i] != '\0'; ++i) t.text[i] = text[i];
+  send(t);
+}
+
+void MavlinkLink::send_param(std::size_t index) noexcept {
+  const ParamInfo& info = param_table()[index];
+  mav::ParamValue v;
+  v.param_value = params_.get(static_cast<Param>(index));  // integers as their value (PARAM_ENCODE_C_CAST)
+  v.param_count = static_cast<uint16_t>(kParamCount);
+  v.param_index = static_cast<uint16_t>(index);
+  std::memcpy(v.param_id.data(), info.name.data(), v.param_id.size());
+  v.param_type = static_cast<uint8_t>(info.type);
+  send(v);
+}
+
+void MavlinkLink::on_param_set(const char* id, float value) noexcept {
+  char buf[51];  // a STATUSTEXT holds 50 characters
+  Param p{};
+  if (!find_param(id, 16, p)) {
+    std::snprintf(buf, sizeof buf, "param %.16s unknown", id);
+    send_text(mav::kSeverityWarning, buf);
+    ignored_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  Telemetry t;
+  const bool armed = out_.telemetry.read(t) && t.armed;
+  char why[40];
+  if (!params_.set(p, value, armed, why, sizeof why)) {
+    std::snprintf(buf, sizeof buf, "%.16s refused: %.24s", param_info(p).name.data(), why);
+    send_text(mav::kSeverityWarning, buf);
+  } else {
+    std::string err;
+    if (save_ && !save_(err)) {
+      std::snprintf(buf, sizeof buf, "params not saved: %.30s", err.c_str());
+      send_text(mav::kSeverityError, buf);
+    }
+    if (param_info(p).apply == ParamApply::kRestart) {
+      std::snprintf(buf, sizeof buf, "%.16s: used from the next start", param_info(p).name.data());
+      send_text(mav::kSeverityNotice, buf);
+    }
+  }
+  send_param(static_cast<std::size_t>(p));  // the value now in force: the new one, or the old one if refused
+}
+
+void MavlinkLink::send_home() noexcept {
+  // No global position under water: the local origin (the start pose), latitude/longitude/altitude 0.
+  mav::HomePosition h;
+  Telemetry t;
+  h.time_usec = out_.telemetry.read(t) ? static_cast<uint64_t>(std::max(0.0, t.t_s) * 1e6) : 0;
+  send(h);
 }
 
 void MavlinkLink::send_telemetry(int64_t now_ns) noexcept {
@@ -471,8 +625,11 @@ void MavlinkLink::send_telemetry(int64_t now_ns) noexcept {
         constexpr uint32_t kGyro = 1, kAccel = 2, kPressure = 8, kMotors = 0x8000;  // MAV_SYS_STATUS_SENSOR
         ss.sensors_present = kGyro | kAccel | kPressure | kMotors;
         ss.sensors_enabled = ss.sensors_present;
+        // No geofence, so never a breached one: its health bit set (MAVProxy reports "fence breach" when the
+        // bit is clear, present or not).
+        constexpr uint32_t kGeofence = 1u << 20;
         ss.sensors_health = (t.attitude_valid ? kGyro | kAccel : 0) | (t.depth_valid ? kPressure : 0) |
-                            (t.loop_mode != static_cast<uint8_t>(Mode::kFailsafe) ? kMotors : 0);
+                            (t.loop_mode != static_cast<uint8_t>(Mode::kFailsafe) ? kMotors : 0) | kGeofence;
         ss.voltage_battery = UINT16_MAX;  // not measured
         ss.current_battery = -1;
         ss.battery_remaining = -1;
@@ -536,6 +693,74 @@ void MavlinkLink::send_telemetry(int64_t now_ns) noexcept {
         for (double u : t.u) sum += std::abs(u);
         h.throttle_pct = static_cast<uint16_t>(std::lround(std::clamp(100.0 * sum / 8.0, 0.0, 100.0)));
         send(h);
+        break;
+      }
+      case kGlobalPosition: {  // no global position: latitude/longitude 0; relative_alt = −depth (ArduSub)
+        mav::GlobalPositionInt g;
+        g.time_boot_ms = ms;
+        const control::Vec3 v = control::rotation_zyx(t.eta[3], t.eta[4], t.eta[5]) *
+                                control::Vec3(t.nu[0], t.nu[1], t.nu[2]);
+        const auto cm = [](double mps) {
+          return static_cast<int16_t>(std::clamp(std::lround(mps * 100.0), -32767L, 32767L));
+        };
+        const auto mm = [](double m) {
+          return static_cast<int32_t>(std::clamp(std::llround(m * 1000.0), -2000000000LL, 2000000000LL));
+        };
+        g.alt_mm = mm(-t.eta[2]);
+        g.relative_alt_mm = mm(-t.eta[2]);
+        g.vx_cmps = cm(v(0));
+        g.vy_cmps = cm(v(1));
+        g.vz_cmps = cm(v(2));
+        const double deg = std::fmod(t.eta[5] * 180.0 / 3.14159265358979323846 + 360.0, 360.0);
+        g.hdg_cdeg = std::isfinite(deg) ? static_cast<uint16_t>(std::lround(deg * 100.0) % 36000) : UINT16_MAX;
+        send(g);
+        break;
+      }
+      case kScaledImu: {
+        if (!t.imu_valid) break;  // truth mode, or no sample yet: nothing measured to report
+        mav::ScaledImu m;
+        m.time_boot_ms = ms;
+        const auto i16 = [](double v) {
+          return static_cast<int16_t>(std::clamp(std::isfinite(v) ? std::lround(v) : 0L, -32767L, 32767L));
+        };
+        constexpr double kG = 9.80665;
+        m.xacc_mg = i16(t.accel_mps2[0] / kG * 1000.0);
+        m.yacc_mg = i16(t.accel_mps2[1] / kG * 1000.0);
+        m.zacc_mg = i16(t.accel_mps2[2] / kG * 1000.0);
+        m.xgyro_mradps = i16(t.gyro_radps[0] * 1000.0);
+        m.ygyro_mradps = i16(t.gyro_radps[1] * 1000.0);
+        m.zgyro_mradps = i16(t.gyro_radps[2] * 1000.0);
+        if (t.mag_valid) {  // µT → mgauss
+          m.xmag_mgauss = i16(t.mag_ut[0] * 10.0);
+          m.ymag_mgauss = i16(t.mag_ut[1] * 10.0);
+          m.zmag_mgauss = i16(t.mag_ut[2] * 10.0);
+        }
+        m.temperature_cdegc = i16(t.imu_temperature_c * 100.0);
+        if (m.temperature_cdegc == 0) m.temperature_cdegc = 1;  // 0 means "not reported"
+        send(m);
+        break;
+      }
+      case kSystemTime: {
+        mav::SystemTime st;
+        timespec ts{};
+        ::clock_gettime(CLOCK_REALTIME, &ts);
+        st.time_unix_usec = static_cast<uint64_t>(ts.tv_sec) * 1000000u + static_cast<uint64_t>(ts.tv_nsec) / 1000u;
+        st.time_boot_ms = ms;
+        send(st);
+        break;
+      }
+      case kNamedValues: {
+        const std::pair<const char*, float> values[] = {{"PilotGain", t.pilot_gain},
+                                                        {"Lights1", t.lights[0]},
+                                                        {"Lights2", t.lights[1]},
+                                                        {"CamTilt", t.cam_tilt_deg}};
+        for (const auto& [name, value] : values) {
+          mav::NamedValueFloat nv;
+          nv.time_boot_ms = ms;
+          nv.value = value;
+          for (std::size_t i = 0; i < nv.name.size() && name[i] != '\0'; ++i) nv.name[i] = name[i];
+          send(nv);
+        }
         break;
       }
       default:

@@ -5,10 +5,12 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <thread>
 
 #include "firmware/link/mavlink_codec.hpp"
+#include "firmware/link/params.hpp"
 #include "firmware/link/pilot.hpp"
 #include "hal/clock.hpp"
 
@@ -22,6 +24,10 @@ struct MavlinkRates {
   double scaled_pressure_hz = 5.0;
   double servo_output_hz = 5.0;
   double vfr_hud_hz = 4.0;
+  double global_position_hz = 5.0;
+  double scaled_imu_hz = 5.0;
+  double system_time_hz = 1.0;
+  double named_values_hz = 1.0;  ///< NAMED_VALUE_FLOAT PilotGain, Lights1, Lights2, CamTilt
 };
 
 struct MavlinkConfig {
@@ -36,14 +42,19 @@ struct MavlinkConfig {
   int poll_timeout_ms = 5;  ///< bounds telemetry timing and stop() latency
 };
 
-/// "NAME=HZ" (heartbeat, sys_status, attitude, local_position, scaled_pressure, servo_output, vfr_hud; 0 =
-/// off, up to 100). False with a reason for anything else.
+/// "NAME=HZ" (a stream of docs/pilot.md: heartbeat, sys_status, attitude, …; 0 = off, up to 100). False with a
+/// reason for anything else.
 bool parse_rate(const std::string& spec, MavlinkRates& rates, std::string& why);
 
 class MavlinkLink {
  public:
-  /// clock: the loop's clock with the loop's time origin (stamps heartbeats and stick input).
-  MavlinkLink(MavlinkConfig cfg, hal::Clock& clock, PilotInbox& in, PilotOutbox& out);
+  static constexpr std::size_t kStreamCount = 11;  ///< telemetry streams (kStreams in mavlink_link.cpp)
+  /// Saves the parameters after an accepted PARAM_SET (the parameters file); false with a reason.
+  using ParamSaver = std::function<bool(std::string& why)>;
+  /// clock: the loop's clock with the loop's time origin (stamps heartbeats and stick input). params: the
+  /// vehicle's parameters (PARAM_* messages); save: null when nothing persists them (no parameters file).
+  MavlinkLink(MavlinkConfig cfg, hal::Clock& clock, PilotInbox& in, PilotOutbox& out, ParamStore& params,
+              ParamSaver save = {});
   ~MavlinkLink();
   MavlinkLink(const MavlinkLink&) = delete;
   MavlinkLink& operator=(const MavlinkLink&) = delete;
@@ -72,6 +83,10 @@ class MavlinkLink {
   void on_command(uint16_t command, const std::array<float, 7>& param, uint8_t sysid,
                   uint8_t compid) noexcept;
   void send_autopilot_version() noexcept;
+  void send_param(std::size_t index) noexcept;
+  void on_param_set(const char* id, float value) noexcept;
+  void send_text(uint8_t severity, const char* text) noexcept;
+  void send_home() noexcept;
   /// 0.1.0, development (major << 24 | minor << 16 | patch << 8 | FIRMWARE_VERSION_TYPE).
   static constexpr uint32_t kFlightSwVersion = (0u << 24) | (1u << 16) | (0u << 8) | 0u;
   template <class M>
@@ -89,8 +104,12 @@ class MavlinkLink {
   uint8_t seq_ = 0;
   std::array<uint8_t, 128> dest_{};  ///< sockaddr_storage bytes of the ground station
   unsigned dest_len_ = 0;
-  std::array<int64_t, 7> next_due_ns_{};  ///< per telemetry stream (kStreams in mavlink_link.cpp)
-  std::array<bool, 7> force_{};           ///< REQUEST_MESSAGE: send this stream once now
+  ParamStore& params_;
+  ParamSaver save_;
+  std::size_t param_next_ = kParamCount;  ///< PARAM_REQUEST_LIST: the next index to send (count: done)
+  uint16_t last_buttons_ = 0;             ///< MANUAL_CONTROL's, kept when RC_CHANNELS_OVERRIDE moves the sticks
+  std::array<int64_t, kStreamCount> next_due_ns_{};  ///< per telemetry stream (kStreams in mavlink_link.cpp)
+  std::array<bool, kStreamCount> force_{};           ///< REQUEST_MESSAGE: send this stream once now
   std::atomic<uint64_t> frames_in_{0}, frames_out_{0}, lost_{0}, ignored_{0}, unhandled_{0};
   std::array<std::atomic<uint64_t>, static_cast<std::size_t>(mav::Drop::kCount)> drops_{};
 };

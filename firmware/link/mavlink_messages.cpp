@@ -525,4 +525,198 @@ void decode(const Frame& f, ProtocolVersion& m) noexcept {
   r.bytes(m.library_version_hash);
 }
 
+std::size_t encode(const SystemTime& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u64(m.time_unix_usec);
+  w.u32(m.time_boot_ms);
+  return w.k;
+}
+void decode(const Frame& f, SystemTime& m) noexcept {
+  R r{f.payload.data()};
+  m.time_unix_usec = r.u64();
+  m.time_boot_ms = r.u32();
+}
+
+std::size_t encode(const Ping& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u64(m.time_usec);
+  w.u32(m.seq);
+  w.u8(m.target_system);
+  w.u8(m.target_component);
+  return w.k;
+}
+void decode(const Frame& f, Ping& m) noexcept {
+  R r{f.payload.data()};
+  m.time_usec = r.u64();
+  m.seq = r.u32();
+  m.target_system = r.u8();
+  m.target_component = r.u8();
+}
+
+std::size_t encode(const ParamRequestRead& m, uint8_t* p) noexcept {
+  W w{p};
+  w.i16(m.param_index);
+  w.u8(m.target_system);
+  w.u8(m.target_component);
+  for (char c : m.param_id) w.u8(static_cast<uint8_t>(c));
+  return w.k;
+}
+void decode(const Frame& f, ParamRequestRead& m) noexcept {
+  R r{f.payload.data()};
+  m.param_index = r.i16();
+  m.target_system = r.u8();
+  m.target_component = r.u8();
+  for (char& c : m.param_id) c = static_cast<char>(r.u8());
+}
+
+std::size_t encode(const ParamRequestList& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u8(m.target_system);
+  w.u8(m.target_component);
+  return w.k;
+}
+void decode(const Frame& f, ParamRequestList& m) noexcept {
+  R r{f.payload.data()};
+  m.target_system = r.u8();
+  m.target_component = r.u8();
+}
+
+std::size_t encode(const ParamValue& m, uint8_t* p) noexcept {
+  W w{p};
+  w.f32(m.param_value);
+  w.u16(m.param_count);
+  w.u16(m.param_index);
+  for (char c : m.param_id) w.u8(static_cast<uint8_t>(c));
+  w.u8(m.param_type);
+  return w.k;
+}
+void decode(const Frame& f, ParamValue& m) noexcept {
+  R r{f.payload.data()};
+  m.param_value = r.f32();
+  m.param_count = r.u16();
+  m.param_index = r.u16();
+  for (char& c : m.param_id) c = static_cast<char>(r.u8());
+  m.param_type = r.u8();
+}
+
+std::size_t encode(const ParamSet& m, uint8_t* p) noexcept {
+  W w{p};
+  w.f32(m.param_value);
+  w.u8(m.target_system);
+  w.u8(m.target_component);
+  for (char c : m.param_id) w.u8(static_cast<uint8_t>(c));
+  w.u8(m.param_type);
+  return w.k;
+}
+void decode(const Frame& f, ParamSet& m) noexcept {
+  R r{f.payload.data()};
+  m.param_value = r.f32();
+  m.target_system = r.u8();
+  m.target_component = r.u8();
+  for (char& c : m.param_id) c = static_cast<char>(r.u8());
+  m.param_type = r.u8();
+}
+
+std::size_t encode(const ScaledImu& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u32(m.time_boot_ms);
+  for (int16_t v : {m.xacc_mg, m.yacc_mg, m.zacc_mg, m.xgyro_mradps, m.ygyro_mradps, m.zgyro_mradps,
+                    m.xmag_mgauss, m.ymag_mgauss, m.zmag_mgauss, m.temperature_cdegc})
+    w.i16(v);
+  return w.k;
+}
+void decode(const Frame& f, ScaledImu& m) noexcept {
+  R r{f.payload.data()};
+  m.time_boot_ms = r.u32();
+  for (int16_t* v : {&m.xacc_mg, &m.yacc_mg, &m.zacc_mg, &m.xgyro_mradps, &m.ygyro_mradps, &m.zgyro_mradps,
+                     &m.xmag_mgauss, &m.ymag_mgauss, &m.zmag_mgauss, &m.temperature_cdegc})
+    *v = r.i16();
+}
+
+std::size_t encode(const GlobalPositionInt& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u32(m.time_boot_ms);
+  w.i32(m.lat_e7);
+  w.i32(m.lon_e7);
+  w.i32(m.alt_mm);
+  w.i32(m.relative_alt_mm);
+  w.i16(m.vx_cmps);
+  w.i16(m.vy_cmps);
+  w.i16(m.vz_cmps);
+  w.u16(m.hdg_cdeg);
+  return w.k;
+}
+void decode(const Frame& f, GlobalPositionInt& m) noexcept {
+  R r{f.payload.data()};
+  m.time_boot_ms = r.u32();
+  m.lat_e7 = r.i32();
+  m.lon_e7 = r.i32();
+  m.alt_mm = r.i32();
+  m.relative_alt_mm = r.i32();
+  m.vx_cmps = r.i16();
+  m.vy_cmps = r.i16();
+  m.vz_cmps = r.i16();
+  m.hdg_cdeg = r.u16();
+}
+
+std::size_t encode(const RcChannelsOverride& m, uint8_t* p) noexcept {
+  W w{p};
+  for (std::size_t i = 0; i < 8; ++i) w.u16(m.chan_raw[i]);
+  w.u8(m.target_system);
+  w.u8(m.target_component);
+  for (std::size_t i = 8; i < 18; ++i) w.u16(m.chan_raw[i]);
+  return w.k;
+}
+void decode(const Frame& f, RcChannelsOverride& m) noexcept {
+  R r{f.payload.data()};
+  for (std::size_t i = 0; i < 8; ++i) m.chan_raw[i] = r.u16();
+  m.target_system = r.u8();
+  m.target_component = r.u8();
+  for (std::size_t i = 8; i < 18; ++i) m.chan_raw[i] = r.u16();
+}
+
+std::size_t encode(const HomePosition& m, uint8_t* p) noexcept {
+  W w{p};
+  w.i32(m.latitude_e7);
+  w.i32(m.longitude_e7);
+  w.i32(m.altitude_mm);
+  w.f32(m.x_m);
+  w.f32(m.y_m);
+  w.f32(m.z_m);
+  for (float q : m.q) w.f32(q);
+  w.f32(m.approach_x_m);
+  w.f32(m.approach_y_m);
+  w.f32(m.approach_z_m);
+  w.u64(m.time_usec);
+  return w.k;
+}
+void decode(const Frame& f, HomePosition& m) noexcept {
+  R r{f.payload.data()};
+  m.latitude_e7 = r.i32();
+  m.longitude_e7 = r.i32();
+  m.altitude_mm = r.i32();
+  m.x_m = r.f32();
+  m.y_m = r.f32();
+  m.z_m = r.f32();
+  for (float& q : m.q) q = r.f32();
+  m.approach_x_m = r.f32();
+  m.approach_y_m = r.f32();
+  m.approach_z_m = r.f32();
+  m.time_usec = r.u64();
+}
+
+std::size_t encode(const NamedValueFloat& m, uint8_t* p) noexcept {
+  W w{p};
+  w.u32(m.time_boot_ms);
+  w.f32(m.value);
+  for (char c : m.name) w.u8(static_cast<uint8_t>(c));
+  return w.k;
+}
+void decode(const Frame& f, NamedValueFloat& m) noexcept {
+  R r{f.payload.data()};
+  m.time_boot_ms = r.u32();
+  m.value = r.f32();
+  for (char& c : m.name) c = static_cast<char>(r.u8());
+}
+
 }  // namespace firmware::link::mav

@@ -14,6 +14,7 @@ namespace firmware::link::mav {
 inline constexpr uint8_t kMavTypeSubmarine = 12;            // MAV_TYPE_SUBMARINE
 inline constexpr uint8_t kMavTypeGcs = 6;                   // MAV_TYPE_GCS
 inline constexpr uint8_t kMavAutopilotGeneric = 0;          // MAV_AUTOPILOT_GENERIC
+inline constexpr uint8_t kMavAutopilotArdupilotmega = 3;    // MAV_AUTOPILOT_ARDUPILOTMEGA
 inline constexpr uint8_t kModeFlagCustomModeEnabled = 1;    // MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
 inline constexpr uint8_t kModeFlagAutoEnabled = 4;          // MAV_MODE_FLAG_AUTO_ENABLED
 inline constexpr uint8_t kModeFlagGuidedEnabled = 8;        // MAV_MODE_FLAG_GUIDED_ENABLED
@@ -22,14 +23,18 @@ inline constexpr uint8_t kModeFlagManualInputEnabled = 64;  // MAV_MODE_FLAG_MAN
 inline constexpr uint8_t kModeFlagSafetyArmed = 128;        // MAV_MODE_FLAG_SAFETY_ARMED
 inline constexpr uint8_t kMavStateStandby = 3, kMavStateActive = 4, kMavStateCritical = 5;  // MAV_STATE
 inline constexpr uint16_t kCmdDoSetMode = 176;                     // MAV_CMD_DO_SET_MODE
+inline constexpr uint16_t kCmdDoMountControl = 205;                // MAV_CMD_DO_MOUNT_CONTROL
+inline constexpr uint16_t kCmdDoMotorTest = 209;                   // MAV_CMD_DO_MOTOR_TEST
 inline constexpr uint16_t kCmdComponentArmDisarm = 400;            // MAV_CMD_COMPONENT_ARM_DISARM
+inline constexpr uint16_t kCmdGetHomePosition = 410;               // MAV_CMD_GET_HOME_POSITION
 inline constexpr uint16_t kCmdSetMessageInterval = 511;            // MAV_CMD_SET_MESSAGE_INTERVAL
 inline constexpr uint16_t kCmdRequestMessage = 512;                // MAV_CMD_REQUEST_MESSAGE
 inline constexpr uint16_t kCmdRequestProtocolVersion = 519;        // MAV_CMD_REQUEST_PROTOCOL_VERSION
 inline constexpr uint16_t kCmdRequestAutopilotCapabilities = 520;  // MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES
 // MAV_PROTOCOL_CAPABILITY bits rovctl can honour.
 inline constexpr uint64_t kCapMissionInt = 4, kCapCommandInt = 8, kCapSetAttitudeTarget = 64,
-                          kCapSetPositionTargetLocalNed = 128, kCapMavlink2 = 8192;
+                          kCapSetPositionTargetLocalNed = 128, kCapParamFloat = 2, kCapMavlink2 = 8192,
+                          kCapParamEncodeCCast = 131072;
 inline constexpr uint8_t kResultAccepted = 0, kResultTemporarilyRejected = 1, kResultDenied = 2,
                          kResultUnsupported = 3, kResultFailed = 4;  // MAV_RESULT
 inline constexpr uint8_t kSeverityCritical = 2, kSeverityError = 3, kSeverityWarning = 4, kSeverityNotice = 5,
@@ -166,6 +171,74 @@ struct ProtocolVersion {  // #300
   uint16_t version = 200, min_version = 100, max_version = 200;
   std::array<uint8_t, 8> spec_version_hash{}, library_version_hash{};
 };
+struct SystemTime {  // #2
+  static constexpr uint32_t kId = 2;
+  uint64_t time_unix_usec = 0;
+  uint32_t time_boot_ms = 0;
+};
+struct Ping {  // #4
+  static constexpr uint32_t kId = 4;
+  uint64_t time_usec = 0;
+  uint32_t seq = 0;
+  uint8_t target_system = 0, target_component = 0;
+};
+struct ParamRequestRead {  // #20
+  static constexpr uint32_t kId = 20;
+  int16_t param_index = -1;  ///< -1: by param_id
+  uint8_t target_system = 0, target_component = 0;
+  std::array<char, 16> param_id{};  ///< NUL-padded, no terminator at 16
+};
+struct ParamRequestList {  // #21
+  static constexpr uint32_t kId = 21;
+  uint8_t target_system = 0, target_component = 0;
+};
+struct ParamValue {  // #22
+  static constexpr uint32_t kId = 22;
+  float param_value = 0;
+  uint16_t param_count = 0, param_index = 0;
+  std::array<char, 16> param_id{};
+  uint8_t param_type = 0;
+};
+struct ParamSet {  // #23
+  static constexpr uint32_t kId = 23;
+  float param_value = 0;
+  uint8_t target_system = 0, target_component = 0;
+  std::array<char, 16> param_id{};
+  uint8_t param_type = 0;
+};
+struct ScaledImu {  // #26
+  static constexpr uint32_t kId = 26;
+  uint32_t time_boot_ms = 0;
+  int16_t xacc_mg = 0, yacc_mg = 0, zacc_mg = 0, xgyro_mradps = 0, ygyro_mradps = 0, zgyro_mradps = 0,
+          xmag_mgauss = 0, ymag_mgauss = 0, zmag_mgauss = 0;
+  int16_t temperature_cdegc = 0;  ///< extension; 0 = not reported
+};
+struct GlobalPositionInt {  // #33
+  static constexpr uint32_t kId = 33;
+  uint32_t time_boot_ms = 0;
+  int32_t lat_e7 = 0, lon_e7 = 0, alt_mm = 0, relative_alt_mm = 0;
+  int16_t vx_cmps = 0, vy_cmps = 0, vz_cmps = 0;
+  uint16_t hdg_cdeg = UINT16_MAX;
+};
+struct RcChannelsOverride {  // #70
+  static constexpr uint32_t kId = 70;
+  std::array<uint16_t, 18> chan_raw{};  ///< 1..8 base fields, 9..18 extensions; 0 / UINT16_MAX: no override
+  uint8_t target_system = 0, target_component = 0;
+};
+struct HomePosition {  // #242
+  static constexpr uint32_t kId = 242;
+  int32_t latitude_e7 = 0, longitude_e7 = 0, altitude_mm = 0;
+  float x_m = 0, y_m = 0, z_m = 0;
+  std::array<float, 4> q{1, 0, 0, 0};
+  float approach_x_m = 0, approach_y_m = 0, approach_z_m = 0;
+  uint64_t time_usec = 0;
+};
+struct NamedValueFloat {  // #251
+  static constexpr uint32_t kId = 251;
+  uint32_t time_boot_ms = 0;
+  float value = 0;
+  std::array<char, 10> name{};
+};
 struct StatusText {  // #253
   static constexpr uint32_t kId = 253;
   uint8_t severity = kSeverityInfo;
@@ -196,6 +269,17 @@ std::size_t encode(const CommandInt& m, uint8_t* p) noexcept;
 std::size_t encode(const TimeSync& m, uint8_t* p) noexcept;
 std::size_t encode(const AutopilotVersion& m, uint8_t* p) noexcept;
 std::size_t encode(const ProtocolVersion& m, uint8_t* p) noexcept;
+std::size_t encode(const SystemTime& m, uint8_t* p) noexcept;
+std::size_t encode(const Ping& m, uint8_t* p) noexcept;
+std::size_t encode(const ParamRequestRead& m, uint8_t* p) noexcept;
+std::size_t encode(const ParamRequestList& m, uint8_t* p) noexcept;
+std::size_t encode(const ParamValue& m, uint8_t* p) noexcept;
+std::size_t encode(const ParamSet& m, uint8_t* p) noexcept;
+std::size_t encode(const ScaledImu& m, uint8_t* p) noexcept;
+std::size_t encode(const GlobalPositionInt& m, uint8_t* p) noexcept;
+std::size_t encode(const RcChannelsOverride& m, uint8_t* p) noexcept;
+std::size_t encode(const HomePosition& m, uint8_t* p) noexcept;
+std::size_t encode(const NamedValueFloat& m, uint8_t* p) noexcept;
 
 /// Decode from a frame's (zero-filled) payload. The caller checks f.msgid == M::kId.
 void decode(const Frame& f, Heartbeat& m) noexcept;
@@ -219,6 +303,17 @@ void decode(const Frame& f, CommandInt& m) noexcept;
 void decode(const Frame& f, TimeSync& m) noexcept;
 void decode(const Frame& f, AutopilotVersion& m) noexcept;
 void decode(const Frame& f, ProtocolVersion& m) noexcept;
+void decode(const Frame& f, SystemTime& m) noexcept;
+void decode(const Frame& f, Ping& m) noexcept;
+void decode(const Frame& f, ParamRequestRead& m) noexcept;
+void decode(const Frame& f, ParamRequestList& m) noexcept;
+void decode(const Frame& f, ParamValue& m) noexcept;
+void decode(const Frame& f, ParamSet& m) noexcept;
+void decode(const Frame& f, ScaledImu& m) noexcept;
+void decode(const Frame& f, GlobalPositionInt& m) noexcept;
+void decode(const Frame& f, RcChannelsOverride& m) noexcept;
+void decode(const Frame& f, HomePosition& m) noexcept;
+void decode(const Frame& f, NamedValueFloat& m) noexcept;
 
 /// One message as one frame into out (kMaxFrame bytes); returns the frame length.
 template <class M>

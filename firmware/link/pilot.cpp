@@ -12,9 +12,7 @@
 namespace firmware::link {
 
 namespace {
-// Stick buttons (MANUAL_CONTROL.buttons, rising edges): docs/pilot.md.
-constexpr uint16_t kBtnManual = 1u << 0, kBtnDepthHold = 1u << 1, kBtnStabilize = 1u << 2,
-                   kBtnPositionHold = 1u << 3, kBtnDisarm = 1u << 6, kBtnArm = 1u << 7;
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
 double stick(int16_t v, double deadband) noexcept {
   const double s = std::clamp(static_cast<double>(v) / 1000.0, -1.0, 1.0);
@@ -33,7 +31,7 @@ control::ControlOutput PilotController::step(const control::ControlInput& in,
   if (p_.mode() == FlightMode::kManual) {
     was_manual_ = true;
     control::ControlOutput o;
-    const double g = p_.cfg_.manual_gain;
+    const double g = p_.gain_;
     o.tau << p_.sx_ * g * p_.capacity_n_[0], p_.sy_ * g * p_.capacity_n_[1], p_.sz_ * g * p_.capacity_n_[2],
         0.0, 0.0, p_.sr_ * g * p_.capacity_n_[5];
     return o;
@@ -46,8 +44,16 @@ control::ControlOutput PilotController::step(const control::ControlInput& in,
 }
 
 Pilot::Pilot(const PilotConfig& cfg, PilotInbox& in, PilotOutbox& out, const control::Allocator& allocator,
-             double rate_hz, FlightModes& modes) noexcept
-    : cfg_(cfg), in_(in), out_(out), dt_s_(1.0 / rate_hz), setpoints_(*this), modes_(modes) {
+             double rate_hz, FlightModes& modes, const ParamStore& params) noexcept
+    : cfg_(cfg),
+      params_(params),
+      in_(in),
+      out_(out),
+      dt_s_(1.0 / rate_hz),
+      setpoints_(*this),
+      modes_(modes) {
+  gain_ = std::clamp<double>(params_.get(Param::kJsGainDefault), params_.get(Param::kJsGainMin),
+                             std::max(params_.get(Param::kJsGainMin), params_.get(Param::kJsGainMax)));
   // Capacity per axis: a unit wrench on axis i needs u = A e_i; the largest |u_j| reaches 1 at 1/max|u_j|.
   for (int i = 0; i < 6; ++i) {
     control::Wrench e = control::Wrench::Zero();
@@ -150,6 +156,110 @@ void Pilot::handle(const PilotRequest& r, Loop& loop) noexcept {
       ack(r.command, set_mode(m, loop) ? mav::kResultAccepted : mav::kResultDenied, r.sysid, r.compid);
       return;
     }
+    case PilotRequest::Kind::kMountTilt: {
+      const double max = params_.get(Param::kCamTiltMax);
+      cam_tilt_deg_ = std::clamp(static_cast<double>(r.tilt_deg), -max, max);
+      ack(r.command, mav::kResultAccepted, r.sysid, r.compid);
+      return;
+    }
+  }
+}
+
+void Pilot::step_gain(int direction) noexcept {
+  const double lo = params_.get(Param::kJsGainMin);
+  const double hi = std::max(lo, static_cast<double>(params_.get(Param::kJsGainMax)));
+  const int steps = params_.get_int(Param::kJsGainSteps);
+  if (direction == 0)
+    gain_ = gain_low_ ? hi : lo;  // gain_toggle
+  else if (steps <= 1)
+    gain_ = std::clamp<double>(params_.get(Param::kJsGainDefault), lo, hi);
+  else
+    gain_ = std::clamp(gain_ + direction * (hi - lo) / (steps - 1), lo, hi);
+  gain_low_ = direction == 0 ? !gain_low_ : gain_ <= lo;
+  char buf[50];
+  std::snprintf(buf, sizeof buf, "#Gain is %.0f%%", gain_ * 100.0);
+  text(mav::kSeverityInfo, buf);
+}
+
+void Pilot::press(ButtonFunction f, Loop& loop) noexcept {
+  const double light_step = 1.0 / std::max(1, params_.get_int(Param::kJsLightsSteps));
+  const auto lights = [&](std::size_t i, int direction) {
+    if (direction == 0) {  // cycle: up to full, then down to off
+      if (lights_[i] >= 1.0 - 1e-9) lights_rising_[i] = false;
+      if (lights_[i] <= 1e-9) lights_rising_[i] = true;
+      direction = lights_rising_[i] ? 1 : -1;
+    }
+    lights_[i] = std::clamp(lights_[i] + direction * light_step, 0.0, 1.0);
+  };
+  const double tilt_max = params_.get(Param::kCamTiltMax), tilt_step = params_.get(Param::kCamTiltStep);
+  switch (f) {
+    case ButtonFunction::kNone:
+    case ButtonFunction::kShift:
+      break;
+    case ButtonFunction::kArmToggle:
+      handle(PilotRequest{loop.mode() == Mode::kDisarmed ? PilotRequest::Kind::kArm : PilotRequest::Kind::kDisarm},
+             loop);
+      break;
+    case ButtonFunction::kArm:
+      handle(PilotRequest{PilotRequest::Kind::kArm}, loop);
+      break;
+    case ButtonFunction::kDisarm:
+      handle(PilotRequest{PilotRequest::Kind::kDisarm}, loop);
+      break;
+    case ButtonFunction::kModeManual:
+      (void)set_mode(FlightMode::kManual, loop);
+      break;
+    case ButtonFunction::kModeStabilize:
+      (void)set_mode(FlightMode::kStabilize, loop);
+      break;
+    case ButtonFunction::kModeDepthHold:
+      (void)set_mode(FlightMode::kDepthHold, loop);
+      break;
+    case ButtonFunction::kModePoshold:
+      (void)set_mode(FlightMode::kPositionHold, loop);
+      break;
+    case ButtonFunction::kModeAuto:
+      (void)set_mode(FlightMode::kAuto, loop);
+      break;
+    case ButtonFunction::kModeGuided:
+      (void)set_mode(FlightMode::kGuided, loop);
+      break;
+    case ButtonFunction::kMountCenter:
+      cam_tilt_deg_ = 0.0;
+      break;
+    case ButtonFunction::kMountTiltUp:
+      cam_tilt_deg_ = std::clamp(cam_tilt_deg_ + tilt_step, -tilt_max, tilt_max);
+      break;
+    case ButtonFunction::kMountTiltDown:
+      cam_tilt_deg_ = std::clamp(cam_tilt_deg_ - tilt_step, -tilt_max, tilt_max);
+      break;
+    case ButtonFunction::kLights1Cycle:
+      lights(0, 0);
+      break;
+    case ButtonFunction::kLights1Brighter:
+      lights(0, 1);
+      break;
+    case ButtonFunction::kLights1Dimmer:
+      lights(0, -1);
+      break;
+    case ButtonFunction::kLights2Cycle:
+      lights(1, 0);
+      break;
+    case ButtonFunction::kLights2Brighter:
+      lights(1, 1);
+      break;
+    case ButtonFunction::kLights2Dimmer:
+      lights(1, -1);
+      break;
+    case ButtonFunction::kGainToggle:
+      step_gain(0);
+      break;
+    case ButtonFunction::kGainInc:
+      step_gain(1);
+      break;
+    case ButtonFunction::kGainDec:
+      step_gain(-1);
+      break;
   }
 }
 
@@ -158,8 +268,8 @@ void Pilot::before_step(Loop& loop, int64_t t_ns) noexcept {
   while (in_.requests.pop(r)) handle(r, loop);
 
   ManualInput mi;
-  const bool fresh =
-      in_.manual.read(mi) && static_cast<double>(t_ns - mi.t_ns) * 1e-9 <= cfg_.stick_timeout_s;
+  const bool fresh = in_.manual.read(mi) &&
+                     static_cast<double>(t_ns - mi.t_ns) * 1e-9 <= params_.get(Param::kFsPilotTimeout);
   if (!fresh) {
     mi = ManualInput{};  // a ground station that went quiet leaves the sticks centred
     mi.buttons = last_buttons_;
@@ -169,14 +279,16 @@ void Pilot::before_step(Loop& loop, int64_t t_ns) noexcept {
   sz_ = -stick(static_cast<int16_t>(2 * (std::clamp<int>(mi.z, 0, 1000) - 500)),
                cfg_.deadband);  // z 1000 = up = −z (NED)
   sr_ = stick(mi.r, cfg_.deadband);
+  // Buttons as ArduSub's: each rising edge performs its BTNn_FUNCTION, or BTNn_SFUNCTION while a shift
+  // button is held.
   const uint16_t rising = static_cast<uint16_t>(mi.buttons & ~last_buttons_);
   last_buttons_ = mi.buttons;
-  if (rising & kBtnDisarm) handle(PilotRequest{PilotRequest::Kind::kDisarm}, loop);
-  if (rising & kBtnArm) handle(PilotRequest{PilotRequest::Kind::kArm}, loop);
-  if (rising & kBtnManual) (void)set_mode(FlightMode::kManual, loop);
-  if (rising & kBtnStabilize) (void)set_mode(FlightMode::kStabilize, loop);
-  if (rising & kBtnDepthHold) (void)set_mode(FlightMode::kDepthHold, loop);
-  if (rising & kBtnPositionHold) (void)set_mode(FlightMode::kPositionHold, loop);
+  bool shift = false;
+  for (int b = 0; b < kButtons; ++b)
+    shift = shift || ((mi.buttons >> b & 1u) != 0 &&
+                      params_.get_int(btn_function(b, false)) == static_cast<int>(ButtonFunction::kShift));
+  for (int b = 0; b < kButtons; ++b)
+    if ((rising >> b & 1u) != 0) press(static_cast<ButtonFunction>(params_.get_int(btn_function(b, shift))), loop);
 
   AttitudeTarget at;
   if (in_.attitude_target.count() != att_count_ && in_.attitude_target.read(at)) {
@@ -190,8 +302,9 @@ void Pilot::before_step(Loop& loop, int64_t t_ns) noexcept {
       if (!c.ok()) {
         refuse("attitude", c);
       } else {
-        hold_(3) = std::clamp(static_cast<double>(at.roll_rad), -cfg_.max_tilt_rad, cfg_.max_tilt_rad);
-        hold_(4) = std::clamp(static_cast<double>(at.pitch_rad), -cfg_.max_tilt_rad, cfg_.max_tilt_rad);
+        const double max_tilt_rad = params_.get(Param::kAngleMax) * 0.01 * kDegToRad;  // centidegrees
+        hold_(3) = std::clamp(static_cast<double>(at.roll_rad), -max_tilt_rad, max_tilt_rad);
+        hold_(4) = std::clamp(static_cast<double>(at.pitch_rad), -max_tilt_rad, max_tilt_rad);
         hold_(5) = at.yaw_rad;
       }
     }
@@ -259,16 +372,18 @@ bool Pilot::make_setpoint(const control::VehicleState& state, control::Setpoint&
   const bool pos = mode == FlightMode::kPositionHold;
   const bool depth = pos || mode == FlightMode::kDepthHold;
   // Stick x/y are body surge/sway demands; in position_hold the world hold point is latched when both centre.
-  out.nu_d(0) = sx_ * cfg_.max_speed_mps;
-  out.nu_d(1) = sy_ * cfg_.max_speed_mps;
+  const double speed_mps = gain_ * params_.get(Param::kPilotSpeed);
+  const double yaw_rate_radps = gain_ * params_.get(Param::kPilotYawRate) * kDegToRad;
+  out.nu_d(0) = sx_ * speed_mps;
+  out.nu_d(1) = sy_ * speed_mps;
   const bool xy_on = sx_ != 0.0 || sy_ != 0.0;
   if (pos && !xy_on) {
     if (active_[0]) hold_.head<2>() = eta.head<2>();
     out.eta_d.head<2>() = hold_.head<2>();
   }
   active_[0] = xy_on;
-  axis(1, 2, sz_, cfg_.max_speed_mps, depth);
-  axis(2, 5, sr_, cfg_.max_yaw_rate_radps, true);
+  axis(1, 2, sz_, speed_mps, depth);
+  axis(2, 5, sr_, yaw_rate_radps, true);
   return true;
 }
 
@@ -349,6 +464,16 @@ void Pilot::after_step(Loop& loop, double t_s) noexcept {
   t.depth_valid = s.health.depth_valid;
   t.xy_valid = s.health.xy_valid;
   t.ready = loop.estimator_ready();
+  const SensorSamples& smp = loop.samples();
+  t.imu_valid = smp.imu.valid;
+  t.gyro_radps = smp.imu.gyro_radps;
+  t.accel_mps2 = smp.imu.accel_mps2;
+  t.imu_temperature_c = smp.imu.temperature_c;
+  t.mag_valid = smp.mag.valid;
+  t.mag_ut = smp.mag.field_ut;
+  t.pilot_gain = static_cast<float>(gain_);
+  t.lights = {static_cast<float>(lights_[0]), static_cast<float>(lights_[1])};
+  t.cam_tilt_deg = static_cast<float>(cam_tilt_deg_);
   out_.telemetry.write(t);
 }
 

@@ -12,6 +12,7 @@
 #include "control/trajectory/trajectory.hpp"
 #include "control/types.hpp"
 #include "firmware/link/lockfree.hpp"
+#include "firmware/link/params.hpp"
 #include "firmware/loop/controller_slot.hpp"
 #include "firmware/loop/flight_mode.hpp"
 #include "firmware/loop/loop.hpp"
@@ -36,9 +37,10 @@ struct AttitudeTarget {
   uint8_t type_mask = 0;  ///< SET_ATTITUDE_TARGET: bit 7 ignore attitude
 };
 struct PilotRequest {
-  enum class Kind : uint8_t { kArm, kDisarm, kSetMode } kind = Kind::kArm;
+  enum class Kind : uint8_t { kArm, kDisarm, kSetMode, kMountTilt } kind = Kind::kArm;
   uint16_t command = 0;  ///< MAV_CMD to acknowledge (0: none, e.g. a stick button)
   uint32_t custom_mode = 0;
+  float tilt_deg = 0;  ///< kMountTilt: DO_MOUNT_CONTROL's pitch (+ up)
   uint8_t sysid = 0, compid = 0;
 };
 struct PilotInbox {
@@ -63,6 +65,14 @@ struct Telemetry {
   uint8_t flight_mode = 0;    ///< FlightMode
   bool armed = false;         ///< thrusters driven (armed, or a hold/surface failsafe)
   bool attitude_valid = false, depth_valid = false, xy_valid = false, ready = false;
+  // The sensors as measured (sensors mode; imu_valid false in truth mode).
+  std::array<double, 3> gyro_radps{}, accel_mps2{}, mag_ut{};
+  double imu_temperature_c = 0;
+  bool imu_valid = false, mag_valid = false;
+  // Pilot state.
+  float pilot_gain = 0.5f;
+  std::array<float, 2> lights{};  ///< lights 1 and 2, 0 … 1
+  float cam_tilt_deg = 0;         ///< + up
 };
 struct PilotMessage {
   enum class Kind : uint8_t { kAck, kText } kind = Kind::kText;
@@ -78,14 +88,11 @@ struct PilotOutbox {
   std::atomic<uint64_t> messages_dropped{0};
 };
 
+/// What the pilot is given at start; its tunables (gain, speeds, button functions, timeouts) are parameters
+/// (params.hpp), read from the store each step.
 struct PilotConfig {
   bool dvl_present = false;            ///< position_hold needs a DVL
-  double max_speed_mps = 0.5;          ///< full stick, surge/sway/heave
-  double max_yaw_rate_radps = 0.6;     ///< full stick, yaw
-  double manual_gain = 0.5;            ///< manual: fraction of each axis' thrust capacity at full stick
   double deadband = 0.05;              ///< of full stick
-  double stick_timeout_s = 0.5;        ///< sticks older than this count as centred
-  double max_tilt_rad = 0.35;          ///< commanded roll/pitch limit (SET_ATTITUDE_TARGET)
   double fluid_density_kgm3 = 1000.0;  ///< SCALED_PRESSURE from the depth estimate
   FlightMode initial_mode = FlightMode::kStabilize;  ///< the owner starts its FlightModes in it
   /// Position and attitude targets outside it are refused with a STATUSTEXT naming why (the owner passes the
@@ -131,8 +138,9 @@ class Pilot {
  public:
   /// allocator: the thrust capacity per axis for manual mode (the loop keeps its own copy). modes: the
   /// vehicle's flight-mode machine, which this pilot drives (SET_MODE, buttons) and follows.
+  /// params: the vehicle's parameters (the link thread changes them; the pilot reads them each step).
   Pilot(const PilotConfig& cfg, PilotInbox& in, PilotOutbox& out, const control::Allocator& allocator,
-        double rate_hz, FlightModes& modes) noexcept;
+        double rate_hz, FlightModes& modes, const ParamStore& params) noexcept;
 
   [[nodiscard]] SetpointSource& setpoints() noexcept { return setpoints_; }
   /// Wraps the loop's controller (manual pass-through). Start-up only.
@@ -145,6 +153,9 @@ class Pilot {
   void after_step(Loop& loop, double t_s) noexcept;
 
   [[nodiscard]] FlightMode mode() const noexcept { return modes_.mode(); }
+  [[nodiscard]] double gain() const noexcept { return gain_; }
+  [[nodiscard]] double lights(int i) const noexcept { return lights_[static_cast<std::size_t>(i)]; }
+  [[nodiscard]] double cam_tilt_deg() const noexcept { return cam_tilt_deg_; }
   /// Request a mode from the machine (false + STATUSTEXT naming the reason when it refuses).
   bool set_mode(FlightMode m, const Loop& loop) noexcept;
 
@@ -158,8 +169,12 @@ class Pilot {
   void ack(uint16_t command, uint8_t result, uint8_t sysid, uint8_t compid) noexcept;
   [[nodiscard]] const char* arm_refusal(const Loop& loop) const noexcept;
   void handle(const PilotRequest& r, Loop& loop) noexcept;
+  /// A button's rising edge: its BTNn_FUNCTION (or BTNn_SFUNCTION while shift is held).
+  void press(ButtonFunction f, Loop& loop) noexcept;
+  void step_gain(int direction) noexcept;
 
   PilotConfig cfg_;
+  const ParamStore& params_;
   PilotInbox& in_;
   PilotOutbox& out_;
   double dt_s_;
@@ -171,6 +186,11 @@ class Pilot {
   // Sticks of this step, normalised: surge/sway/yaw in [-1, 1], heave in [-1, 1] positive down.
   double sx_ = 0, sy_ = 0, sz_ = 0, sr_ = 0;
   uint16_t last_buttons_ = 0;
+  double gain_ = 0.5;                     ///< pilot gain: sticks scale by it (JS_GAIN_*)
+  bool gain_low_ = false;                 ///< gain_toggle: at JS_GAIN_MIN
+  std::array<double, 2> lights_{};        ///< 0 … 1
+  std::array<bool, 2> lights_rising_{true, true};  ///< lights cycle direction
+  double cam_tilt_deg_ = 0.0;
   bool active_[3]{};                            ///< stick out of the deadband last step: x/y, z, yaw
   control::Vec6 hold_ = control::Vec6::Zero();  ///< latched pose (x, y, z, φ, θ, ψ)
   uint64_t att_count_ = 0, pos_count_ = 0;

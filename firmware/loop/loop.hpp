@@ -87,6 +87,8 @@ class Loop {
   [[nodiscard]] const control::VehicleState& state() const noexcept { return state_; }
   [[nodiscard]] const control::Setpoint& setpoint() const noexcept { return sp_; }
   [[nodiscard]] const control::AllocationResult& allocation() const noexcept { return alloc_; }
+  /// This step's sensor samples (the last valid ones: the pilot link reports them as measured).
+  [[nodiscard]] const SensorSamples& samples() const noexcept { return s_; }
   [[nodiscard]] LogRing<kLogCapacity>& log() noexcept { return log_; }
   [[nodiscard]] const EventLog<256>& events() const noexcept { return events_; }
   [[nodiscard]] const TimingStats& task_time(Task t) const noexcept {

@@ -219,6 +219,7 @@ int run_fw(const FwOptions& opt, const BoardFactory& make_board, std::ostream& o
   setup.arm_at_s = opt.arm && missing_required.empty() ? 0.0 : -1.0;
   setup.steps = opt.duration_s > 0 ? static_cast<uint64_t>(std::llround(opt.duration_s * opt.rate_hz)) : UINT64_MAX;
   setup.record_mag = opt.record_mag;
+  setup.params_file = opt.params_file;
   setup.record_mag_s = opt.duration_s > 0 ? opt.duration_s : 600.0;  // until a signal: the first 10 min
   setup.print_events = true;
   setup.stop = &g_stop;

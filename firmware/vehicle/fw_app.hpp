@@ -30,6 +30,7 @@ struct FwOptions {
   /// MAVLink ground-station link (docs/pilot.md): < 0 off; pilot modes, arming and telemetry.
   int mavlink_port = -1;
   link::MavlinkConfig mavlink{};  ///< port is taken from mavlink_port
+  std::string params_file;        ///< --params (docs/pilot.md, "Parameters"); "" = none
 };
 
 /// Makes the board from the loaded `[hardware]` file: LinuxBoard on the vehicle; tests fly the same program on

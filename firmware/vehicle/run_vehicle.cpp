@@ -11,6 +11,7 @@
 #include "control/model/model.hpp"
 #include "control/trajectory/trajectory.hpp"
 #include "firmware/app/mag_recorder.hpp"
+#include "firmware/configio/params_file.hpp"
 #include "firmware/configio/toml_doc.hpp"
 #include "firmware/link/topside.hpp"
 #include "firmware/loop/scheduler.hpp"
@@ -20,6 +21,56 @@ namespace firmware {
 
 const char* to_string(TopsideLink l) noexcept {
   return l == TopsideLink::kMavlink ? "mavlink" : "command channel";
+}
+
+namespace {
+using link::Param;
+struct Binding {
+  Param param;
+  float (*get)(const VehicleSetup&);
+  void (*set)(VehicleSetup&, float);
+};
+float action(FailsafeAction a) {
+  return static_cast<float>(static_cast<int>(a));
+}
+FailsafeAction action(float v) {
+  return static_cast<FailsafeAction>(static_cast<int>(std::lround(v)));
+}
+// The kRestart parameters that stand for a configuration value (SERVOn_FUNCTION has none: table default).
+constexpr Binding kBindings[] = {
+    {Param::kFsGcsAct, [](const VehicleSetup& s) { return action(s.loop.failsafe.link_lost); },
+     [](VehicleSetup& s, float v) { s.loop.failsafe.link_lost = action(v); }},
+    {Param::kFsGcsTimeout, [](const VehicleSetup& s) { return static_cast<float>(s.loop.failsafe.link_timeout_s); },
+     [](VehicleSetup& s, float v) { s.loop.failsafe.link_timeout_s = v; }},
+    {Param::kFsGcsSurfS, [](const VehicleSetup& s) { return static_cast<float>(s.loop.failsafe.link_surface_s); },
+     [](VehicleSetup& s, float v) { s.loop.failsafe.link_surface_s = v; }},
+    {Param::kFsLeakAct, [](const VehicleSetup& s) { return action(s.loop.failsafe.leak); },
+     [](VehicleSetup& s, float v) { s.loop.failsafe.leak = action(v); }},
+    {Param::kFsCrashAct, [](const VehicleSetup& s) { return action(s.loop.failsafe.crash); },
+     [](VehicleSetup& s, float v) { s.loop.failsafe.crash = action(v); }},
+    {Param::kFsDepthAct, [](const VehicleSetup& s) { return action(s.loop.failsafe.depth_limit); },
+     [](VehicleSetup& s, float v) { s.loop.failsafe.depth_limit = action(v); }},
+    {Param::kFsDepthMax, [](const VehicleSetup& s) { return static_cast<float>(s.loop.failsafe.max_depth_m); },
+     [](VehicleSetup& s, float v) { s.loop.failsafe.max_depth_m = v; }},
+    {Param::kFsRunawayAct, [](const VehicleSetup& s) { return action(s.loop.failsafe.runaway); },
+     [](VehicleSetup& s, float v) { s.loop.failsafe.runaway = action(v); }},
+    {Param::kEnvDepthMax, [](const VehicleSetup& s) { return static_cast<float>(s.loop.envelope.max_depth_m); },
+     [](VehicleSetup& s, float v) { s.loop.envelope.max_depth_m = v; }},
+    {Param::kEnvSpeedMax, [](const VehicleSetup& s) { return static_cast<float>(s.loop.envelope.max_speed_mps); },
+     [](VehicleSetup& s, float v) { s.loop.envelope.max_speed_mps = v; }},
+};
+}  // namespace
+
+void params_from_setup(const VehicleSetup& setup, link::ParamStore& params) noexcept {
+  for (const Binding& b : kBindings) params.set_base(b.param, b.get(setup));
+  for (int m = 0; m < link::kMotors && static_cast<std::size_t>(m) < setup.vehicle.thrusters.size(); ++m)
+    params.set_base(link::mot_direction(m), setup.vehicle.thrusters[static_cast<std::size_t>(m)].reversed ? -1 : 1);
+}
+
+void apply_params(const link::ParamStore& params, VehicleSetup& setup) noexcept {
+  for (const Binding& b : kBindings) b.set(setup, params.get(b.param));
+  for (int m = 0; m < link::kMotors && static_cast<std::size_t>(m) < setup.vehicle.thrusters.size(); ++m)
+    setup.vehicle.thrusters[static_cast<std::size_t>(m)].reversed = params.get_int(link::mot_direction(m)) < 0;
 }
 
 void check_links(const LinkOptions& lo, bool wall_clock) {
@@ -40,6 +91,16 @@ void check_links(const LinkOptions& lo, bool wall_clock) {
 VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, std::ostream& out) {
   LinkOptions& lo = setup.links;
   check_links(lo, board.wall_clock());
+  // The parameters: the configuration's values, then the parameters file's changes, used from here on.
+  link::ParamStore params;
+  params_from_setup(setup, params);
+  const int params_loaded = setup.params_file.empty() ? 0 : config::load_params_file(setup.params_file, params);
+  apply_params(params, setup);
+  // A failsafe bound the parameters file moved must still make sense with the others.
+  if (setup.loop.envelope.max_depth_m <= setup.loop.envelope.min_depth_m)
+    throw config::ConfigError(setup.params_file + ": ENV_DEPTH_MAX = " +
+                              std::to_string(setup.loop.envelope.max_depth_m) +
+                              ": must be deeper than the envelope's min_depth_m");
   const bool command = lo.command_port >= 0, mav = lo.mavlink_port >= 0,
              pilot_modes = mav || lo.scripted_pilot;
 
@@ -95,13 +156,19 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
     pc.fluid_density_kgm3 = setup.vehicle.fluid_density_kgm3;
     pc.envelope = setup.loop.envelope;
     pc.guided_limits = control::limits_from_allocation(control::Model(setup.vehicle), allocator);
-    pilot = std::make_unique<link::Pilot>(pc, pilot_in, pilot_out, allocator, setup.loop.rate_hz, modes);
+    pilot =
+        std::make_unique<link::Pilot>(pc, pilot_in, pilot_out, allocator, setup.loop.rate_hz, modes, params);
     setup.controller.slot = pilot->wrap(std::move(setup.controller.slot));
     dev.heartbeat_ns = pilot->heartbeat_ns();
     if (mav) {
       link::MavlinkConfig mc = lo.mavlink;
       mc.port = static_cast<uint16_t>(lo.mavlink_port);
-      mavlink = std::make_unique<link::MavlinkLink>(mc, link_clock, pilot_in, pilot_out);
+      link::MavlinkLink::ParamSaver save;
+      if (!setup.params_file.empty())
+        save = [path = setup.params_file, &params](std::string& why) {
+          return config::save_params_file(path, params, why);
+        };
+      mavlink = std::make_unique<link::MavlinkLink>(mc, link_clock, pilot_in, pilot_out, params, std::move(save));
     }
   }
   ModeSetpoints::Sources sources;
@@ -139,6 +206,7 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
   if (mavlink) start_link(*mavlink, TopsideLink::kMavlink, lo.mavlink.bind_address);
 
   VehicleRun run;
+  run.params_loaded = params_loaded;
   double t_last_s = 0.0;
   for (uint64_t k = 0; k < setup.steps; ++k) {
     if (setup.stop != nullptr && *setup.stop != 0) {

@@ -52,6 +52,9 @@ struct VehicleSetup {
   double record_mag_s = 600.0;  ///< samples buffered (no allocation in the loop): this long at the loop rate
   double record_mag_rate_hz = 0.0;  ///< the magnetometer's rate when above the loop's (simulated chips)
   bool print_events = false;        ///< mode changes and events to `out` as they happen
+  /// The parameters file (docs/pilot.md, "Parameters"): read at start over the configuration's values, written
+  /// when a ground station changes a parameter. "" = none: changes last until the program stops.
+  std::string params_file;
   const volatile std::sig_atomic_t* stop = nullptr;  ///< non-zero: leave the step loop (signal handler)
 };
 
@@ -98,7 +101,13 @@ struct VehicleRun {
   std::string final_flight_mode;  ///< pilot modes only
   std::size_t mag_samples_written = 0;
   std::string mag_error;  ///< writing record_mag failed
+  int params_loaded = 0;  ///< values the parameters file set
 };
+
+/// The configuration values the parameters stand for: each kRestart parameter's base value from `setup`
+/// (the failsafe, the envelope, the thrusters' `reversed`) and back. One table of bindings (run_vehicle.cpp).
+void params_from_setup(const VehicleSetup& setup, link::ParamStore& params) noexcept;
+void apply_params(const link::ParamStore& params, VehicleSetup& setup) noexcept;
 
 /// The topside options a board with (or without) a wall clock can serve: ports in 0…65535, at most one link.
 /// Throws config::ConfigError naming the option and the value.

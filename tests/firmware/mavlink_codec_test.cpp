@@ -6,6 +6,7 @@
 #include <array>
 #include <cstring>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 #include "firmware/link/mavlink_codec.hpp"
@@ -81,6 +82,32 @@ TEST(MavlinkCodec, CrcExtraAndLengthsPerMessage) {
   EXPECT_EQ(encode(SetAttitudeTarget{}, p.data()), 51u);
   EXPECT_EQ(encode(SetPositionTargetLocalNed{}, p.data()), 53u);
   EXPECT_EQ(encode(StatusText{}, p.data()), 54u);
+  // The rest against the dialect table (itself checked against mavlink-mappings by cli.mavlink_dialect_table).
+  const auto full_length = [&](const auto& m) {
+    const MessageInfo* info = find_message(std::decay_t<decltype(m)>::kId);
+    ASSERT_NE(info, nullptr);
+    EXPECT_EQ(encode(m, p.data()), info->max_len) << info->name;
+  };
+  full_length(SetMode{});
+  full_length(MissionRequestList{});
+  full_length(MissionCount{});
+  full_length(RequestDataStream{});
+  full_length(VfrHud{});
+  full_length(CommandInt{});
+  full_length(TimeSync{});
+  full_length(AutopilotVersion{});
+  full_length(ProtocolVersion{});
+  full_length(SystemTime{});
+  full_length(Ping{});
+  full_length(ParamRequestRead{});
+  full_length(ParamRequestList{});
+  full_length(ParamValue{});
+  full_length(ParamSet{});
+  full_length(ScaledImu{});
+  full_length(GlobalPositionInt{});
+  full_length(RcChannelsOverride{});
+  full_length(HomePosition{});
+  full_length(NamedValueFloat{});
 }
 
 TEST(MavlinkCodec, MatchesNodeMavlinkFrames) {
