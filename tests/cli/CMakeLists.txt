@@ -176,7 +176,7 @@ if(NOT CMAKE_CROSSCOMPILING)
              COMMAND bash -c [[cd "$1" && exec "$2" "$3" --check "$4"]] mavlink_dialect_table ${npm_dir} ${ROV_NODE}
                      ${CMAKE_SOURCE_DIR}/firmware/link/mavlink_dialect.mjs ${CMAKE_SOURCE_DIR}/firmware/link/mavlink_dialect.inc)
     set_tests_properties(cli.mavlink_dialect_table PROPERTIES LABELS "cli" FIXTURES_REQUIRED node_mavlink TIMEOUT 60)
-    foreach(t IN ITEMS mavlink_e2e mavlink_burst_e2e)
+    foreach(t IN ITEMS mavlink_e2e mavlink_burst_e2e mavlink_connect_e2e)
       add_test(NAME cli.${t}
                COMMAND bash -c [[cd "$1" && exec "$2" "$3" "$4" "$5" "$6"]] ${t} ${npm_dir} ${ROV_NODE}
                        ${CMAKE_CURRENT_SOURCE_DIR}/${t}.mjs $<TARGET_FILE:rov-sim> ${CMAKE_SOURCE_DIR}
