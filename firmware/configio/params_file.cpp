@@ -56,8 +56,9 @@ int load_params_file(const std::string& path, link::ParamStore& store) {
     char* end = nullptr;
     errno = 0;
     const float v = std::strtof(value.c_str(), &end);
-    if (end == value.c_str() || *end != '\0' || errno == ERANGE)
+    if (end == value.c_str() || *end != '\0')
       throw ConfigError(where + name + " = " + cut(value) + ": not a number");
+    if (errno == ERANGE) throw ConfigError(where + name + " = " + cut(value) + ": beyond a float's range");
     char why[64];
     if (!link::check_param(p, v, why, sizeof why))
       throw ConfigError(where + name + " = " + value + ": " + why);

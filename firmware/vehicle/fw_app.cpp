@@ -1,5 +1,7 @@
 #include "firmware/vehicle/fw_app.hpp"
 
+#include "firmware/configio/params_file.hpp"
+
 #include <array>
 #include <cmath>
 #include <csignal>
@@ -13,6 +15,7 @@
 #include "firmware/app/controller_factory.hpp"
 #include "firmware/configio/hardware_config.hpp"
 #include "firmware/configio/mag_config.hpp"
+#include "firmware/configio/params_file.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/loop/scheduler.hpp"
 #include "firmware/util/json.hpp"
@@ -177,6 +180,11 @@ int run_fw(const FwOptions& opt, const BoardFactory& make_board, std::ostream& o
         make_controller(opt.controller_file, setup.vehicle, opt.vehicle_file, kGainsFileRequired, opt.rate_hz);
     // calibration, declination, gains
     setup.loop.estimator_params.mag = config::load_vehicle_magnetometer(opt.vehicle_file).fusion;
+    // A bad parameters file is refused before any device opens (run_vehicle reads it again at start).
+    if (!opt.params_file.empty()) {
+      link::ParamStore check;
+      (void)config::load_params_file(opt.params_file, check);
+    }
   } catch (const config::ConfigError& e) {
     err << "rov-fw: " << e.what() << "\n";
     return 2;

@@ -40,6 +40,16 @@ rov_cli_test(lqr_not_a_controller RC 2 CMD ${design} lqr --controller firmware/c
 if(NOT CMAKE_CROSSCOMPILING)
   rov_cli_test(fw_negative_duration RC 2
                CMD $<TARGET_FILE:rov-fw> --config tests/sim/data/hardware_simboard.toml --duration -1 ERR "--duration")
+  # A bad parameters file: exit 2 naming the file, line, name and value, before any device opens.
+  rov_cli_test(fw_params_unknown RC 2
+               CMD $<TARGET_FILE:rov-fw> --config tests/sim/data/hardware_simboard.toml
+                   --vehicle firmware/config/bluerov2_heavy.toml --controller firmware/config/lqi_default.toml
+                   --params tests/cli/data/unknown_param.parm
+               ERR "unknown_param.parm:3: NOT_A_PARAM = 1: unknown parameter")
+  rov_cli_test(sim_params_unknown RC 2
+               CMD $<TARGET_FILE:rov-sim> --scenario host_sim/scenarios/default_mission.toml --out ${CMAKE_BINARY_DIR}/cli_sim_params
+                   --no-plots --params tests/cli/data/unknown_param.parm
+               ERR "unknown_param.parm:3: NOT_A_PARAM = 1: unknown parameter")
 endif()
 
 # Static checks of the loop path (label cli):
