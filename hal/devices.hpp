@@ -26,6 +26,16 @@ class ThrusterOutput {
   [[nodiscard]] virtual uint8_t failed_mask() const noexcept { return 0; }
 };
 
+/// Auxiliary PWM outputs (ArduPilot's SERVOn: the Navigator's PWM outputs 1…16 are the PCA9685's channels 0…15),
+/// for lights and a camera-tilt servo. Driven whether the thrusters are armed or not (lights work on deck); a
+/// thruster's channel is never one of them.
+class AuxOutput {
+ public:
+  virtual ~AuxOutput() = default;
+  /// servo 1…16; kInvalidArgument for a servo out of range, a thruster's, or a pulse outside 500…2500 µs.
+  [[nodiscard]] virtual Status set_pulse_us(int servo, double us) noexcept = 0;
+};
+
 /// Inertial measurement unit: body-frame angular rate and specific force (accelerometer: a − g in body,
 /// i.e. about [0, 0, −9.81] m/s² at rest level in NED body axes).
 struct ImuSample {

@@ -113,6 +113,19 @@ Status EscPwm::write(const std::array<double, hal::kThrusterCount>& u) noexcept 
   return send();
 }
 
+Status EscPwm::set_pulse_us(int servo, double us) noexcept {
+  const int channel = servo - 1;
+  if (channel < 0 || channel >= kPca9685Channels || !(us >= 500.0 && us <= 2500.0)) return Status::kInvalidArgument;
+  for (const EscChannelConfig& c : config_.channels)
+    if (c.pwm_channel == channel) return Status::kInvalidArgument;
+  if (!initialised_) return Status::kNotReady;
+  ticks_[static_cast<std::size_t>(channel)] = pwm_.us_to_ticks(us);
+  aux_mask_ = static_cast<uint16_t>(aux_mask_ | 1u << channel);
+  const Status s = pwm_.set_ticks(channel, ticks_[static_cast<std::size_t>(channel)]);
+  if (s != Status::kOk) ++write_errors_;
+  return s;
+}
+
 void EscPwm::neutral() noexcept {
   for (std::size_t i = 0; i < pulse_us_.size(); ++i) {
     pulse_us_[i] = config_.channels[i].neutral_us;
@@ -124,6 +137,10 @@ void EscPwm::neutral() noexcept {
   bool uniform = true;
   for (const auto& c : config_.channels) uniform = uniform && c.neutral_us == config_.channels[0].neutral_us;
   if (!uniform && initialised_) (void)send();
+  // The auxiliary outputs keep their pulse (lights stay as they were when the thrusters stop).
+  for (int ch = 0; ch < kPca9685Channels; ++ch)
+    if ((aux_mask_ >> ch & 1u) != 0 && pwm_.set_ticks(ch, ticks_[static_cast<std::size_t>(ch)]) != Status::kOk)
+      ++write_errors_;
 }
 
 namespace {

@@ -34,7 +34,8 @@ struct EscPwmConfig {
 /// Default: thruster i on channel i, 1100/1500/1900 µs, no dead band, no slew limit.
 [[nodiscard]] EscPwmConfig default_esc_pwm_config() noexcept;
 
-class EscPwm final : public hal::ThrusterOutput {
+/// Also the board's auxiliary outputs: the PCA9685 channels no thruster uses (lights, camera tilt).
+class EscPwm final : public hal::ThrusterOutput, public hal::AuxOutput {
  public:
   /// `output_enable` may be null (OE tied low).
   EscPwm(Pca9685& pwm, hal::Clock& clock, const EscPwmConfig& config, hal::GpioLine* output_enable) noexcept;
@@ -52,6 +53,9 @@ class EscPwm final : public hal::ThrusterOutput {
   [[nodiscard]] bool armed() const noexcept override { return armed_; }
   [[nodiscard]] hal::Status write(const std::array<double, hal::kThrusterCount>& u) noexcept override;
   void neutral() noexcept override;
+  /// hal::AuxOutput: one channel (servo − 1), written at once (§7.3.3 LEDn_OFF). neutral()'s one-transaction
+  /// ALL_LED stop reaches these channels too; it then writes their pulses back.
+  [[nodiscard]] hal::Status set_pulse_us(int servo, double us) noexcept override;
 
   /// Pure mapping of one command (no slew), for tests and the docs.
   [[nodiscard]] static double command_to_us(const EscChannelConfig& c, double u) noexcept;
@@ -72,6 +76,7 @@ class EscPwm final : public hal::ThrusterOutput {
   int last_channel_ = 0;
   std::array<double, hal::kThrusterCount> pulse_us_{};
   std::array<uint16_t, kPca9685Channels> ticks_{};
+  uint16_t aux_mask_ = 0;  ///< channels set through set_pulse_us
   int64_t last_write_ns_ = 0;
   uint32_t write_errors_ = 0;
 };

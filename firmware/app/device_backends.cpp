@@ -248,6 +248,7 @@ DeviceBackend::~DeviceBackend() = default;
 void DeviceBackend::wire(LoopDevices& dev) noexcept {
   if (chips_) {
     dev.thrusters = &chips_->thrusters;
+    dev.aux = &chips_->devices.aux();
     dev.imu = &chips_->imu;
     dev.depth = &chips_->depth;
     dev.leak = &chips_->leak;

@@ -676,6 +676,7 @@ void MavlinkLink::send_telemetry(int64_t now_ns) noexcept {
         mav::ServoOutputRaw so;
         so.time_usec = static_cast<uint32_t>(static_cast<uint64_t>(t.t_s * 1e6));
         for (std::size_t i = 0; i < 8; ++i) so.servo_us[i] = to_us(t.u[i]);
+        for (std::size_t i = 0; i < t.aux_us.size(); ++i) so.servo_us[8 + i] = t.aux_us[i];  // lights, tilt
         send(so);
         break;
       }

@@ -52,6 +52,10 @@ Pilot::Pilot(const PilotConfig& cfg, PilotInbox& in, PilotOutbox& out, const con
       dt_s_(1.0 / rate_hz),
       setpoints_(*this),
       modes_(modes) {
+  for (int k = 0; k < kAuxServos; ++k)
+    servo_fn_[static_cast<std::size_t>(k)] =
+        cfg.aux_outputs ? static_cast<ServoFunction>(params_.get_int(servo_function(kFirstAuxServo + k)))
+                        : ServoFunction::kDisabled;
   gain_ = std::clamp<double>(params_.get(Param::kJsGainDefault), params_.get(Param::kJsGainMin),
                              std::max(params_.get(Param::kJsGainMin), params_.get(Param::kJsGainMax)));
   // Capacity per axis: a unit wrench on axis i needs u = A e_i; the largest |u_j| reaches 1 at 1/max|u_j|.
@@ -163,6 +167,24 @@ void Pilot::handle(const PilotRequest& r, Loop& loop) noexcept {
       return;
     }
   }
+}
+
+uint16_t Pilot::aux_pulse_us(int k) const noexcept {
+  double us = 0.0;
+  switch (servo_fn_[static_cast<std::size_t>(k)]) {
+    case ServoFunction::kDisabled:
+      return 0;
+    case ServoFunction::kLights1:
+      us = 1100.0 + 800.0 * lights_[0];
+      break;
+    case ServoFunction::kLights2:
+      us = 1100.0 + 800.0 * lights_[1];
+      break;
+    case ServoFunction::kMountTilt:
+      us = 1500.0 + 400.0 * cam_tilt_deg_ / std::max(1.0, static_cast<double>(params_.get(Param::kCamTiltMax)));
+      break;
+  }
+  return static_cast<uint16_t>(std::lround(std::clamp(us, 1100.0, 1900.0)));
 }
 
 void Pilot::step_gain(int direction) noexcept {
@@ -474,6 +496,7 @@ void Pilot::after_step(Loop& loop, double t_s) noexcept {
   t.pilot_gain = static_cast<float>(gain_);
   t.lights = {static_cast<float>(lights_[0]), static_cast<float>(lights_[1])};
   t.cam_tilt_deg = static_cast<float>(cam_tilt_deg_);
+  for (int k = 0; k < kAuxServos; ++k) t.aux_us[static_cast<std::size_t>(k)] = aux_pulse_us(k);
   out_.telemetry.write(t);
 }
 

@@ -73,6 +73,7 @@ struct Telemetry {
   float pilot_gain = 0.5f;
   std::array<float, 2> lights{};  ///< lights 1 and 2, 0 … 1
   float cam_tilt_deg = 0;         ///< + up
+  std::array<uint16_t, kAuxServos> aux_us{};  ///< SERVO9 … SERVO16 pulses (0: not assigned)
 };
 struct PilotMessage {
   enum class Kind : uint8_t { kAck, kText } kind = Kind::kText;
@@ -92,6 +93,7 @@ struct PilotOutbox {
 /// (params.hpp), read from the store each step.
 struct PilotConfig {
   bool dvl_present = false;            ///< position_hold needs a DVL
+  bool aux_outputs = false;            ///< the board drives SERVO9 … SERVO16 (PWM thrusters: the PCA9685)
   double deadband = 0.05;              ///< of full stick
   double fluid_density_kgm3 = 1000.0;  ///< SCALED_PRESSURE from the depth estimate
   FlightMode initial_mode = FlightMode::kStabilize;  ///< the owner starts its FlightModes in it
@@ -156,6 +158,9 @@ class Pilot {
   [[nodiscard]] double gain() const noexcept { return gain_; }
   [[nodiscard]] double lights(int i) const noexcept { return lights_[static_cast<std::size_t>(i)]; }
   [[nodiscard]] double cam_tilt_deg() const noexcept { return cam_tilt_deg_; }
+  /// SERVO(9 + k)'s pulse for its SERVOn_FUNCTION (lights 1100 µs off … 1900 µs full, camera tilt 1500 ±
+  /// 400 µs over ±CAM_TILT_MAX); 0 when the output is not assigned or the board has no auxiliary outputs.
+  [[nodiscard]] uint16_t aux_pulse_us(int k) const noexcept;
   /// Request a mode from the machine (false + STATUSTEXT naming the reason when it refuses).
   bool set_mode(FlightMode m, const Loop& loop) noexcept;
 
@@ -191,6 +196,7 @@ class Pilot {
   std::array<double, 2> lights_{};        ///< 0 … 1
   std::array<bool, 2> lights_rising_{true, true};  ///< lights cycle direction
   double cam_tilt_deg_ = 0.0;
+  std::array<ServoFunction, kAuxServos> servo_fn_{};  ///< SERVOn_FUNCTION at start (structural)
   bool active_[3]{};                            ///< stick out of the deadband last step: x/y, z, yaw
   control::Vec6 hold_ = control::Vec6::Zero();  ///< latched pose (x, y, z, φ, θ, ψ)
   uint64_t att_count_ = 0, pos_count_ = 0;

@@ -61,6 +61,7 @@ struct LoopDevices {
   hal::Dvl* dvl = nullptr;
   hal::LeakSensor* leak = nullptr;
   hal::Magnetometer* mag = nullptr;          ///< sensors mode, optional: absolute heading (docs/magnetometer.md)
+  hal::AuxOutput* aux = nullptr;  ///< lights and camera tilt (the vehicle program drives it, not the step)
   /// Topside heartbeat time (monotonic ns of the loop clock), written by the link thread; null = no link failsafe.
   const std::atomic<int64_t>* heartbeat_ns = nullptr;
 };

@@ -232,6 +232,7 @@ void LinuxBoard::neutral_on_signal(bool on) noexcept {
 LoopDevices LinuxBoard::devices() noexcept {
   LoopDevices d;
   d.thrusters = thrusters_;
+  d.aux = esc_pwm_.get();  // PWM thrusters: the PCA9685's other channels (none over DroneCAN)
   d.imu = imu_.get();
   d.depth = depth_.get();
   d.leak = leak_.get();

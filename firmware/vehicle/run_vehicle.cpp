@@ -153,6 +153,7 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
   if (pilot_modes) {
     link::PilotConfig pc = lo.pilot;
     pc.dvl_present = dev.dvl != nullptr;
+    pc.aux_outputs = dev.aux != nullptr;
     pc.fluid_density_kgm3 = setup.vehicle.fluid_density_kgm3;
     pc.envelope = setup.loop.envelope;
     pc.guided_limits = control::limits_from_allocation(control::Model(setup.vehicle), allocator);
@@ -171,6 +172,29 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
       mavlink = std::make_unique<link::MavlinkLink>(mc, link_clock, pilot_in, pilot_out, params, std::move(save));
     }
   }
+  // Lights and camera tilt (SERVOn_FUNCTION): the pilot's pulses, written when they change; off and centred
+  // from the start. An output that is a thruster's is refused before anything runs.
+  std::array<uint16_t, link::kAuxServos> aux_sent{};
+  const auto drive_aux = [&](bool at_start) {
+    if (!pilot || dev.aux == nullptr) return;
+    for (int k = 0; k < link::kAuxServos; ++k) {
+      const uint16_t us = pilot->aux_pulse_us(k);
+      if (us == 0 || us == aux_sent[static_cast<std::size_t>(k)]) continue;
+      const hal::Status s = dev.aux->set_pulse_us(link::kFirstAuxServo + k, us);
+      if (at_start && s == hal::Status::kInvalidArgument)
+        throw config::ConfigError(
+            std::string(link::param_info(link::servo_function(link::kFirstAuxServo + k)).name.data()) + " = " +
+            std::to_string(params.get_int(link::servo_function(link::kFirstAuxServo + k))) + ": output " +
+            std::to_string(link::kFirstAuxServo + k) + " is a thruster's (hardware esc.channels)");
+      if (s == hal::Status::kOk) aux_sent[static_cast<std::size_t>(k)] = us;
+    }
+  };
+  if (pilot && dev.aux == nullptr)
+    for (int s = link::kFirstAuxServo; s < link::kFirstAuxServo + link::kAuxServos; ++s)
+      if (params.get_int(link::servo_function(s)) != 0)
+        out << "warning: " << link::param_info(link::servo_function(s)).name.data()
+            << " is set but board " << board.name() << " has no auxiliary outputs (thrusters over DroneCAN)\n";
+  drive_aux(/*at_start=*/true);
   ModeSetpoints::Sources sources;
   sources.pilot = pilot ? &pilot->setpoints() : nullptr;
   sources.guided = pilot ? &pilot->setpoints() : topside ? &topside->setpoints() : nullptr;
@@ -231,6 +255,7 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
     sched.end_step();
     if (topside) topside->after_step(*loop, t_s);
     if (pilot) pilot->after_step(*loop, t_s);
+    drive_aux(/*at_start=*/false);
     hooks.after_step(t_s, *loop, pilot && !mavlink ? &pilot_out : nullptr);
     LogRecord r;
     while (loop->log().pop(r)) hooks.record(r);

@@ -68,6 +68,7 @@ class ChipBackedDevices {
   [[nodiscard]] control::ThrusterCommands commands() const noexcept;
 
   [[nodiscard]] hal::ThrusterOutput& thrusters() noexcept { return *esc_; }
+  [[nodiscard]] hal::AuxOutput& aux() noexcept { return *esc_; }  ///< the PCA9685's other channels
   [[nodiscard]] hal::Imu& imu() noexcept { return imu_; }
   [[nodiscard]] hal::DepthSensor& depth() noexcept { return ms5837_; }
   [[nodiscard]] hal::LeakSensor& leak() noexcept { return leak_probe_; }

@@ -12,6 +12,8 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -22,7 +24,10 @@
 #include "drivers/dronecan/esc.hpp"
 #include "firmware/configio/scenario_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
+#include "firmware/app/controller_factory.hpp"
+#include "firmware/configio/toml_doc.hpp"
 #include "firmware/vehicle/fw_app.hpp"
+#include "firmware/vehicle/run_vehicle.hpp"
 #include "tests/support/udp_topside.hpp"
 
 namespace firmware {
@@ -240,6 +245,80 @@ TEST(VehicleProgram, ASimBoardFromADroneCanFileWiresTheEscsAsTheFileSays) {
       EXPECT_NEAR(node->commands()(j), j == k ? 0.5 : 0.0, 1e-3) << "command to thruster " << k << ", thruster " << j;
   }
   d.thrusters->disarm();
+}
+
+// Lights and camera tilt on the PCA9685's free channels (SERVO9/10_FUNCTION from a parameters file): the pilot's
+// buttons (ArduSub's defaults: 14 lights1_brighter, 10 mount_tilt_up) move the pulses the fake chip decodes;
+// they start off and centred, and the thrusters' neutral stop at the end leaves them where they were.
+TEST(VehicleProgram, LightsAndCameraTiltDriveThePca9685sAuxiliaryOutputs) {
+  const config::Scenario world =
+      config::load_scenario(kRoot + "/host_sim/scenarios/vehicle/simboard_world.toml");
+  const control::VehicleParams truth = config::load_vehicle(world.vehicle_file);
+  const config::HardwareConfig hw =
+      config::load_hardware_config(kRoot + "/tests/sim/data/hardware_simboard.toml");
+  const auto params = std::filesystem::temp_directory_path() / "rovctl_aux_params.parm";
+  std::ofstream(params) << "SERVO9_FUNCTION 181\nSERVO10_FUNCTION 7\n";
+  const auto setup_for = [&](const config::HardwareConfig& h, std::unique_ptr<SimBoard>& b) {
+    b = SimBoard::from_hardware(h, world, truth, /*realtime=*/false);
+    (void)b->open();
+    VehicleSetup s;
+    s.vehicle = config::load_vehicle(kRoot + "/firmware/config/bluerov2_heavy.toml");
+    s.controller = make_controller(kRoot + "/firmware/config/lqi_default.toml", s.vehicle,
+                                   kRoot + "/firmware/config/bluerov2_heavy.toml", kGainsFileRequired, 50.0);
+    s.loop.rate_hz = 50.0;
+    s.loop.estimator = EstimatorMode::kSensors;
+    s.links.scripted_pilot = true;
+    s.params_file = params.string();
+    s.steps = 100;
+    return s;
+  };
+  struct Buttons final : VehicleHooks {
+    explicit Buttons(host_sim::chips::FakePca9685& c) : chip(c) {}
+    void before_step(double, int64_t t_ns, Loop&, link::PilotInbox* in) override {
+      in->heartbeat_ns.store(t_ns);
+      link::ManualInput mi;
+      mi.t_ns = t_ns;
+      if ((k >= 10 && k < 15) || (k >= 30 && k < 35)) mi.buttons = 1u << 14;
+      if (k >= 50 && k < 55) mi.buttons = 1u << 10;
+      in->manual.write(mi);
+      if (k == 5) start = {chip.pulse_us(8), chip.pulse_us(9)};
+      ++k;
+    }
+    host_sim::chips::FakePca9685& chip;
+    int k = 0;
+    std::array<double, 2> start{};
+  };
+  std::unique_ptr<SimBoard> b;
+  VehicleSetup setup = setup_for(hw, b);
+  host_sim::chips::ChipBackedDevices* chips = b->backend().chips();
+  ASSERT_NE(chips, nullptr);
+  Buttons hooks(chips->pca9685_chip());
+  std::ostringstream out;
+  const VehicleRun run = run_vehicle(*b, std::move(setup), hooks, out);
+  EXPECT_EQ(run.params_loaded, 2);
+  const double lights_us = chips->pca9685_chip().pulse_us(8), tilt_us = chips->pca9685_chip().pulse_us(9);
+  std::printf("[ figure ] SERVO9 lights %.1f -> %.1f us, SERVO10 tilt %.1f -> %.1f us (after the neutral stop)\n",
+              hooks.start[0], lights_us, hooks.start[1], tilt_us);
+  EXPECT_NEAR(hooks.start[0], 1100.0, 1.0) << "lights off at start";
+  EXPECT_NEAR(hooks.start[1], 1500.0, 1.0) << "camera centred at start";
+  EXPECT_NEAR(lights_us, 1100.0 + 800.0 * 2.0 / 8.0, 1.0) << "two steps of JS_LIGHTS_STEPS = 8";
+  EXPECT_NEAR(tilt_us, 1500.0 + 400.0 * 5.0 / 45.0, 1.0) << "one CAM_TILT_STEP of 5 deg over CAM_TILT_MAX 45";
+  for (int ch = 0; ch < 8; ++ch) EXPECT_NEAR(chips->pca9685_chip().pulse_us(ch), 1500.0, 1.0) << "thruster " << ch;
+
+  // An output that is a thruster's channel: refused before anything runs, naming the parameter.
+  config::HardwareConfig clash = hw;
+  clash.esc.channels[3].pwm_channel = 8;
+  std::unique_ptr<SimBoard> b2;
+  VehicleSetup s2 = setup_for(clash, b2);
+  Buttons h2(b2->backend().chips()->pca9685_chip());
+  try {
+    (void)run_vehicle(*b2, std::move(s2), h2, out);
+    ADD_FAILURE() << "a thruster's channel was taken for the lights";
+  } catch (const config::ConfigError& e) {
+    EXPECT_STREQ(e.what(), "SERVO9_FUNCTION = 181: output 9 is a thruster's (hardware esc.channels)");
+  }
+  EXPECT_EQ(h2.k, 0) << "no step ran";
+  std::filesystem::remove(params);
 }
 
 }  // namespace
