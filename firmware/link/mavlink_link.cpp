@@ -477,6 +477,20 @@ void MavlinkLink::on_command(uint16_t command, const std::array<float, 7>& param
       post(r);
       return;
     }
+    case mav::kCmdDoMotorTest: {
+      // param1 thruster 1…8; param2 throttle type 0 percent (0…100, 50 = stop) or 1 PWM (µs, 1500 = stop);
+      // param3 the value; param4 seconds; param5 motor count (one at a time: 0 or 1). The loop checks the rest.
+      uint32_t instance = 0, type = 0, count = 0;
+      if (!whole(0, 9.0f, instance) || instance < 1 || !whole(1, 2.0f, type) || !whole(4, 2.0f, count) ||
+          !std::isfinite(param[2]) || !std::isfinite(param[3]))
+        break;
+      r.kind = PilotRequest::Kind::kMotorTest;
+      r.thruster = static_cast<uint8_t>(instance - 1);
+      r.test_u = type == 0 ? (param[2] - 50.0f) / 50.0f : (param[2] - 1500.0f) / 400.0f;
+      r.test_s = param[3];
+      post(r);
+      return;
+    }
     case mav::kCmdGetHomePosition:
       ack(mav::kResultAccepted);
       send_home();

@@ -160,6 +160,21 @@ void Pilot::handle(const PilotRequest& r, Loop& loop) noexcept {
       ack(r.command, set_mode(m, loop) ? mav::kResultAccepted : mav::kResultDenied, r.sysid, r.compid);
       return;
     }
+    case PilotRequest::Kind::kMotorTest: {
+      if (const char* why = loop.request_motor_test(r.thruster, r.test_u, r.test_s)) {
+        char buf[50];
+        std::snprintf(buf, sizeof buf, "motor test refused: %s", why);
+        text(mav::kSeverityWarning, buf, r.sysid, r.compid);
+        ack(r.command, mav::kResultDenied, r.sysid, r.compid);
+        return;
+      }
+      char buf[50];
+      std::snprintf(buf, sizeof buf, "motor test: thruster %d at %.0f%% for %.1f s", r.thruster + 1,
+                    static_cast<double>(r.test_u) * 100.0, static_cast<double>(r.test_s));
+      text(mav::kSeverityInfo, buf, r.sysid, r.compid);
+      ack(r.command, mav::kResultAccepted, r.sysid, r.compid);
+      return;
+    }
     case PilotRequest::Kind::kMountTilt: {
       const double max = params_.get(Param::kCamTiltMax);
       cam_tilt_deg_ = std::clamp(static_cast<double>(r.tilt_deg), -max, max);
@@ -480,7 +495,7 @@ void Pilot::after_step(Loop& loop, double t_s) noexcept {
   t.loop_mode = static_cast<uint8_t>(loop.mode());
   t.failsafe = static_cast<uint8_t>(loop.failsafe_action());
   t.flight_mode = static_cast<uint8_t>(mode());
-  t.armed = loop.mode() == Mode::kArmed ||
+  t.armed = loop.mode() == Mode::kArmed || loop.motor_test_active() ||
             (loop.mode() == Mode::kFailsafe && loop.failsafe_action() != FailsafeAction::kDisarm);
   t.attitude_valid = s.health.attitude_valid;
   t.depth_valid = s.health.depth_valid;

@@ -37,10 +37,13 @@ struct AttitudeTarget {
   uint8_t type_mask = 0;  ///< SET_ATTITUDE_TARGET: bit 7 ignore attitude
 };
 struct PilotRequest {
-  enum class Kind : uint8_t { kArm, kDisarm, kSetMode, kMountTilt } kind = Kind::kArm;
+  enum class Kind : uint8_t { kArm, kDisarm, kSetMode, kMountTilt, kMotorTest } kind = Kind::kArm;
   uint16_t command = 0;  ///< MAV_CMD to acknowledge (0: none, e.g. a stick button)
   uint32_t custom_mode = 0;
   float tilt_deg = 0;  ///< kMountTilt: DO_MOUNT_CONTROL's pitch (+ up)
+  // kMotorTest (DO_MOTOR_TEST): thruster 0…7, normalised command, seconds.
+  uint8_t thruster = 0;
+  float test_u = 0, test_s = 0;
   uint8_t sysid = 0, compid = 0;
 };
 struct PilotInbox {

@@ -33,6 +33,8 @@ const char* to_string(EventCode c) noexcept {
     case EventCode::kRateRunaway: return "rate_runaway";
     case EventCode::kSpeedRunaway: return "speed_runaway";
     case EventCode::kSetpointRefused: return "setpoint_refused";
+    case EventCode::kMotorTest: return "motor_test";
+    case EventCode::kMotorTestEnd: return "motor_test_end";
     case EventCode::kAllocationRefused: return "thruster_failure_not_controllable";
     case EventCode::kHeadingLost: return "heading_reference_lost";
     case EventCode::kHeadingBack: return "heading_reference_back";

@@ -38,6 +38,8 @@ enum class EventCode : uint8_t {
   kRateRunaway,   ///< |ω| beyond max_rate_radps for runaway_time_s (value: |ω|)
   kSpeedRunaway,  ///< |(u, v, w)| beyond max_speed_mps for runaway_time_s (value: the speed)
   kSetpointRefused,  ///< a set-point outside the envelope (detail: EnvelopeViolation, value: the value)
+  kMotorTest,        ///< a disarmed bench test of one thruster starts (detail: thruster 0…7, value: command)
+  kMotorTestEnd,     ///< it ends (detail: thruster; value: 0 time up, 1 cancelled by an arm or disarm request)
 };
 
 [[nodiscard]] const char* to_string(EventCode c) noexcept;

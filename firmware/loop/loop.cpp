@@ -331,7 +331,29 @@ void Loop::select_setpoint() noexcept {
   }
 }
 
+const char* Loop::request_motor_test(int thruster, double u, double duration_s) noexcept {
+  if (thruster < 0 || thruster >= hal::kThrusterCount) return "no such thruster";
+  if (!(std::abs(u) <= kMaxMotorTestCommand)) return "command above 50%";
+  if (!(duration_s > 0.0 && duration_s <= kMaxMotorTestS)) return "time not in (0, 10] s";
+  if (sup_ != SupervisorState::kDisarmed) return "armed or in failsafe";
+  if (leak_latched_) return "leak detected";
+  if (motor_test_active()) end_motor_test(1);  // a new test replaces the one running
+  test_thruster_ = thruster;
+  test_u_ = u;
+  test_s_ = duration_s;
+  test_started_ = false;
+  return nullptr;
+}
+
+void Loop::end_motor_test(int why) noexcept {
+  if (test_started_) events_.add(t_s_, EventCode::kMotorTestEnd, test_thruster_, why);
+  test_s_ = 0.0;
+  test_started_ = false;
+  dev_.thrusters->disarm();
+}
+
 void Loop::handle_requests(const control::ControlInput& in, uint32_t consecutive_misses) noexcept {
+  if ((arm_requested_ || disarm_requested_) && motor_test_active()) end_motor_test(1);
   // Mode transitions requested from outside (pilot, scenario), by the supervisor's table.
   if (disarm_requested_) {
     disarm_requested_ = false;
@@ -390,6 +412,25 @@ bool Loop::run_controller(const control::ControlInput& in) noexcept {
 
 void Loop::output(bool flying) noexcept {
   std::array<double, hal::kThrusterCount> u{};
+  if (motor_test_active() && (sup_ != SupervisorState::kDisarmed || leak_latched_)) end_motor_test(1);
+  if (motor_test_active()) {  // disarmed: one thruster on the bench, its wire sign applied
+    if (!test_started_) {
+      if (dev_.thrusters->arm() != hal::Status::kOk) {
+        events_.add(t_s_, EventCode::kArmRefused, 2);
+        test_s_ = 0.0;
+        return;
+      }
+      test_started_ = true;
+      events_.add(t_s_, EventCode::kMotorTest, test_thruster_, test_u_);
+    }
+    u[static_cast<std::size_t>(test_thruster_)] = allocator_.sign()(test_thruster_) * test_u_;
+    (void)dev_.thrusters->write(u);
+    alloc_.u.setZero();
+    alloc_.u(test_thruster_) = u[static_cast<std::size_t>(test_thruster_)];
+    test_s_ -= 1.0 / cfg_.rate_hz;
+    if (test_s_ <= 0.0) end_motor_test(0);
+    return;
+  }
   const bool drive = flying && out_.valid;
   for (int i = 0; i < hal::kThrusterCount; ++i) u[static_cast<std::size_t>(i)] = drive ? alloc_.u(i) : 0.0;
   if (drive) {

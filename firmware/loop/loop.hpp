@@ -77,6 +77,14 @@ class Loop {
   /// Arm at the next step (refused, with an event, until the estimator is ready).
   void request_arm() noexcept { arm_requested_ = true; }
   void request_disarm() noexcept { disarm_requested_ = true; }
+  /// A bench check of one thruster's direction while disarmed (MAV_CMD_DO_MOTOR_TEST): thruster 0…7 at
+  /// command u (|u| ≤ kMaxMotorTestCommand, before the thruster's `reversed` flip, so + is thrust along its
+  /// vehicle-file direction) for duration_s (≤ kMaxMotorTestS); only that thruster, the others neutral. Null
+  /// when it starts (next step), else why not. An arm or disarm request, a failsafe or the time running out ends it.
+  [[nodiscard]] const char* request_motor_test(int thruster, double u, double duration_s) noexcept;
+  [[nodiscard]] bool motor_test_active() const noexcept { return test_s_ > 0.0; }
+  static constexpr double kMaxMotorTestCommand = 0.5;  ///< out of the water a thruster is not cooled
+  static constexpr double kMaxMotorTestS = 10.0;
 
   /// One control step at (deadline) time t_ns. consecutive_misses comes from the scheduler (supervisor input).
   void step(int64_t t_ns, uint32_t consecutive_misses = 0) noexcept;
@@ -132,6 +140,10 @@ class Loop {
 
   SupervisorState sup_ = SupervisorState::kDisarmed;
   bool arm_requested_ = false, disarm_requested_ = false;
+  int test_thruster_ = 0;
+  double test_u_ = 0.0, test_s_ = 0.0;  ///< motor test: command and time left (0: none)
+  bool test_started_ = false;
+  void end_motor_test(int why) noexcept;
   bool xy_hold_disabled_ = false;
   bool nonfinite_latched_ = false;
   int64_t last_t_ns_ = -1;

@@ -38,7 +38,7 @@ const sendRaw = (buf) => new Promise((r) => sock.send(buf, port, '127.0.0.1', r)
 const send = (msg) => sendRaw(proto.serialize(msg, seq++ & 255))
 
 const seen = { heartbeats: [], acks: [], texts: [], versions: [], params: [], counts: [], homes: [], named: [],
-  globals: [], locals: [] }
+  globals: [], locals: [], servos: [] }
 const input = new PassThrough()
 input.pipe(new MavLinkPacketSplitter()).pipe(new MavLinkPacketParser()).on('data', (packet) => {
   const clazz = REGISTRY[packet.header.msgid]
@@ -55,6 +55,7 @@ input.pipe(new MavLinkPacketSplitter()).pipe(new MavLinkPacketParser()).on('data
   else if (clazz === common.NamedValueFloat) seen.named.push({ t, name: d.name, value: d.value })
   else if (clazz === common.GlobalPositionInt) seen.globals.push({ t, ...d })
   else if (clazz === common.LocalPositionNed) seen.locals.push({ t, ...d })
+  else if (clazz === common.ServoOutputRaw) seen.servos.push({ t, ...d })
 })
 sock.on('message', (m) => input.write(m))
 await new Promise((r) => sock.bind(0, '127.0.0.1', r))
@@ -188,6 +189,24 @@ const smAt = Date.now()
 send(sm)
 if (!await waitFor('HEARTBEAT in stabilize', () => seen.heartbeats.some((h) => h.t > smAt && h.customMode === 0),
   2500)) process.exit()
+// Motor test while disarmed: thruster 1 at 1600 us for 1 s, seen in SERVO_OUTPUT_RAW; then it stops by itself.
+const testAt = Date.now()
+const mt = new common.CommandLong()
+mt.targetSystem = 1
+mt.targetComponent = 1
+mt.command = 209 // MAV_CMD_DO_MOTOR_TEST
+mt._param1 = 1 // thruster 1
+mt._param2 = 1 // MOTOR_TEST_THROTTLE_PWM
+mt._param3 = 1600
+mt._param4 = 1 // s
+mt._param5 = 1
+send(mt)
+if (!await waitFor('DO_MOTOR_TEST ack', () => seen.acks.some((a) => a.command === 209 && a.result === 0), 2000))
+  process.exit()
+if (!await waitFor('SERVO_OUTPUT_RAW servo1 1600', () => seen.servos.some((o) => o.t > testAt &&
+  o.servo1Raw === 1600 && o.servo2Raw === 1500), 1500)) process.exit()
+if (!await waitFor('thruster 1 back at 1500 after the test', () => seen.servos.some((o) => o.t > testAt + 1300 &&
+  o.servo1Raw === 1500), 2500)) process.exit()
 command(400, 1)
 if (!await waitFor('ARM ack', () => seen.acks.some((a) => a.command === 400 && a.result === 0), 2000)) process.exit()
 
