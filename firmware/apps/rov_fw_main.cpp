@@ -7,14 +7,18 @@
 #include <vector>
 
 #include "firmware/link/mavlink_cli.hpp"
+#include "firmware/link/params.hpp"
 #include "firmware/vehicle/fw_app.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
       "rov-fw: run the rovctl firmware on the vehicle's hardware (thrusters neutral on every exit path)"};
   firmware::vehicle::FwOptions opt;
-  app.add_option("--config", opt.hardware_file, "hardware TOML ([hardware]: firmware/config/hardware_*.toml)")
-      ->required();
+  app.add_option("--config", opt.hardware_file,
+                 "hardware TOML ([hardware]: firmware/config/hardware_*.toml); required unless --list-params");
+  bool list_params = false;
+  app.add_flag("--list-params", list_params,
+               "print the MAVLink parameters (name, type, range, default, when a change applies, meaning) and exit");
   app.add_option("--vehicle", opt.vehicle_file, "vehicle TOML (required unless --check-rt)");
   app.add_option("--controller", opt.controller_file, "controller TOML (required unless --check-rt)");
   app.add_flag(
@@ -47,6 +51,14 @@ int main(int argc, char** argv) {
   std::string why;
   if (!firmware::link::finish_mavlink_options(mavlink, why)) {
     std::cerr << "rov-fw: " << why << "\n";
+    return 2;
+  }
+  if (list_params) {
+    firmware::link::print_param_table(std::cout);
+    return 0;
+  }
+  if (opt.hardware_file.empty()) {
+    std::cerr << "rov-fw: --config = <missing>: required (the hardware file)\n";
     return 2;
   }
   opt.mavlink_port = mavlink.port;

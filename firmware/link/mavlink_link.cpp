@@ -328,7 +328,7 @@ void MavlinkLink::on_frame(const mav::Frame& f, const void* from, unsigned from_
         const uint8_t id = m.req_stream_id;
         const bool in = id == 0 || (id == 1 && i.stream == kPressure) ||
                         (id == 2 && i.stream == kSysStatus) || (id == 3 && i.stream == kServo) ||
-                        (id == 6 && i.stream == kLocalPosition) || (id == 10 && i.stream == kAttitude) ||
+                        (id == 6 && (i.stream == kLocalPosition || i.stream == kGlobalPosition)) || (id == 10 && i.stream == kAttitude) ||
                         (id == 11 && i.stream == kVfrHud);
         if (in) cfg_.rates.*i.rate_hz = hz;
       }

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ostream>
+#include <string>
 
 namespace firmware::link {
 
@@ -204,6 +206,25 @@ bool check_param(Param p, float v, char* why, std::size_t cap) noexcept {
     }
   }
   return true;
+}
+
+void print_param_table(std::ostream& out) {
+  out << "| name | type | range | default | applies | units | meaning |\n|---|---|---|---|---|---|---|\n";
+  for (const ParamInfo& i : kParams) {
+    const char* type = i.type == ParamType::kReal32  ? "float"
+                       : i.type == ParamType::kInt16 ? "int16"
+                                                     : "int8";
+    char range[48];
+    std::snprintf(range, sizeof range, "%g … %g", static_cast<double>(i.min), static_cast<double>(i.max));
+    std::string allowed;
+    for (int16_t a : i.allowed) allowed += (allowed.empty() ? "" : ", ") + std::to_string(a);
+    char def[24];
+    std::snprintf(def, sizeof def, "%g", static_cast<double>(i.def));
+    if (i.allowed.size() > 4) allowed = "a button function (Buttons)";
+    out << "| `" << i.name.data() << "` | " << type << " | " << (allowed.empty() ? range : allowed) << " | "
+        << def << " | " << (i.apply == ParamApply::kLive ? "at once" : "next start, not while armed") << " | "
+        << i.units << " | " << i.what << " |\n";
+  }
 }
 
 ParamStore::ParamStore() noexcept {

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <iosfwd>
 #include <span>
 
 namespace firmware::link {
@@ -116,6 +117,9 @@ struct ParamInfo {
 /// with a reason in why (≤ cap bytes, NUL-terminated), e.g. "must be in [0.1, 1]" or "11: not a function
 /// rovctl performs".
 [[nodiscard]] bool check_param(Param p, float v, char* why, std::size_t cap) noexcept;
+
+/// The table as a Markdown table (rov-fw --list-params; docs/pilot.md holds its output). Start-up only.
+void print_param_table(std::ostream& out);
 
 /// The values, shared by the link thread (PARAM_SET writes) and the loop thread (the pilot reads the live
 /// ones each step). Lock-free: one atomic float per parameter.

@@ -46,6 +46,14 @@ if(NOT CMAKE_CROSSCOMPILING)
                    --vehicle firmware/config/bluerov2_heavy.toml --controller firmware/config/lqi_default.toml
                    --params tests/cli/data/unknown_param.parm
                ERR "unknown_param.parm:3: NOT_A_PARAM = 1: unknown parameter")
+  # docs/pilot.md holds the parameter table as rov-fw prints it (one definition: the table in params.cpp).
+  add_test(NAME cli.params_table_in_docs
+           COMMAND bash -c [["$1" --list-params > "$3" && grep -c . "$3" >/dev/null &&
+                             missing=$(grep -vxFf "$2" "$3" || true) &&
+                             if [ -n "$missing" ]; then echo "docs/pilot.md lacks:"; echo "$missing"; exit 1; fi]]
+                   params_table $<TARGET_FILE:rov-fw> ${CMAKE_SOURCE_DIR}/docs/pilot.md
+                   ${CMAKE_BINARY_DIR}/params_table.md)
+  set_tests_properties(cli.params_table_in_docs PROPERTIES LABELS cli)
   rov_cli_test(sim_params_unknown RC 2
                CMD $<TARGET_FILE:rov-sim> --scenario host_sim/scenarios/default_mission.toml --out ${CMAKE_BINARY_DIR}/cli_sim_params
                    --no-plots --params tests/cli/data/unknown_param.parm
@@ -193,6 +201,13 @@ if(NOT CMAKE_CROSSCOMPILING)
                        ${CMAKE_BINARY_DIR}/cli_${t})
       set_tests_properties(cli.${t} PROPERTIES LABELS "cli;realtime" FIXTURES_REQUIRED node_mavlink TIMEOUT 120)
     endforeach()
+    # The ground-station soak, 30 s here; the 10-minute run is `tests/cli/soak.sh` (docs/pilot.md, "Soak").
+    add_test(NAME cli.mavlink_soak_short
+             COMMAND bash -c [[cd "$1" && exec "$2" "$3" "$4" "$5" "$6" 30]] mavlink_soak ${npm_dir} ${ROV_NODE}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/mavlink_soak.mjs $<TARGET_FILE:rov-sim> ${CMAKE_SOURCE_DIR}
+                     ${CMAKE_BINARY_DIR}/cli_mavlink_soak)
+    set_tests_properties(cli.mavlink_soak_short PROPERTIES LABELS "cli;realtime" FIXTURES_REQUIRED node_mavlink
+                         TIMEOUT 120)
   else()
     message(WARNING "node or npm not found: the MAVLink tests against node-mavlink are not registered")
   endif()

@@ -8,6 +8,7 @@
 // usage: node mavlink_burst_e2e.mjs ROV_SIM REPO_ROOT OUT_DIR   (cwd must resolve node-mavlink)
 import { createRequire } from 'node:module'
 import { startRovSim } from './rov_sim_process.mjs'
+import { dialectFrames } from './mavlink_frames.mjs'
 import { PassThrough } from 'node:stream'
 import path from 'node:path'
 import fs from 'node:fs'
@@ -59,57 +60,8 @@ const command = (cmd, p1) => {
   return send(c)
 }
 
-// Random field values of each field's type; a target_system field gets another system's id so that no
-// burst frame is a command for the vehicle.
-let rng = 12345
-const rand = () => ((rng = (rng * 1103515245 + 12345) & 0x7fffffff) / 0x7fffffff)
-// Half of the integers are made of 0xFD/0xFE bytes: the start markers a naive parser trips on.
-const intOf = (bits, signed) => {
-  const b = Math.min(bits, 31)
-  if (rand() < 0.5) {
-    let v = 0
-    for (let k = 0; k < Math.ceil(b / 8); ++k) v = v * 256 + (rand() < 0.5 ? 0xfd : 0xfe)
-    v = v % 2 ** b
-    return signed ? v - 2 ** (b - 1) : v
-  }
-  const r = Math.floor(rand() * 2 ** b)
-  return signed ? r - 2 ** (b - 1) : r
-}
-const valueOf = (type) => {
-  const t = type.replace(/\[\d+\]$/, '').replace('_mavlink_version', '')
-  if (t === 'float' || t === 'double') return (rand() - 0.5) * 1e4
-  if (t === 'char') return 'x'
-  if (t === 'uint64_t') return BigInt(intOf(31, false)) * 0xfefdn
-  if (t === 'int64_t') return BigInt(intOf(31, true)) * 0xfdfen
-  const m = t.match(/^(u?)int(\d+)_t$/)
-  return m ? intOf(Number(m[2]), m[1] !== 'u') : 0
-}
-const burstFrames = []
-let skipped = 0
-for (const clazz of Object.values(REGISTRY)) {
-  if (clazz === common.CommandLong || clazz === common.CommandInt || clazz === minimal.Heartbeat) continue
-  try {
-    const msg = new clazz()
-    for (const f of clazz.FIELDS) {
-      if (/target_system/.test(f.source)) msg[f.name] = 77
-      else if (/^char/.test(f.type)) msg[f.name] = 'burst\u00fd\u00fe'.slice(0, f.length)
-      else if (f.length > 0) msg[f.name] = Array.from({ length: f.length }, () => valueOf(f.type))
-      else msg[f.name] = valueOf(f.type)
-    }
-    burstFrames.push(proto.serialize(msg, 0))
-  } catch (e) {
-    ++skipped
-    if (process.env.ROV_VERBOSE) console.log(clazz.MSG_NAME, e.message)
-  }
-}
-// Ids in no dialect, payloads full of start markers (a correct CRC cannot be made without CRC_EXTRA).
-for (const id of [3, 0xabcde, 0x12345]) {
-  const b = Buffer.alloc(10 + 200 + 2, 0xfd)
-  b[0] = 0xfd; b[1] = 200; b[2] = 0; b[3] = 0; b[4] = 0; b[5] = 255; b[6] = 190
-  b[7] = id & 255; b[8] = (id >> 8) & 255; b[9] = id >> 16
-  for (let i = 10; i < 210; i += 3) b[i] = 0xfe
-  burstFrames.push(b)
-}
+const { frames: burstFrames, skipped } = dialectFrames(REGISTRY, proto, [common.CommandLong, common.CommandInt,
+  minimal.Heartbeat])
 const withMarkers = burstFrames.filter((b) => b.subarray(1).some((x) => x === 0xfd || x === 0xfe)).length
 console.log('burst:', burstFrames.length, 'frames,', withMarkers, 'holding 0xFD/0xFE after the start;', skipped,
   'classes node-mavlink would not serialise')

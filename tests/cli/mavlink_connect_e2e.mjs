@@ -20,7 +20,9 @@ const REGISTRY = { ...minimal.REGISTRY, ...standard.REGISTRY, ...common.REGISTRY
 const [rovSim, root, out] = process.argv.slice(2).map((p) => path.resolve(p))
 fs.mkdirSync(out, { recursive: true })
 const paramsFile = path.join(out, 'params.parm')
-fs.rmSync(paramsFile, { force: true })
+// A vehicle that was given the default 3 s link timeout before (the scenario's is 1 s): the file's value wins,
+// and a ground station heartbeating at 1 Hz, as QGroundControl does, is not lost.
+fs.writeFileSync(paramsFile, 'FS_GCS_TIMEOUT 3\n')
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms))
 const ctx = await startRovSim(rovSim, root, out + '/run', 'host_sim/scenarios/topside/mavlink.toml',
   ['--params', paramsFile, '--duration', '60'], 60000)
@@ -126,7 +128,7 @@ if (list.length !== count) fail(list.length + ' PARAM_VALUEs for ' + count + ' p
 const byName = Object.fromEntries(list.map((p) => [p.paramId, p]))
 if (Object.keys(byName).length !== count) fail('parameter names are not unique')
 for (const [name, value, type] of [['JS_GAIN_DEFAULT', 0.5, 9], ['BTN0_FUNCTION', 0, 2], ['BTN14_FUNCTION', 32, 2],
-  ['MOT_1_DIRECTION', 1, 2], ['FS_GCS_TIMEOUT', 1, 9], ['SYSID_MYGCS', 255, 4]]) {
+  ['MOT_1_DIRECTION', 1, 2], ['FS_GCS_TIMEOUT', 3, 9], ['FS_GCS_SURF_S', 2, 9], ['SYSID_MYGCS', 255, 4]]) {
   const p = byName[name]
   if (!p) fail('no parameter ' + name)
   else if (Math.abs(p.paramValue - value) > 1e-6 || p.paramType !== type)
@@ -236,6 +238,24 @@ if (Math.abs(tilt - 5) > 1e-6) fail('CamTilt ' + tilt + ', expected 5')
 if (Math.abs(gain - 0.75) > 1e-6) fail('PilotGain ' + gain + ', expected 0.5 + (1 - 0.25) / 3')
 if (!seen.texts.some((s) => s.text === '#Gain is 75%')) fail('no "#Gain is 75%" STATUSTEXT')
 
+// RC_CHANNELS_OVERRIDE as the sticks (ArduSub's channel 5 forward): 1700 us for 2 s moves the vehicle forward.
+for (const t of timers.splice(1)) clearInterval(t) // MANUAL_CONTROL stops; heartbeats go on
+const x0 = seen.locals.at(-1).x
+const rc = () => {
+  const o = new common.RcChannelsOverride()
+  o.targetSystem = 1
+  o.targetComponent = 1
+  for (let c = 1; c <= 8; ++c) o['chan' + c + 'Raw'] = c === 5 ? 1700 : c === 3 ? 1500 : 0
+  send(o)
+}
+const rcTimer = setInterval(rc, 50)
+timers.push(rcTimer)
+await sleep(2000)
+clearInterval(rcTimer)
+const x1 = seen.locals.at(-1).x
+console.log('RC_CHANNELS_OVERRIDE forward 1700 us for 2 s: x', x0.toFixed(3), '->', x1.toFixed(3), 'm')
+if (!(x1 - x0 > 0.1)) fail('RC_CHANNELS_OVERRIDE did not move the vehicle forward: ' + (x1 - x0))
+
 // A structural parameter while armed: refused, the value stays.
 e = echo('MOT_1_DIRECTION', 'structural refusal echo')
 paramSet('MOT_1_DIRECTION', -1, 2)
@@ -262,10 +282,11 @@ console.log('DISARM acknowledged', disarmMs, 'ms after 150 unknown frames')
 if (disarmMs > 100) fail('DISARM acknowledged after ' + disarmMs + ' ms')
 if (seen.texts.some((s) => /link_lost/.test(s.text))) fail('link loss reported')
 
-// The parameters file: the one accepted change.
+// The parameters file: what it had, and the one accepted change.
 const saved = fs.readFileSync(paramsFile, 'utf8').split('\n').filter((l) => l && !l.startsWith('#'))
 console.log('parameters file:', JSON.stringify(saved))
-if (saved.length !== 1 || saved[0] !== 'BTN0_FUNCTION 32') fail('parameters file ' + JSON.stringify(saved))
+if (JSON.stringify(saved) !== JSON.stringify(['FS_GCS_TIMEOUT 3', 'BTN0_FUNCTION 32']))
+  fail('parameters file ' + JSON.stringify(saved))
 
 const exited = new Promise((resolve) => sim.on('exit', (code) => resolve(code)))
 sim.kill('SIGINT')
