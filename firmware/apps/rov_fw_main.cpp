@@ -27,6 +27,10 @@ int main(int argc, char** argv) {
       "alone (no devices)");
   app.add_option("--check-rt-seconds", opt.check_rt_s, "length of the --check-rt measurement (default 10 s)");
   app.add_flag("--json", opt.json, "--check-rt: print JSON");
+  app.add_flag("--check-config", opt.check_config,
+               "load and check the hardware, vehicle, controller (with its gains) and parameters files as a start "
+               "would, print a summary and exit (0 ok, 2 with the file, key and value): no device is opened, "
+               "nothing is connected to");
   app.add_option("--record-mag", opt.record_mag,
                  "write the raw magnetometer samples to this CSV at exit (rov-design magcal input; first 10 min "
                  "without --duration)");

@@ -181,9 +181,21 @@ int run_fw(const FwOptions& opt, const BoardFactory& make_board, std::ostream& o
     // calibration, declination, gains
     setup.loop.estimator_params.mag = config::load_vehicle_magnetometer(opt.vehicle_file).fusion;
     // A bad parameters file is refused before any device opens (run_vehicle reads it again at start).
-    if (!opt.params_file.empty()) {
-      link::ParamStore check;
-      (void)config::load_params_file(opt.params_file, check);
+    link::ParamStore check;
+    const int params_set = opt.params_file.empty() ? 0 : config::load_params_file(opt.params_file, check);
+    if (opt.check_config) {
+      (void)config::load_vehicle_envelope(opt.vehicle_file);
+      out << "rov-fw: configuration ok (nothing opened or connected)\n"
+          << "  hardware   " << opt.hardware_file << ": " << (hw.name.empty() ? "unnamed" : hw.name)
+          << ", thrusters over " << config::to_string(hw.backend) << "\n"
+          << "  vehicle    " << opt.vehicle_file << ": " << setup.vehicle.thrusters.size() << " thrusters\n"
+          << "  controller " << opt.controller_file << ": " << setup.controller.type << " at " << opt.rate_hz
+          << " Hz\n"
+          << "  parameters " << (opt.params_file.empty() ? std::string("none (changes last until stop)")
+                                                          : opt.params_file + ": " + std::to_string(params_set) +
+                                                                " changed from the configuration")
+          << "\n";
+      return 0;
     }
   } catch (const config::ConfigError& e) {
     err << "rov-fw: " << e.what() << "\n";

@@ -17,6 +17,9 @@ namespace firmware::vehicle {
 struct FwOptions {
   std::string hardware_file, vehicle_file, controller_file;
   bool check_rt = false;     ///< only the RT report and a scheduler jitter histogram, no devices
+  /// Only load and check every file (hardware, vehicle, controller and its gains, parameters) as a start would,
+  /// print what they say, and exit: no device is opened, nothing is connected to.
+  bool check_config = false;
   bool json = false;         ///< --check-rt output as JSON
   bool arm = false;          ///< bench use: arm once the estimator is ready (topside arming comes later)
   double duration_s = -1.0;  ///< < 0: until SIGINT/SIGTERM

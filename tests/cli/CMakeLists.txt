@@ -212,3 +212,13 @@ if(NOT CMAKE_CROSSCOMPILING)
     message(WARNING "node or npm not found: the MAVLink tests against node-mavlink are not registered")
   endif()
 endif()
+
+# The Debian packages of this build (cmake/packaging.cmake) installed by dpkg into an empty root; the installed
+# rov-fw --check-config and rov-sim's default mission run from it (under qemu in the cross builds).
+find_program(ROV_DPKG dpkg)
+if(ROV_DPKG AND CPACK_DEBIAN_PACKAGE_ARCHITECTURE)
+  add_test(NAME cli.package_install
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_BINARY_DIR}
+                   ${CPACK_DEBIAN_PACKAGE_ARCHITECTURE} ${CMAKE_BINARY_DIR}/cli_package ${CMAKE_CROSSCOMPILING_EMULATOR})
+  set_tests_properties(cli.package_install PROPERTIES LABELS cli TIMEOUT 300 RUN_SERIAL ON)
+endif()

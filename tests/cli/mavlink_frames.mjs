@@ -1,6 +1,6 @@
 // Frames a ground station's neighbours might send: one of every message a node-mavlink registry serialises, with
 // random field values, and three frames of ids in no dialect. Half of the integers are made of 0xFD/0xFE bytes
-// (the start markers a naive parser trips on); a target_system field gets system 77, so no frame is a command
+// (the start markers a naive parser trips on); a target or target_system field gets system 77, so no frame is a command
 // for the vehicle. Used by cli.mavlink_burst_e2e and the soak (mavlink_soak.mjs).
 let rng = 12345
 const rand = () => ((rng = (rng * 1103515245 + 12345) & 0x7fffffff) / 0x7fffffff)
