@@ -21,7 +21,7 @@ dpkg --root="$work/root" --admindir="$work/root/var/lib/dpkg" --force-architectu
 dpkg --root="$work/root" --admindir="$work/root/var/lib/dpkg" -s rovctl | grep -q '^Conffiles:' ||
   { echo "FAIL: no conffiles registered"; exit 1; }
 r=$work/root
-for f in usr/bin/rov-fw usr/bin/rov-can usr/bin/rov-design usr/bin/rov-sim lib/systemd/system/rov-fw.service \
+for f in usr/bin/rov-fw usr/bin/rov-can usr/bin/rov-design lib/systemd/system/rov-fw.service \
          etc/default/rov-fw etc/rovctl/hardware_navigator.toml etc/rovctl/lqi_tuned_gains.toml; do
   [ -e "$r/$f" ] || { echo "FAIL: /$f not installed"; exit 1; }
 done
@@ -44,7 +44,12 @@ elif [ $? -ne 2 ] || ! grep -q "params.parm:1: NOT_A_PARAM" "$work/err"; then
   echo "FAIL: $(cat "$work/err")"; exit 1
 fi
 rm "$r/var/lib/rovctl/params.parm"
-# The vehicle program on the simulated board, from the installed files only.
+# The vehicle program on the simulated board, from the installed files only (a build without rov-sim, as CI's
+# armhf one, packages the bench's files alone).
+if [ ! -x "$r/usr/bin/rov-sim" ]; then
+  echo "installed $(basename "$deb") and $(basename "$bench"): rov-fw --check-config ok; no rov-sim in this build"
+  exit 0
+fi
 (cd "$r/usr/share/rovctl" && "${emu[@]}" "$r/usr/bin/rov-sim" --scenario host_sim/scenarios/default_mission.toml \
   --out "$work/mission" --no-plots --duration 5 -q)
 grep -q '"status":"complete"' "$work/mission/summary.json" ||
