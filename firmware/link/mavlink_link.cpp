@@ -592,10 +592,11 @@ void MavlinkLink::on_param_set(const char* id, float value) noexcept {
   Telemetry t;
   const bool armed = out_.telemetry.read(t) && t.armed;
   char why[40];
+  const float before = params_.get(p);
   if (!params_.set(p, value, armed, why, sizeof why)) {
     std::snprintf(buf, sizeof buf, "%.16s refused: %.24s", param_info(p).name.data(), why);
     send_text(mav::kSeverityWarning, buf);
-  } else {
+  } else if (params_.get(p) != before) {
     std::string err;
     if (save_ && !save_(err)) {
       std::snprintf(buf, sizeof buf, "params not saved: %.30s", err.c_str());
@@ -606,7 +607,7 @@ void MavlinkLink::on_param_set(const char* id, float value) noexcept {
       send_text(mav::kSeverityNotice, buf);
     }
   }
-  send_param(static_cast<std::size_t>(p));  // the value now in force: the new one, or the old one if refused
+  send_param(static_cast<std::size_t>(p));  // the value now stored: the new one, or the old one if refused
 }
 
 void MavlinkLink::send_home() noexcept {

@@ -8,6 +8,7 @@
 // usage: node mavlink_burst_e2e.mjs ROV_SIM REPO_ROOT OUT_DIR   (cwd must resolve node-mavlink)
 import { createRequire } from 'node:module'
 import { startRovSim } from './rov_sim_process.mjs'
+import { groundStation } from './ground_station.mjs'
 import { dialectFrames } from './mavlink_frames.mjs'
 import { PassThrough } from 'node:stream'
 import path from 'node:path'
@@ -15,7 +16,7 @@ import fs from 'node:fs'
 
 const require = createRequire(process.cwd() + '/')
 const mavlink = require('node-mavlink')
-const { MavLinkProtocolV2, MavLinkPacketSplitter, MavLinkPacketParser, minimal, common } = mavlink
+const { MavLinkPacketSplitter, MavLinkPacketParser, minimal, common } = mavlink
 const dialects = ['minimal', 'standard', 'common', 'ardupilotmega', 'uavionix', 'icarous']
 const REGISTRY = Object.assign({}, ...dialects.map((d) => mavlink[d].REGISTRY))
 
@@ -25,10 +26,8 @@ const ctx = await startRovSim(rovSim, root, out, 'host_sim/scenarios/topside/mav
 const { sim, sock, timers, port, fail, cleanup, watchdog } = ctx
 if (!port) process.exit()
 
-const proto = new MavLinkProtocolV2(255, 190)
-let seq = 0
-const sendRaw = (buf) => new Promise((r) => sock.send(buf, port, '127.0.0.1', r))
-const send = (msg) => sendRaw(proto.serialize(msg, seq++ & 255))
+const gs = groundStation(ctx, mavlink)
+const { proto, send, sendRaw, command } = gs
 
 const seen = { heartbeats: [], acks: [], texts: [] }
 const input = new PassThrough()
@@ -43,22 +42,7 @@ input.pipe(new MavLinkPacketSplitter()).pipe(new MavLinkPacketParser()).on('data
 sock.on('message', (m) => input.write(m))
 await new Promise((r) => sock.bind(0, '127.0.0.1', r))
 
-const gcsHeartbeat = () => {
-  const hb = new minimal.Heartbeat()
-  hb.type = 6 // MAV_TYPE_GCS
-  hb.autopilot = 8
-  hb.systemStatus = 4
-  hb.mavlinkVersion = 3
-  send(hb)
-}
-const command = (cmd, p1) => {
-  const c = new common.CommandLong()
-  c.targetSystem = 1
-  c.targetComponent = 1
-  c.command = cmd
-  c._param1 = p1
-  return send(c)
-}
+const gcsHeartbeat = gs.heartbeat
 
 const { frames: burstFrames, skipped } = dialectFrames(REGISTRY, proto, [common.CommandLong, common.CommandInt,
   minimal.Heartbeat])
@@ -68,15 +52,7 @@ console.log('burst:', burstFrames.length, 'frames,', withMarkers, 'holding 0xFD/
 
 gcsHeartbeat()
 timers.push(setInterval(gcsHeartbeat, 1000))
-const waitFor = async (what, pred, ms) => {
-  const t0 = Date.now()
-  while (Date.now() - t0 < ms) {
-    if (pred()) return true
-    await sleep(2)
-  }
-  fail('waiting for ' + what)
-  return false
-}
+const waitFor = (what, pred, ms) => gs.waitFor(what, pred, ms, 2)
 if (!await waitFor('our HEARTBEAT', () => seen.heartbeats.length > 0, 5000)) process.exit()
 await sleep(1500) // the estimator settles before arming is allowed
 
@@ -104,7 +80,7 @@ const rcv0 = rcvbufErrors()
 for (let round = 0; round < 8 && !process.exitCode; ++round) {
   for (let i = 0; i < burstFrames.length; ++i) {
     const b = Buffer.from(burstFrames[i])
-    if (b[0] === 0xfd) b[4] = seq++ & 255
+    if (b[0] === 0xfd) b[4] = gs.nextSeq()
     await sendRaw(b)
     if (i % 20 === 19) await sleep(2)
   }

@@ -8,12 +8,13 @@
 // usage: node mavlink_connect_e2e.mjs ROV_SIM REPO_ROOT OUT_DIR   (cwd must resolve node-mavlink)
 import { createRequire } from 'node:module'
 import { startRovSim } from './rov_sim_process.mjs'
+import { groundStation } from './ground_station.mjs'
 import { PassThrough } from 'node:stream'
 import path from 'node:path'
 import fs from 'node:fs'
 
 const require = createRequire(process.cwd() + '/')
-const { MavLinkProtocolV2, MavLinkPacketSplitter, MavLinkPacketParser, minimal, common, standard } =
+const { MavLinkPacketSplitter, MavLinkPacketParser, minimal, common, standard } =
   require('node-mavlink')
 const REGISTRY = { ...minimal.REGISTRY, ...standard.REGISTRY, ...common.REGISTRY }
 
@@ -34,10 +35,9 @@ const fail = (msg) => {
   process.exit(1)
 }
 
-const proto = new MavLinkProtocolV2(255, 190)
-let seq = 0
-const sendRaw = (buf) => new Promise((r) => sock.send(buf, port, '127.0.0.1', r))
-const send = (msg) => sendRaw(proto.serialize(msg, seq++ & 255))
+const gs = groundStation({ ...ctx, fail }, require('node-mavlink'))
+const { send, sendRaw, command } = gs
+const gcsHeartbeat = gs.heartbeat
 
 const seen = { heartbeats: [], acks: [], texts: [], versions: [], params: [], counts: [], homes: [], named: [],
   globals: [], locals: [], servos: [] }
@@ -62,32 +62,7 @@ input.pipe(new MavLinkPacketSplitter()).pipe(new MavLinkPacketParser()).on('data
 sock.on('message', (m) => input.write(m))
 await new Promise((r) => sock.bind(0, '127.0.0.1', r))
 
-const waitFor = async (what, pred, ms) => {
-  const t0 = Date.now()
-  while (Date.now() - t0 < ms) {
-    if (pred()) return true
-    await sleep(10)
-  }
-  fail('waiting for ' + what)
-  return false
-}
-const gcsHeartbeat = () => {
-  const hb = new minimal.Heartbeat()
-  hb.type = 6 // MAV_TYPE_GCS
-  hb.autopilot = 8
-  hb.systemStatus = 4
-  hb.mavlinkVersion = 3
-  send(hb)
-}
-const command = (cmd, p1 = 0, p2 = 0) => {
-  const c = new common.CommandLong()
-  c.targetSystem = 1
-  c.targetComponent = 1
-  c.command = cmd
-  c._param1 = p1
-  c._param2 = p2
-  return send(c)
-}
+const waitFor = gs.waitFor
 const paramSet = (id, value, type) => {
   const p = new common.ParamSet()
   p.targetSystem = 1
@@ -193,16 +168,7 @@ if (!await waitFor('HEARTBEAT in stabilize', () => seen.heartbeats.some((h) => h
   2500)) process.exit()
 // Motor test while disarmed: thruster 1 at 1600 us for 1 s, seen in SERVO_OUTPUT_RAW; then it stops by itself.
 const testAt = Date.now()
-const mt = new common.CommandLong()
-mt.targetSystem = 1
-mt.targetComponent = 1
-mt.command = 209 // MAV_CMD_DO_MOTOR_TEST
-mt._param1 = 1 // thruster 1
-mt._param2 = 1 // MOTOR_TEST_THROTTLE_PWM
-mt._param3 = 1600
-mt._param4 = 1 // s
-mt._param5 = 1
-send(mt)
+command(209, 1, 1, 1600, 1, 1) // MAV_CMD_DO_MOTOR_TEST: thruster 1, MOTOR_TEST_THROTTLE_PWM, 1600 us, 1 s, 1 motor
 if (!await waitFor('DO_MOTOR_TEST ack', () => seen.acks.some((a) => a.command === 209 && a.result === 0), 2000))
   process.exit()
 if (!await waitFor('SERVO_OUTPUT_RAW servo1 1600', () => seen.servos.some((o) => o.t > testAt &&

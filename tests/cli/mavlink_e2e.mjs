@@ -8,10 +8,11 @@
 // usage: node mavlink_e2e.mjs ROV_SIM REPO_ROOT OUT_DIR   (NODE_PATH or cwd must resolve node-mavlink)
 import { createRequire } from 'node:module'
 import { startRovSim } from './rov_sim_process.mjs'
+import { groundStation } from './ground_station.mjs'
 import { PassThrough } from 'node:stream'
 
 const require = createRequire(process.cwd() + '/')
-const { MavLinkProtocolV2, MavLinkPacketSplitter, MavLinkPacketParser, minimal, common, standard,
+const { MavLinkPacketSplitter, MavLinkPacketParser, minimal, common, standard,
   MSG_ID_MAGIC_NUMBER } = require('node-mavlink')
 const REGISTRY = { ...minimal.REGISTRY, ...standard.REGISTRY, ...common.REGISTRY }
 
@@ -23,9 +24,8 @@ const { sim, sock, timers, port, fail, cleanup, watchdog } = ctx
 if (!port) process.exit()
 console.log('rov-sim mavlink port', port)
 
-const proto = new MavLinkProtocolV2(255, 190)
-let seq = 0
-const send = (msg) => sock.send(proto.serialize(msg, seq++ & 255), port, '127.0.0.1')
+const gs = groundStation(ctx, require('node-mavlink'))
+const { send, command, commandInt } = gs
 
 // Everything we receive, decoded by node-mavlink.
 const seen = { heartbeats: [], acks: [], texts: [], attitude: 0, pressures: [], positions: [], versions: [],
@@ -58,28 +58,7 @@ reader.on('data', (packet) => {
 sock.on('message', (m) => input.write(m))
 await new Promise((r) => sock.bind(0, '127.0.0.1', r))
 
-const gcsHeartbeat = () => {
-  const hb = new minimal.Heartbeat()
-  hb.type = 6 // MAV_TYPE_GCS
-  hb.autopilot = 8 // MAV_AUTOPILOT_INVALID
-  hb.baseMode = 0
-  hb.customMode = 0
-  hb.systemStatus = 4
-  hb.mavlinkVersion = 3
-  send(hb)
-}
-// COMMAND_LONG or COMMAND_INT to the vehicle (system 1, component 1) with param1 and param2.
-const commandAs = (Clazz) => (cmd, p1, p2 = 0) => {
-  const c = new Clazz()
-  c.targetSystem = 1
-  c.targetComponent = 1
-  c.command = cmd
-  c._param1 = p1
-  c._param2 = p2
-  send(c)
-}
-const command = commandAs(common.CommandLong)
-const commandInt = commandAs(common.CommandInt)
+const gcsHeartbeat = gs.heartbeat
 let stick = 500
 const manual = () => {
   const mc = new common.ManualControl()
@@ -88,15 +67,7 @@ const manual = () => {
   mc.z = stick
   send(mc)
 }
-const waitFor = async (what, pred, ms) => {
-  const t0 = Date.now()
-  while (Date.now() - t0 < ms) {
-    if (pred()) return true
-    await sleep(20)
-  }
-  fail('waiting for ' + what)
-  return false
-}
+const waitFor = (what, pred, ms) => gs.waitFor(what, pred, ms, 20)
 
 gcsHeartbeat()
 timers.push(setInterval(gcsHeartbeat, 500))

@@ -9,6 +9,7 @@
 // usage: node mavlink_soak.mjs ROV_SIM REPO_ROOT OUT_DIR DURATION_S   (cwd must resolve node-mavlink)
 import { createRequire } from 'node:module'
 import { startRovSim } from './rov_sim_process.mjs'
+import { groundStation } from './ground_station.mjs'
 import { dialectFrames } from './mavlink_frames.mjs'
 import { PassThrough } from 'node:stream'
 import path from 'node:path'
@@ -16,7 +17,7 @@ import fs from 'node:fs'
 
 const require = createRequire(process.cwd() + '/')
 const mavlink = require('node-mavlink')
-const { MavLinkProtocolV2, MavLinkPacketSplitter, MavLinkPacketParser, minimal, common } = mavlink
+const { MavLinkPacketSplitter, MavLinkPacketParser, minimal, common } = mavlink
 const dialects = ['minimal', 'standard', 'common', 'ardupilotmega', 'uavionix', 'icarous']
 const REGISTRY = Object.assign({}, ...dialects.map((d) => mavlink[d].REGISTRY))
 
@@ -36,10 +37,8 @@ const fail = (msg) => {
   process.exit(1)
 }
 
-const proto = new MavLinkProtocolV2(255, 190)
-let seq = 0
-const sendRaw = (buf) => new Promise((r) => sock.send(buf, port, '127.0.0.1', r))
-const send = (msg) => sendRaw(proto.serialize(msg, seq++ & 255))
+const gs = groundStation({ ...ctx, fail }, mavlink)
+const { proto, send, sendRaw } = gs
 
 const seen = { heartbeats: 0, acks: [], texts: [], params: [] }
 const input = new PassThrough()
@@ -55,14 +54,7 @@ input.pipe(new MavLinkPacketSplitter()).pipe(new MavLinkPacketParser()).on('data
 sock.on('message', (m) => input.write(m))
 await new Promise((r) => sock.bind(0, '127.0.0.1', r))
 
-const gcsHeartbeat = () => {
-  const hb = new minimal.Heartbeat()
-  hb.type = 6
-  hb.autopilot = 8
-  hb.systemStatus = 4
-  hb.mavlinkVersion = 3
-  send(hb)
-}
+const gcsHeartbeat = gs.heartbeat
 const manual = () => {
   const mc = new common.ManualControl()
   mc.target = 1
@@ -75,7 +67,7 @@ let frameIndex = 0
 const noise = () => {
   for (let k = 0; k < 5; ++k) {
     const b = Buffer.from(frames[frameIndex++ % frames.length])
-    if (b[0] === 0xfd) b[4] = seq++ & 255
+    if (b[0] === 0xfd) b[4] = gs.nextSeq()
     sendRaw(b)
   }
 }
@@ -114,13 +106,7 @@ while (Date.now() < end) {
   const [cmd, p1, p2] = commands[k % commands.length]
   const n0 = seen.acks.length
   const sentAt = Date.now()
-  const c = new common.CommandLong()
-  c.targetSystem = 1
-  c.targetComponent = 1
-  c.command = cmd
-  c._param1 = p1
-  c._param2 = p2
-  send(c)
+  gs.command(cmd, p1, p2)
   while (Date.now() - sentAt < 1000 && !seen.acks.slice(n0).some((a) => a.command === cmd)) await sleep(2)
   const a = seen.acks.slice(n0).find((x) => x.command === cmd)
   if (!a) fail('command ' + cmd + ' #' + k + ' never acknowledged')
