@@ -220,5 +220,5 @@ if(ROV_DPKG AND CPACK_DEBIAN_PACKAGE_ARCHITECTURE)
   add_test(NAME cli.package_install
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_BINARY_DIR}
                    ${CPACK_DEBIAN_PACKAGE_ARCHITECTURE} ${CMAKE_BINARY_DIR}/cli_package ${CMAKE_CROSSCOMPILING_EMULATOR})
-  set_tests_properties(cli.package_install PROPERTIES LABELS cli TIMEOUT 300 RUN_SERIAL ON)
+  set_tests_properties(cli.package_install PROPERTIES LABELS cli TIMEOUT 300)
 endif()
