@@ -251,4 +251,18 @@ bool decode_node_status(std::span<const uint8_t> payload, NodeStatus& msg) noexc
   return true;
 }
 
+bool decode_allocation(std::span<const uint8_t> payload, Allocation& msg) noexcept {
+  if (payload.empty() || payload.size() > 17) return false;
+  BitReader r(payload);
+  uint64_t u = 0;
+  (void)r.read_unsigned(u, 7);
+  msg.node_id = static_cast<uint8_t>(u);
+  (void)r.read_unsigned(u, 1);
+  msg.first_part_of_unique_id = u != 0;
+  msg.unique_id_length = static_cast<uint8_t>(payload.size() - 1);  // tail-array optimisation [DSDL]
+  msg.unique_id.fill(0);
+  for (size_t i = 0; i < msg.unique_id_length; ++i) msg.unique_id[i] = payload[i + 1];
+  return true;
+}
+
 }  // namespace drivers::dronecan

@@ -27,6 +27,10 @@ inline constexpr uint16_t kEscStatusId = 1034;
 inline constexpr uint64_t kEscStatusSignature = 0xA9AF28AEA2FBB254ULL;
 inline constexpr uint16_t kNodeStatusId = 341;
 inline constexpr uint64_t kNodeStatusSignature = 0x0F0868D0C1A7C6F1ULL;
+/// uavcan.protocol.dynamic_node_id.Allocation (1.Allocation.uavcan): sent anonymously (source node 0) by a
+/// node asking for a node ID; its ID fits the two type-ID bits of an anonymous frame.
+inline constexpr uint16_t kAllocationId = 1;
+inline constexpr uint64_t kAllocationSignature = 0x0B2A812620A11D40ULL;
 
 /// RawCommand: `int14[<=20] cmd`, range [−8192, 8191] [TYPES]. Max serialised size 36 bytes (20 × 14 bits).
 inline constexpr int kRawCommandMaxCmds = 20;
@@ -136,5 +140,16 @@ struct NodeStatus {
 [[nodiscard]] size_t encode_node_status(const NodeStatus& msg,
                                         std::span<uint8_t, kNodeStatusBytes> out) noexcept;
 [[nodiscard]] bool decode_node_status(std::span<const uint8_t> payload, NodeStatus& msg) noexcept;
+
+/// uavcan.protocol.dynamic_node_id.Allocation: uint7 node_id (anonymous: the preferred ID, 0 = none), bool
+/// first_part_of_unique_id, uint8[<=16] unique_id (tail array: its length is the remaining whole bytes).
+struct Allocation {
+  uint8_t node_id = 0;
+  bool first_part_of_unique_id = false;
+  uint8_t unique_id_length = 0;
+  std::array<uint8_t, 16> unique_id{};
+};
+/// False when the payload is empty or carries more than 16 unique-ID bytes.
+[[nodiscard]] bool decode_allocation(std::span<const uint8_t> payload, Allocation& msg) noexcept;
 
 }  // namespace drivers::dronecan

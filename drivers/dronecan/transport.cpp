@@ -70,13 +70,21 @@ const char* to_string(RxResult r) noexcept {
       return "bad transfer CRC";
     case RxResult::kNoSlot:
       return "no reassembly slot";
+    case RxResult::kAnonymousMultiFrame:
+      return "anonymous frame not a single-frame transfer";
   }
   return "unknown";
 }
 
 bool Reassembler::subscribe(uint16_t type_id, uint64_t signature) noexcept {
   if (sub_count_ >= subs_.size()) return false;
-  subs_[sub_count_++] = {type_id, signature};
+  subs_[sub_count_++] = {type_id, signature, false};
+  return true;
+}
+
+bool Reassembler::subscribe_anonymous(uint16_t type_id) noexcept {
+  if (sub_count_ >= subs_.size() || type_id > 3) return false;
+  subs_[sub_count_++] = {type_id, 0, true};
   return true;
 }
 
@@ -106,12 +114,26 @@ RxResult Reassembler::feed(const hal::CanFrame& frame, int64_t now_ns) noexcept 
   if (id.service) return RxResult::kIgnored;
   const Subscription* sub = nullptr;
   for (size_t i = 0; i < sub_count_; ++i) {
-    if (subs_[i].type_id == id.type_id) sub = &subs_[i];
+    if (subs_[i].type_id == id.type_id && subs_[i].anonymous == id.anonymous) sub = &subs_[i];
   }
   if (sub == nullptr) return RxResult::kIgnored;
   if (frame.len < 1 || frame.len > 8) return RxResult::kMalformed;
   const TailByte tail = parse_tail(frame.data[frame.len - 1]);
   const size_t n = frame.len - 1u;
+  if (id.anonymous) {  // single frame, no state: many passive nodes share source 0 [TL]
+    if (!tail.start || !tail.end || tail.toggle) return RxResult::kAnonymousMultiFrame;
+    done_ = Transfer{};
+    done_.type_id = id.type_id;
+    done_.anonymous = true;
+    done_.discriminator = id.discriminator;
+    done_.priority = id.priority;
+    done_.transfer_id = tail.transfer_id;
+    done_.frame_count = 1;
+    done_.timestamp_ns = frame.timestamp_ns != 0 ? frame.timestamp_ns : now_ns;
+    done_.length = n;
+    std::memcpy(done_.payload.data(), frame.data, n);
+    return RxResult::kComplete;
+  }
   Slot* s = find_slot(id.type_id, id.source_node, now_ns);
   if (s == nullptr) return RxResult::kNoSlot;
 

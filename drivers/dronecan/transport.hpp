@@ -19,11 +19,25 @@ namespace drivers::dronecan {
   return (static_cast<uint32_t>(priority & 0x1F) << 24) | (static_cast<uint32_t>(type_id) << 8) |
          (source_node & 0x7Fu);
 }
+/// Anonymous message frame CAN ID [TL "ID field"]: a node without a node ID (source node 0) sends bits
+/// 28..24 priority, 23..10 a 14-bit discriminator (random, e.g. from the payload's CRC), 9..8 only the two
+/// low bits of the message type ID, bit 7 = 0, bits 6..0 = 0. Anonymous transfers are single-frame only.
+[[nodiscard]] constexpr uint32_t anonymous_can_id(uint8_t priority, uint16_t discriminator,
+                                                  uint8_t type_id_low2) noexcept {
+  return (static_cast<uint32_t>(priority & 0x1F) << 24) |
+         (static_cast<uint32_t>(discriminator & 0x3FFF) << 10) |
+         (static_cast<uint32_t>(type_id_low2 & 0x3) << 8);
+}
 struct CanIdFields {
   uint8_t priority = 0;
   bool service = false;
-  uint16_t type_id = 0;  ///< message type ID (16 bits) or, for services, the 8-bit service type ID
+  /// Message frame from source node 0 [TL]: type_id holds only the two low bits of the message type ID
+  /// (0..3) and `discriminator` the 14 random bits; it must never be read as an ordinary message.
+  bool anonymous = false;
+  uint16_t type_id =
+      0;  ///< message type ID (16 bits), anonymous: 2 bits, services: the 8-bit service type ID
   uint8_t source_node = 0;
+  uint16_t discriminator = 0;    ///< anonymous messages only
   uint8_t destination_node = 0;  ///< services only
   bool request = false;          ///< services only
 };
@@ -36,6 +50,10 @@ struct CanIdFields {
     f.type_id = static_cast<uint16_t>((id >> 16) & 0xFF);
     f.request = (id >> 15) & 1u;
     f.destination_node = static_cast<uint8_t>((id >> 8) & 0x7F);
+  } else if (f.source_node == 0) {
+    f.anonymous = true;
+    f.type_id = static_cast<uint16_t>((id >> 8) & 0x3);
+    f.discriminator = static_cast<uint16_t>((id >> 10) & 0x3FFF);
   } else {
     f.type_id = static_cast<uint16_t>((id >> 8) & 0xFFFF);
   }
@@ -80,21 +98,24 @@ enum class RxResult : uint8_t {
   kComplete,    ///< a transfer was reassembled (see Reassembler::transfer())
   kInProgress,  ///< frame accepted, transfer not finished
   kIgnored,  ///< not a DroneCAN message frame of a subscribed type (11-bit, RTR, error, service, other type)
-  kMalformed,        ///< empty frame, or a non-final frame of a multi-frame transfer not 8 bytes long
-  kNoStart,          ///< continuation frame without a transfer in progress
-  kWrongToggle,      ///< toggle bit not the expected one
-  kWrongTransferId,  ///< continuation frame with another transfer ID
-  kStale,            ///< gap between frames of one transfer longer than the transfer timeout
-  kDuplicate,        ///< start frame repeating the transfer ID just completed (within the timeout)
-  kTooLong,          ///< payload beyond the buffer
-  kBadCrc,           ///< transfer CRC mismatch
-  kNoSlot,           ///< reassembly table full
+  kMalformed,            ///< empty frame, or a non-final frame of a multi-frame transfer not 8 bytes long
+  kNoStart,              ///< continuation frame without a transfer in progress
+  kWrongToggle,          ///< toggle bit not the expected one
+  kWrongTransferId,      ///< continuation frame with another transfer ID
+  kStale,                ///< gap between frames of one transfer longer than the transfer timeout
+  kDuplicate,            ///< start frame repeating the transfer ID just completed (within the timeout)
+  kTooLong,              ///< payload beyond the buffer
+  kBadCrc,               ///< transfer CRC mismatch
+  kNoSlot,               ///< reassembly table full
+  kAnonymousMultiFrame,  ///< anonymous (source node 0) frame that is not a single-frame transfer [TL]
 };
 [[nodiscard]] const char* to_string(RxResult r) noexcept;
 
 struct Transfer {
-  uint16_t type_id = 0;
+  uint16_t type_id = 0;  ///< anonymous: the two low bits only
   uint8_t source_node = 0;
+  bool anonymous = false;      ///< source node 0: no node ID, single frame, type ID 0..3
+  uint16_t discriminator = 0;  ///< anonymous only
   uint8_t priority = 0;
   uint8_t transfer_id = 0;
   size_t frame_count = 0;
@@ -107,13 +128,17 @@ struct Transfer {
 struct Subscription {
   uint16_t type_id = 0;
   uint64_t signature = 0;
+  bool anonymous = false;  ///< matches anonymous frames whose two type-ID bits equal type_id (0..3)
 };
 
 /// Reassembles message transfers from any source node, one state per (type, source node) [TL "Transfer
-/// reception"]. Fixed-size tables, no allocation; feed() is O(slots).
+/// reception"]. Fixed-size tables, no allocation; feed() is O(slots). A frame from source node 0 is anonymous
+/// [TL "ID field"]: it carries only two bits of its type ID, so it matches only subscribe_anonymous(), never
+/// an ordinary subscription whose 16-bit ID its bits happen to spell; it is delivered statelessly (no slot,
+/// no transfer-ID tracking) and only as a single-frame transfer.
 class Reassembler {
  public:
-  static constexpr size_t kMaxSubscriptions = 4;
+  static constexpr size_t kMaxSubscriptions = 8;
   static constexpr size_t kSlots = 32;
   /// The specification's transfer timeout: 2 s.
   static constexpr int64_t kTransferTimeoutNs = 2'000'000'000;
@@ -121,6 +146,9 @@ class Reassembler {
   Reassembler() = default;
   /// Returns false when the subscription table is full.
   bool subscribe(uint16_t type_id, uint64_t signature) noexcept;
+  /// Accepts anonymous transfers of a message type whose ID is 0..3 (e.g. 1, dynamic node-ID allocation).
+  /// Returns false when the table is full or the ID does not fit in two bits.
+  bool subscribe_anonymous(uint16_t type_id) noexcept;
   /// Feeds one received frame; `now_ns` is its receive time.
   [[nodiscard]] RxResult feed(const hal::CanFrame& frame, int64_t now_ns) noexcept;
   /// The transfer completed by the last feed() that returned kComplete.

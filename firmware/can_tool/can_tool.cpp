@@ -217,6 +217,7 @@ Decoder::Decoder() {
   (void)rx_.subscribe(dc::kRawCommandId, dc::kRawCommandSignature);
   (void)rx_.subscribe(dc::kEscStatusId, dc::kEscStatusSignature);
   (void)rx_.subscribe(dc::kNodeStatusId, dc::kNodeStatusSignature);
+  (void)rx_.subscribe_anonymous(dc::kAllocationId);
 }
 
 std::string Decoder::feed(const hal::CanFrame& f, int64_t now_ns) {
@@ -224,6 +225,13 @@ std::string Decoder::feed(const hal::CanFrame& f, int64_t now_ns) {
   const dc::RxResult r = rx_.feed(f, now_ns);
   const auto id = dc::parse_can_id(f.id);
   if (r == dc::RxResult::kInProgress) return "";
+  if (r == dc::RxResult::kIgnored && f.extended && !f.rtr && id.anonymous) {
+    return fmt(
+        "ignored %s: anonymous frame (source node 0, discriminator 0x%04X) of a message type whose ID "
+        "ends in %u (an anonymous frame carries only the 2 low bits): not a dynamic node-ID allocation "
+        "request",
+        format_cansend(f).c_str(), id.discriminator, id.type_id);
+  }
   if (r == dc::RxResult::kIgnored) {
     return f.extended && !f.rtr
                ? fmt("ignored %s: not RawCommand/Status/NodeStatus (type %u, %s)", format_cansend(f).c_str(),
@@ -236,6 +244,17 @@ std::string Decoder::feed(const hal::CanFrame& f, int64_t now_ns) {
   }
   const dc::Transfer& t = rx_.transfer();
   const std::span<const uint8_t> p(t.payload.data(), t.length);
+  if (t.anonymous) {  // only Allocation is subscribed anonymously
+    std::string s =
+        fmt("anonymous prio %u discriminator 0x%04X tid %u ", t.priority, t.discriminator, t.transfer_id);
+    dc::Allocation m;
+    if (!dc::decode_allocation(p, m)) return s + fmt("Allocation request: bad payload (%zu bytes)", t.length);
+    s += fmt(
+        "Allocation request (dynamic node ID) preferred_node_id=%u first_part_of_unique_id=%u unique_id=[",
+        m.node_id, m.first_part_of_unique_id ? 1u : 0u);
+    for (size_t i = 0; i < m.unique_id_length; ++i) s += fmt(i ? " %02X" : "%02X", m.unique_id[i]);
+    return s + "]";
+  }
   std::string head =
       fmt("node %u prio %u tid %u frames %zu ", t.source_node, t.priority, t.transfer_id, t.frame_count);
   switch (t.type_id) {

@@ -27,7 +27,8 @@ namespace firmware::can_tool {
 [[nodiscard]] std::vector<hal::CanFrame> raw_command_frames(int node, int priority, int transfer_id,
                                                             const std::vector<int>& cmds);
 
-/// Reassembles RawCommand, ESC Status and NodeStatus transfers from a frame stream and describes each result.
+/// Reassembles RawCommand, ESC Status and NodeStatus transfers and anonymous dynamic node-ID allocation
+/// requests from a frame stream and describes each result (other anonymous frames are named as such).
 class Decoder {
  public:
   Decoder();

@@ -352,3 +352,83 @@ TEST_F(DroneCanRx, RejectsMalformedAndIgnoresForeignFrames) {
             dc::RxResult::kIgnored);  // other type
   EXPECT_EQ(rx.feed(f[1], 6), dc::RxResult::kNoStart);
 }
+
+// Anonymous frames [TL "ID field"]: source node 0 carries priority, a 14-bit discriminator and only the two
+// low bits of the message type ID. The frames below are written field by field from the specification, the
+// way pydronecan's Transfer.message_id packs them (discriminator << 10 | (type & 3) << 8, source 0).
+namespace {
+// Allocation request (uavcan.protocol.dynamic_node_id.Allocation, type 1) at priority 30 with discriminator
+// 0x55: bits 23..8 read 0x155 = 341, the NodeStatus ID. Payload: node_id 0 (uint7) + first_part 1 (bool) =
+// 0x01, then six unique-ID bytes; tail 0xC0 (start, end, toggle 0, tid 0). 7 bytes of payload, like a
+// NodeStatus.
+const hal::CanFrame kAllocationRequest =
+    frame_of(0x1E015500u, {0x01, 0x11, 0x22, 0x33, 0x44, 0x55, 0x66, 0xC0});
+// 08040600#6400C0: priority 8, discriminator 0x101, type bits 2: bits 23..8 spell 1030 (RawCommand).
+const hal::CanFrame kAnonymousType2 = frame_of(0x08040600u, {0x64, 0x00, 0xC0});
+}  // namespace
+
+TEST(DroneCanAnonymous, CanIdCarriesOnlyTwoTypeBits) {
+  EXPECT_EQ(dc::anonymous_can_id(30, 0x55, 1), 0x1E015500u);
+  const auto a = dc::parse_can_id(0x08040600u);
+  EXPECT_TRUE(a.anonymous);
+  EXPECT_FALSE(a.service);
+  EXPECT_EQ(a.priority, 8);
+  EXPECT_EQ(a.type_id, 2);
+  EXPECT_EQ(a.discriminator, 0x101);
+  EXPECT_EQ(a.source_node, 0);
+  const auto m = dc::parse_can_id(dc::message_can_id(8, dc::kRawCommandId, 10));
+  EXPECT_FALSE(m.anonymous);
+  EXPECT_EQ(m.type_id, dc::kRawCommandId);
+}
+
+TEST(DroneCanAnonymous, NeverDecodedAsAnOrdinaryMessage) {
+  dc::Reassembler rx;
+  ASSERT_TRUE(rx.subscribe(dc::kRawCommandId, dc::kRawCommandSignature));
+  ASSERT_TRUE(rx.subscribe(dc::kNodeStatusId, dc::kNodeStatusSignature));
+  ASSERT_TRUE(rx.subscribe(dc::kEscStatusId, dc::kEscStatusSignature));
+  EXPECT_EQ(rx.feed(kAnonymousType2, 1000), dc::RxResult::kIgnored);     // was a RawCommand [100] from node 0
+  EXPECT_EQ(rx.feed(kAllocationRequest, 2000), dc::RxResult::kIgnored);  // was a NodeStatus from node 0
+  // A full multi-frame Status sent from node 0: its ID bits spell 1034 but it is an anonymous type-2 frame.
+  dc::EscStatus s;
+  s.esc_index = 0;
+  std::array<uint8_t, dc::kEscStatusBytes> p;
+  (void)dc::encode_esc_status(s, p);
+  std::array<hal::CanFrame, dc::kMaxFramesPerTransfer> f;
+  ASSERT_EQ(dc::split_transfer(dc::message_can_id(16, dc::kEscStatusId, 0), dc::kEscStatusSignature, p, 0, f),
+            3u);
+  for (size_t i = 0; i < 3; ++i)
+    EXPECT_EQ(rx.feed(f[i], 3000 + static_cast<int64_t>(i)), dc::RxResult::kIgnored);
+}
+
+TEST(DroneCanAnonymous, AllocationRequestDeliveredOnlyToAnAnonymousSubscription) {
+  dc::Reassembler rx;
+  ASSERT_FALSE(rx.subscribe_anonymous(4));  // two bits only
+  ASSERT_TRUE(rx.subscribe_anonymous(dc::kAllocationId));
+  ASSERT_EQ(rx.feed(kAllocationRequest, 1000), dc::RxResult::kComplete);
+  const dc::Transfer& t = rx.transfer();
+  EXPECT_TRUE(t.anonymous);
+  EXPECT_EQ(t.type_id, dc::kAllocationId);
+  EXPECT_EQ(t.discriminator, 0x55);
+  EXPECT_EQ(t.priority, 30);
+  EXPECT_EQ(t.source_node, 0);
+  dc::Allocation a;
+  ASSERT_TRUE(dc::decode_allocation(std::span<const uint8_t>(t.payload.data(), t.length), a));
+  EXPECT_EQ(a.node_id, 0);
+  EXPECT_TRUE(a.first_part_of_unique_id);
+  ASSERT_EQ(a.unique_id_length, 6);
+  EXPECT_EQ(a.unique_id[0], 0x11);
+  EXPECT_EQ(a.unique_id[5], 0x66);
+  // The same request repeated is delivered again (no transfer-ID state for anonymous senders).
+  EXPECT_EQ(rx.feed(kAllocationRequest, 1001), dc::RxResult::kComplete);
+  // Preferred node ID 125 (0x7D << 1 | 0 = 0xFA), second stage.
+  ASSERT_EQ(rx.feed(frame_of(0x1E015500u, {0xFA, 0x77, 0xC1}), 1002), dc::RxResult::kComplete);
+  ASSERT_TRUE(dc::decode_allocation(std::span<const uint8_t>(rx.transfer().payload.data(), 2), a));
+  EXPECT_EQ(a.node_id, 125);
+  EXPECT_FALSE(a.first_part_of_unique_id);
+  EXPECT_EQ(a.unique_id_length, 1);
+  // Multi-frame anonymous transfers are not allowed [TL].
+  EXPECT_EQ(rx.feed(frame_of(0x1E015500u, {1, 2, 3, 4, 5, 6, 7, 0x80}), 1003),
+            dc::RxResult::kAnonymousMultiFrame);
+  EXPECT_EQ(rx.feed(frame_of(0x1E015500u, {1, 0x40}), 1004), dc::RxResult::kAnonymousMultiFrame);
+  EXPECT_EQ(rx.feed(kAnonymousType2, 1005), dc::RxResult::kIgnored);  // type 2 is not subscribed
+}

@@ -214,3 +214,25 @@ TEST(DroneCanEsc, PublishesNodeStatusAtOneHertz) {
   EXPECT_EQ(node_status, 5);
   EXPECT_EQ(esc.counters().node_status_sent, 5u);
 }
+
+TEST(DroneCanEsc, StatusFromAnonymousSourceChangesNothing) {
+  // A full esc.Status for esc_index 3 sent from source node 0: on the wire an anonymous frame of type 2 (the
+  // low bits of 1034) that also breaks the single-frame rule. The armed thruster stays without telemetry and
+  // times out as if nothing had been received.
+  Rig r;
+  dc::EscConfig c;
+  c.status_timeout_ns = 300'000'000;
+  dc::DroneCanEsc esc(r.fw, r.clock, c);
+  ASSERT_EQ(esc.arm(), hal::Status::kOk);
+  uint8_t tid = 0;
+  for (int step = 0; step < 5; ++step) {  // 0.5 s at 10 Hz
+    r.clock.t += 100'000'000;
+    for (uint8_t e = 0; e < 8; ++e) r.send_status(e, 0, e == 3 ? 0 : static_cast<uint8_t>(20 + e), tid);
+    tid = dc::next_transfer_id(tid);
+    ASSERT_EQ(esc.write(kU), hal::Status::kOk);
+  }
+  EXPECT_FALSE(esc.health(3).seen);
+  EXPECT_EQ(esc.failed_mask(), 1u << 3);
+  EXPECT_EQ(esc.counters().rx_status, 35u);
+  EXPECT_EQ(esc.counters().rx_rejected, 0u);  // ignored, not a transport error
+}

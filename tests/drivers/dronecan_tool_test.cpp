@@ -63,6 +63,41 @@ TEST(RovCanTool, DecodeRoundTripsItsOwnOutputAndExplainsRejections) {
   EXPECT_NE(out.find("bad transfer CRC"), std::string::npos) << out;
 }
 
+TEST(RovCanTool, DecodeShowsAnonymousFramesAsAnonymous) {
+  // candump lines a peer stack would put on the bus: pydronecan-style allocation request (anonymous, type 1,
+  // discriminator 0x55, whose ID bits 23..8 spell 341 = NodeStatus) and an anonymous type-2 frame whose bits
+  // spell 1030 = RawCommand.
+  ct::Decoder d;
+  hal::CanFrame f;
+  int64_t ts = 0;
+  std::string err;
+  ASSERT_TRUE(ct::parse_candump_line("(1700000000.100000) can0 1E015500#01112233445566C0", f, ts, err))
+      << err;
+  EXPECT_EQ(
+      d.feed(f, ts),
+      "anonymous prio 30 discriminator 0x0055 tid 0 Allocation request (dynamic node ID) preferred_node_id=0 "
+      "first_part_of_unique_id=1 unique_id=[11 22 33 44 55 66]");
+  ASSERT_TRUE(ct::parse_cansend("08040600#6400C0", f, err)) << err;
+  const std::string out = d.feed(f, ts + 1000);
+  EXPECT_EQ(out.find("RawCommand"), std::string::npos) << out;
+  EXPECT_NE(out.find("anonymous frame (source node 0, discriminator 0x0101)"), std::string::npos) << out;
+  EXPECT_NE(out.find("ends in 2"), std::string::npos) << out;
+  ASSERT_TRUE(ct::parse_cansend("1E015500#0102030405060780", f, err)) << err;
+  EXPECT_NE(d.feed(f, ts + 2000).find("anonymous frame not a single-frame transfer"), std::string::npos);
+}
+
+TEST(CanEscNode, AnonymousFramesChangeNothing) {
+  dc::MemoryCanSegment seg;
+  host_sim::CanEscNode node(seg.endpoint(1), {});
+  hal::CanFrame f;
+  std::string err;
+  ASSERT_TRUE(ct::parse_cansend("08040600#6400C0", f, err)) << err;  // would be RawCommand [100] from node 0
+  ASSERT_EQ(seg.endpoint(0).send(f), hal::Status::kOk);
+  node.poll(1'000'000);
+  EXPECT_EQ(node.commands_received(), 0u);
+  EXPECT_EQ(node.commands().norm(), 0.0);
+}
+
 TEST(CanEscNode, ClosesTheLoopWithTheDriverOverCan) {
   struct Clock final : hal::Clock {
     int64_t now_ns() noexcept override { return t; }

@@ -1,7 +1,7 @@
 // DroneCAN receive path on arbitrary frame sequences: the transport Reassembler (subscribed to ESC Status,
-// NodeStatus and RawCommand, each completed transfer decoded) and the whole DroneCanEsc driver (reassembly,
-// Status decode, health, timeouts) behind an in-memory bus. The driver's own transmissions must reassemble
-// cleanly at a spec-following receiver.
+// NodeStatus, RawCommand and anonymous Allocation requests, each completed transfer decoded) and the whole
+// DroneCanEsc driver (reassembly, Status decode, health, timeouts) behind an in-memory bus. The driver's own
+// transmissions must reassemble cleanly at a spec-following receiver.
 //
 // Input: records of 15 bytes: dt_ms (u16 LE, time since the previous frame), CAN ID (u32 LE, 29 bits used),
 // flags (bit 0 standard ID, bit 1 RTR, bit 2 error frame, bit 3 toggle arm/disarm, bits 4..7 len 0..15),
@@ -37,6 +37,15 @@ void decode_transfer(const dc::Transfer& t) {
   rov_fuzz::require(t.length <= dc::kMaxTransferPayload, "transfer longer than the buffer");
   rov_fuzz::require(t.frame_count >= 1 && t.frame_count <= dc::kMaxFramesPerTransfer, "frame count");
   const std::span<const uint8_t> p(t.payload.data(), t.length);
+  if (t.anonymous) {  // source node 0: single frame, two type-ID bits, never one of the ordinary types
+    rov_fuzz::require(t.frame_count == 1 && t.length <= 7 && t.type_id == dc::kAllocationId,
+                      "anonymous transfer");
+    dc::Allocation a;
+    if (dc::decode_allocation(p, a))
+      rov_fuzz::require(a.node_id < 128 && a.unique_id_length <= 6, "Allocation");
+    return;
+  }
+  rov_fuzz::require(t.source_node != 0, "ordinary transfer from source node 0");
   if (t.type_id == dc::kEscStatusId) {
     dc::EscStatus st;
     if (dc::decode_esc_status(p, st)) {
@@ -72,6 +81,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   rov_fuzz::require(rx.subscribe(dc::kEscStatusId, dc::kEscStatusSignature), "subscribe");
   rov_fuzz::require(rx.subscribe(dc::kNodeStatusId, dc::kNodeStatusSignature), "subscribe");
   rov_fuzz::require(rx.subscribe(dc::kRawCommandId, dc::kRawCommandSignature), "subscribe");
+  rov_fuzz::require(rx.subscribe_anonymous(dc::kAllocationId), "subscribe");
   dc::Reassembler tx_check;  // the driver's own traffic
   (void)tx_check.subscribe(dc::kRawCommandId, dc::kRawCommandSignature);
   (void)tx_check.subscribe(dc::kNodeStatusId, dc::kNodeStatusSignature);
