@@ -128,13 +128,25 @@ void DroneCanEsc::on_status(const EscStatus& st, int64_t now_ns) noexcept {
   ++counters_.rx_status;
   if (h.window_start_ns == 0 || !h.seen) {
     h.window_start_ns = now_ns;
-    h.window_errors = st.error_count;
-  } else if (now_ns - h.window_start_ns >= 1'000'000'000) {
-    const uint32_t growth = st.error_count - h.window_errors;  // modular: the counter may wrap
-    const double per_s = static_cast<double>(growth) * 1e9 / static_cast<double>(now_ns - h.window_start_ns);
-    if (armed_ && per_s > static_cast<double>(cfg_.max_error_growth_per_s)) h.error_growth_latched = true;
-    h.window_start_ns = now_ns;
-    h.window_errors = st.error_count;
+    h.window_growth = 0;
+  } else {
+    const uint32_t prev = h.last.error_count;
+    uint64_t added = 0;
+    if (st.error_count >= prev) {
+      added = st.error_count - prev;
+    } else {  // the ESC restarted and its counter began again at 0: it gained error_count since then
+      added = st.error_count;
+      ++h.counter_resets;
+      ++counters_.esc_counter_resets;
+    }
+    h.window_growth = static_cast<uint32_t>(std::min<uint64_t>(h.window_growth + added, UINT32_MAX));
+    if (now_ns - h.window_start_ns >= 1'000'000'000) {
+      const double per_s =
+          static_cast<double>(h.window_growth) * 1e9 / static_cast<double>(now_ns - h.window_start_ns);
+      if (armed_ && per_s > static_cast<double>(cfg_.max_error_growth_per_s)) h.error_growth_latched = true;
+      h.window_start_ns = now_ns;
+      h.window_growth = 0;
+    }
   }
   h.seen = true;
   h.last_status_ns = now_ns;

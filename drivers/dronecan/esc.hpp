@@ -30,7 +30,8 @@ struct EscConfig {
   /// When true, an armed thruster whose ESC sends no Status for status_timeout_ns is reported failed.
   bool expect_status = true;
   int64_t status_timeout_ns = 500'000'000;
-  /// Error-count growth per second above which an ESC is latched failed until the next arm().
+  /// Error-count growth per second above which an ESC is latched failed until the next arm(). A drop of
+  /// error_count (the ESC restarted) counts as a reset, not as growth.
   uint32_t max_error_growth_per_s = 20;
   int64_t node_status_period_ns = 1'000'000'000;
   /// Frames read per service() call at most (bounds the time spent per loop step).
@@ -46,8 +47,12 @@ struct EscHealth {
   EscStatus last{};
   bool failed = false;
   bool error_growth_latched = false;
-  uint32_t window_errors = 0;  ///< error_count at the start of the current 1 s window
+  /// Errors counted in the current 1 s window: the sum of the increases between consecutive Status
+  /// messages. error_count is reset when the ESC restarts (its DSDL), so a drop is a reset, never a growth of
+  /// 2^32 - drop: the errors since the restart (the new value) are what the window gains.
+  uint32_t window_growth = 0;
   int64_t window_start_ns = 0;
+  uint32_t counter_resets = 0;  ///< error_count drops seen (ESC restarts)
 };
 
 struct EscCounters {
@@ -64,6 +69,7 @@ struct EscCounters {
       0;  ///< complete transfers whose payload failed to decode, or an unknown esc_index
   uint32_t rx_error_frames = 0;
   uint32_t node_status_sent = 0;
+  uint32_t esc_counter_resets = 0;  ///< Status whose error_count dropped (an ESC restarted), all ESCs
   RxResult last_reject = RxResult::kComplete;
 };
 

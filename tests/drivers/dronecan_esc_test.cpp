@@ -236,3 +236,36 @@ TEST(DroneCanEsc, StatusFromAnonymousSourceChangesNothing) {
   EXPECT_EQ(esc.counters().rx_status, 35u);
   EXPECT_EQ(esc.counters().rx_rejected, 0u);  // ignored, not a transport error
 }
+
+TEST(DroneCanEsc, ErrorCountResetByAnEscRestartIsNotGrowth) {
+  // ESC 4 reports error_count 100 for 1 s, restarts (its counter reset to 0, as the Status DSDL says it is on
+  // restart), then counts 0, 1, 2, ... at 5 errors/s: below the 10/s limit. The drop 100 -> 0 used to be a
+  // modular growth of 4 294 967 196 and latched the thruster failed until the next arm.
+  Rig r;
+  dc::EscConfig c;
+  c.max_error_growth_per_s = 10;
+  dc::DroneCanEsc esc(r.fw, r.clock, c);
+  ASSERT_EQ(esc.arm(), hal::Status::kOk);
+  uint8_t tid = 0;
+  for (int step = 0; step < 40; ++step) {  // 4 s at 10 Hz
+    r.clock.t += 100'000'000;
+    const uint32_t e4 = step < 10 ? 100u : static_cast<uint32_t>((step - 10) / 2);
+    for (uint8_t e = 0; e < 8; ++e) r.send_status(e, e == 4 ? e4 : 3u, 20 + e, tid);
+    tid = dc::next_transfer_id(tid);
+    ASSERT_EQ(esc.write(kU), hal::Status::kOk);
+    ASSERT_EQ(esc.failed_mask(), 0u) << "step " << step;
+  }
+  EXPECT_EQ(esc.health(4).counter_resets, 1u);
+  EXPECT_EQ(esc.counters().esc_counter_resets, 1u);
+  EXPECT_EQ(esc.health(4).last.error_count, 14u);
+  // A restart does not hide a real burst: from 14 the counter drops to 0 and then climbs to 60 in 1 s.
+  for (int step = 0; step < 12; ++step) {
+    r.clock.t += 100'000'000;
+    for (uint8_t e = 0; e < 8; ++e)
+      r.send_status(e, e == 4 ? static_cast<uint32_t>(step * 5) : 3u, 20 + e, tid);
+    tid = dc::next_transfer_id(tid);
+    ASSERT_EQ(esc.write(kU), hal::Status::kOk);
+  }
+  EXPECT_EQ(esc.health(4).counter_resets, 2u);
+  EXPECT_EQ(esc.failed_mask(), 1u << 4);  // 50 errors/s after the restart
+}
