@@ -138,15 +138,19 @@ RxResult Reassembler::feed(const hal::CanFrame& frame, int64_t now_ns) noexcept 
   if (s == nullptr) return RxResult::kNoSlot;
 
   if (tail.start) {
-    if (s->in_progress) {
-      ++missing_end_;  // the previous transfer never ended; it is dropped
-      s->in_progress = false;
-    }
+    if (tail.toggle) return RxResult::kWrongToggle;  // the first frame's toggle is 0 [TL]: ignored
+    // A start frame of the transfer in progress, or of the one just completed, again is a duplicated frame:
+    // the specification's receiver (same or previous transfer ID, toggle 0 where 1 is expected) ignores it
+    // and keeps the transfer in progress [TL "State update"]; libcanard does the same.
+    if (s->in_progress && tail.transfer_id == s->transfer_id) return RxResult::kDuplicate;
     if (s->has_completed && tail.transfer_id == s->last_completed_tid &&
         now_ns - s->last_completed_ns <= kTransferTimeoutNs) {
       return RxResult::kDuplicate;
     }
-    if (tail.toggle) return RxResult::kWrongToggle;  // the first frame's toggle is 0 [TL]
+    if (s->in_progress) {
+      ++missing_end_;  // the previous transfer never ended; it is dropped
+      s->in_progress = false;
+    }
     s->last_frame_ns = now_ns;
     Transfer& t = s->t;
     t.type_id = id.type_id;
@@ -174,19 +178,22 @@ RxResult Reassembler::feed(const hal::CanFrame& frame, int64_t now_ns) noexcept 
     return RxResult::kInProgress;
   }
 
-  if (!s->in_progress) return RxResult::kNoStart;
+  if (!s->in_progress) {
+    if (s->has_completed && tail.transfer_id == s->last_completed_tid &&
+        now_ns - s->last_completed_ns <= kTransferTimeoutNs) {
+      return RxResult::kDuplicate;  // e.g. the end frame of the transfer just completed, received twice
+    }
+    return RxResult::kNoStart;
+  }
   if (now_ns - s->last_frame_ns > kTransferTimeoutNs) {
     s->in_progress = false;
     return RxResult::kStale;
   }
-  if (tail.transfer_id != s->transfer_id) {
-    s->in_progress = false;
-    return RxResult::kWrongTransferId;
-  }
-  if (tail.toggle != s->expect_toggle) {
-    s->in_progress = false;
-    return RxResult::kWrongToggle;
-  }
+  // A continuation frame with another transfer ID or the toggle just seen (a duplicated frame, a late frame
+  // of an abandoned transfer) is ignored and the transfer in progress keeps its state, as in the
+  // specification's receiver and libcanard; the right frames still complete it.
+  if (tail.transfer_id != s->transfer_id) return RxResult::kWrongTransferId;
+  if (tail.toggle != s->expect_toggle) return RxResult::kWrongToggle;
   Transfer& t = s->t;
   if (t.length + n > t.payload.size()) {
     s->in_progress = false;

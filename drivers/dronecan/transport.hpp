@@ -98,12 +98,14 @@ enum class RxResult : uint8_t {
   kComplete,    ///< a transfer was reassembled (see Reassembler::transfer())
   kInProgress,  ///< frame accepted, transfer not finished
   kIgnored,  ///< not a DroneCAN message frame of a subscribed type (11-bit, RTR, error, service, other type)
-  kMalformed,            ///< empty frame, or a non-final frame of a multi-frame transfer not 8 bytes long
-  kNoStart,              ///< continuation frame without a transfer in progress
-  kWrongToggle,          ///< toggle bit not the expected one
-  kWrongTransferId,      ///< continuation frame with another transfer ID
-  kStale,                ///< gap between frames of one transfer longer than the transfer timeout
-  kDuplicate,            ///< start frame repeating the transfer ID just completed (within the timeout)
+  kMalformed,        ///< empty frame, or a non-final frame of a multi-frame transfer not 8 bytes long
+  kNoStart,          ///< continuation frame without a transfer in progress
+  kWrongToggle,      ///< toggle bit not the expected one (a duplicated frame): ignored, the transfer goes on
+  kWrongTransferId,  ///< continuation frame with another transfer ID: ignored, the transfer goes on
+  kStale,            ///< gap between frames of one transfer longer than the transfer timeout
+  /// a frame of the transfer just completed (same transfer ID, within the timeout) or the start frame of the
+  /// transfer in progress, received again: ignored, the transfer in progress goes on
+  kDuplicate,
   kTooLong,              ///< payload beyond the buffer
   kBadCrc,               ///< transfer CRC mismatch
   kNoSlot,               ///< reassembly table full

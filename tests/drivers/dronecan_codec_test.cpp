@@ -302,7 +302,7 @@ TEST_F(DroneCanRx, RejectsWrongToggle) {
   f[1].data[7] ^= 0x20;
   EXPECT_EQ(rx.feed(f[0], 1), dc::RxResult::kInProgress);
   EXPECT_EQ(rx.feed(f[1], 2), dc::RxResult::kWrongToggle);
-  EXPECT_EQ(rx.feed(f[2], 3), dc::RxResult::kNoStart);  // the transfer was abandoned
+  EXPECT_EQ(rx.feed(f[2], 3), dc::RxResult::kWrongToggle);  // still waiting for toggle 1: never delivered
   hal::CanFrame first_toggled = f[0];
   first_toggled.data[7] |= 0x20;
   EXPECT_EQ(rx.feed(first_toggled, 4), dc::RxResult::kWrongToggle);
@@ -317,8 +317,74 @@ TEST_F(DroneCanRx, RejectsMissingEnd) {
     g[i].data[g[i].len - 1] = static_cast<uint8_t>((g[i].data[g[i].len - 1] & 0xE0) | 4);
   EXPECT_EQ(rx.feed(g[0], 3), dc::RxResult::kInProgress);
   EXPECT_EQ(rx.missing_end_count(), 1u);
-  EXPECT_EQ(rx.feed(f[2], 4), dc::RxResult::kWrongTransferId);  // the old end frame arriving late
-  EXPECT_EQ(rx.feed(g[1], 5), dc::RxResult::kNoStart);
+  EXPECT_EQ(rx.feed(f[2], 4), dc::RxResult::kWrongTransferId);  // the old end frame arriving late...
+  EXPECT_EQ(rx.feed(g[1], 5), dc::RxResult::kInProgress);       // ...does not abort the new transfer
+  EXPECT_EQ(rx.feed(g[2], 6), dc::RxResult::kComplete);
+  EXPECT_EQ(rx.transfer().transfer_id, 4);
+}
+
+// A CAN frame received twice (a transmitter that retransmits after a lost acknowledgement, a bridge that
+// forwards twice) must not abort the multi-frame transfer in progress: the specification's receiver and
+// libcanard ignore the copy (its toggle or transfer ID is not the expected one) and keep their state.
+TEST_F(DroneCanRx, DuplicatedFramesDoNotAbortTheTransfer) {
+  for (size_t dup = 0; dup < 3; ++dup) {  // each frame of the 3-frame Status duplicated in turn
+    dc::Reassembler r;
+    ASSERT_TRUE(r.subscribe(dc::kEscStatusId, dc::kEscStatusSignature));
+    const int64_t t0 = 10'000 * static_cast<int64_t>(dup);
+    std::vector<dc::RxResult> got;
+    for (size_t i = 0; i < 3; ++i) {
+      got.push_back(r.feed(f[i], t0 + static_cast<int64_t>(2 * i)));
+      if (i == dup) got.push_back(r.feed(f[i], t0 + static_cast<int64_t>(2 * i + 1)));
+    }
+    const std::vector<dc::RxResult> want =
+        dup == 0 ? std::vector{dc::RxResult::kInProgress, dc::RxResult::kDuplicate, dc::RxResult::kInProgress,
+                               dc::RxResult::kComplete}
+        : dup == 1 ? std::vector{dc::RxResult::kInProgress, dc::RxResult::kInProgress,
+                                 dc::RxResult::kWrongToggle, dc::RxResult::kComplete}
+                   : std::vector{dc::RxResult::kInProgress, dc::RxResult::kInProgress,
+                                 dc::RxResult::kComplete, dc::RxResult::kDuplicate};
+    EXPECT_EQ(got, want) << "frame " << dup << " duplicated";
+    dc::EscStatus s;
+    ASSERT_TRUE(
+        dc::decode_esc_status(std::span<const uint8_t>(r.transfer().payload.data(), r.transfer().length), s));
+    EXPECT_EQ(s.error_count, 5u);
+    EXPECT_EQ(s.esc_index, 1);
+    EXPECT_EQ(r.transfer().frame_count, 3u);
+  }
+}
+
+TEST(DroneCanDuplicates, EveryFrameOfATwentyCommandRawCommandTwice) {
+  // 20 commands: 35 bytes + CRC = 6 frames, each sent twice in a row, then the next transfer: both complete.
+  dc::Reassembler rx;
+  ASSERT_TRUE(rx.subscribe(dc::kRawCommandId, dc::kRawCommandSignature));
+  int64_t t = 0;
+  for (uint8_t tid : {7, 8}) {
+    dc::RawCommand m;
+    m.count = 20;
+    for (int i = 0; i < 20; ++i) m.cmd[static_cast<size_t>(i)] = static_cast<int16_t>(400 * i - 4000 + tid);
+    std::array<uint8_t, dc::kRawCommandMaxBytes> p;
+    const size_t len = dc::encode_raw_command(m, p);
+    std::array<hal::CanFrame, dc::kMaxFramesPerTransfer> frames;
+    const size_t n =
+        dc::split_transfer(dc::message_can_id(8, dc::kRawCommandId, 10), dc::kRawCommandSignature,
+                           std::span<const uint8_t>(p.data(), len), tid, frames);
+    ASSERT_EQ(n, 6u);
+    int complete = 0, refused = 0;
+    for (size_t i = 0; i < n; ++i) {
+      for (int copy = 0; copy < 2; ++copy) {
+        const dc::RxResult res = rx.feed(frames[i], t += 100);
+        if (res == dc::RxResult::kComplete) ++complete;
+        if (res == dc::RxResult::kDuplicate || res == dc::RxResult::kWrongToggle) ++refused;
+      }
+    }
+    EXPECT_EQ(complete, 1);
+    EXPECT_EQ(refused, 6);
+    dc::RawCommand back;
+    ASSERT_TRUE(dc::decode_raw_command(
+        std::span<const uint8_t>(rx.transfer().payload.data(), rx.transfer().length), back));
+    ASSERT_EQ(back.count, 20);
+    for (int i = 0; i < 20; ++i) EXPECT_EQ(back.cmd[static_cast<size_t>(i)], m.cmd[static_cast<size_t>(i)]);
+  }
 }
 
 TEST_F(DroneCanRx, RejectsStaleTransfer) {

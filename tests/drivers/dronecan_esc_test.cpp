@@ -269,3 +269,31 @@ TEST(DroneCanEsc, ErrorCountResetByAnEscRestartIsNotGrowth) {
   EXPECT_EQ(esc.health(4).counter_resets, 2u);
   EXPECT_EQ(esc.failed_mask(), 1u << 4);  // 50 errors/s after the restart
 }
+
+TEST(DroneCanEsc, DuplicatedFramesOnTheBusLoseNoStatus) {
+  // Each ESC's 3-frame Status arrives with its middle frame twice: every transfer still completes.
+  Rig r;
+  dc::EscConfig c;
+  dc::DroneCanEsc esc(r.fw, r.clock, c);
+  ASSERT_EQ(esc.arm(), hal::Status::kOk);
+  for (uint8_t tid = 0; tid < 10; ++tid) {  // 1 s at 10 Hz
+    r.clock.t += 100'000'000;
+    for (uint8_t e = 0; e < 8; ++e) {
+      dc::EscStatus s;
+      s.esc_index = e;
+      s.error_count = 3;
+      std::array<uint8_t, dc::kEscStatusBytes> p;
+      (void)dc::encode_esc_status(s, p);
+      std::array<hal::CanFrame, dc::kMaxFramesPerTransfer> f;
+      ASSERT_EQ(dc::split_transfer(dc::message_can_id(16, dc::kEscStatusId, 20 + e), dc::kEscStatusSignature,
+                                   p, tid, f),
+                3u);
+      for (size_t i : {0u, 1u, 1u, 2u}) ASSERT_EQ(r.esc.send(f[i]), hal::Status::kOk);
+    }
+    ASSERT_EQ(esc.write(kU), hal::Status::kOk);
+  }
+  EXPECT_EQ(esc.counters().rx_status, 80u);
+  EXPECT_EQ(esc.counters().rx_rejected, 80u);  // the 80 copies, refused one by one
+  EXPECT_EQ(esc.counters().last_reject, dc::RxResult::kWrongToggle);
+  EXPECT_EQ(esc.failed_mask(), 0u);
+}
