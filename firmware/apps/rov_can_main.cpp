@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
         hal::CanFrame f;
         int64_t ts = 0;
         std::string err;
-        if (!ct::parse_candump_line(line, f, ts, err) && !ct::parse_cansend(line, f, err)) {
+        if (!ct::parse_frame_line(line, f, ts, err)) {
           std::cerr << "rov-can decode: stdin line " << lineno << ": " << err << "\n";
           ++bad;
           continue;

@@ -1,6 +1,7 @@
 #include "firmware/can_tool/can_tool.hpp"
 
 #include <cctype>
+#include <cstdint>
 #include <cstdio>
 #include <stdexcept>
 
@@ -112,6 +113,40 @@ bool parse_cansend(std::string_view text, hal::CanFrame& f, std::string& error) 
   return true;
 }
 
+bool parse_candump_timestamp(std::string_view text, int64_t& timestamp_ns, std::string& error) {
+  // "(SECONDS[.FRACTION])": candump -L prints 6 fraction digits, other tools fewer or more; the fraction is
+  // a decimal fraction of a second (".9" is 900 ms), at most 9 digits (1 ns).
+  const auto bad = [&](const char* why) {
+    error = "bad timestamp '" + std::string(text) + "': " + why;
+    return false;
+  };
+  if (text.size() < 3 || text.front() != '(' || text.back() != ')') return bad("expected (SECONDS.FRACTION)");
+  const std::string_view body = text.substr(1, text.size() - 2);
+  const size_t dot = body.find('.');
+  const std::string_view sec = body.substr(0, dot);
+  const std::string_view frac = dot == std::string_view::npos ? std::string_view{} : body.substr(dot + 1);
+  const auto digits = [](std::string_view d) {
+    for (char c : d) {
+      if (c < '0' || c > '9') return false;
+    }
+    return true;
+  };
+  if (sec.empty() || !digits(sec) || (dot != std::string_view::npos && (frac.empty() || !digits(frac)))) {
+    return bad("seconds and fraction must be decimal digits");
+  }
+  if (frac.size() > 9) return bad("more than 9 fraction digits");
+  constexpr int64_t kMaxSec = INT64_MAX / 1'000'000'000 - 1;
+  int64_t secs = 0;
+  for (char c : sec) {
+    secs = secs * 10 + (c - '0');
+    if (secs > kMaxSec) return bad("seconds out of range");
+  }
+  int64_t ns = 0;
+  for (size_t i = 0; i < 9; ++i) ns = ns * 10 + (i < frac.size() ? frac[i] - '0' : 0);
+  timestamp_ns = secs * 1'000'000'000 + ns;
+  return true;
+}
+
 bool parse_candump_line(std::string_view line, hal::CanFrame& f, int64_t& timestamp_ns, std::string& error) {
   line = trim(line);
   timestamp_ns = 0;
@@ -121,18 +156,9 @@ bool parse_candump_line(std::string_view line, hal::CanFrame& f, int64_t& timest
       error = "unterminated timestamp in '" + std::string(line) + "'";
       return false;
     }
-    const std::string ts(line.substr(1, close - 1));
-    const size_t dot = ts.find('.');
-    try {
-      const long long sec = std::stoll(ts.substr(0, dot));
-      const long long usec = dot == std::string::npos ? 0 : std::stoll(ts.substr(dot + 1));
-      timestamp_ns = sec * 1'000'000'000LL + usec * 1000LL;
-    } catch (const std::exception&) {
-      error = "bad timestamp '" + ts + "'";
-      return false;
-    }
+    if (!parse_candump_timestamp(line.substr(0, close + 1), timestamp_ns, error)) return false;
     std::string_view rest = trim(line.substr(close + 1));
-    const size_t sp = rest.find(' ');
+    const size_t sp = rest.find_first_of(" \t");
     if (sp == std::string_view::npos) {
       error = "missing frame after interface in '" + std::string(line) + "'";
       return false;
@@ -149,14 +175,15 @@ bool parse_candump_line(std::string_view line, hal::CanFrame& f, int64_t& timest
     if (i > b) tok.push_back(line.substr(b, i - b));
   }
   if (tok.size() < 3 || tok[2].size() < 3 || tok[2].front() != '[' || tok[2].back() != ']') {
-    error = "not a candump line: '" + std::string(line) + "'";
+    error = "not a candump line: '" + std::string(line) +
+            "' (expected 'IFACE ID [LEN] BYTES...', '(SECONDS.FRACTION) IFACE ID#DATA' or 'ID#DATA')";
     return false;
   }
   f = hal::CanFrame{};
   if (!set_id(tok[1], f, error)) return false;
   const std::string lens(tok[2].substr(1, tok[2].size() - 2));
   if (lens.size() != 1 || lens[0] < '0' || lens[0] > '8') {
-    error = "bad length '" + std::string(tok[2]) + "'";
+    error = "bad length '" + std::string(tok[2]) + "': a classic CAN frame carries 0..8 bytes";
     return false;
   }
   const int len = lens[0] - '0';
@@ -179,6 +206,16 @@ bool parse_candump_line(std::string_view line, hal::CanFrame& f, int64_t& timest
   }
   f.len = static_cast<uint8_t>(len);
   return true;
+}
+
+bool parse_frame_line(std::string_view line, hal::CanFrame& f, int64_t& timestamp_ns, std::string& error) {
+  const std::string_view t = trim(line);
+  timestamp_ns = 0;
+  if (!t.empty() && t.front() != '(' && t.find_first_of(" \t") == std::string_view::npos &&
+      t.find('#') != std::string_view::npos) {
+    return parse_cansend(t, f, error);  // one word with '#': cansend syntax
+  }
+  return parse_candump_line(t, f, timestamp_ns, error);
 }
 
 std::vector<hal::CanFrame> raw_command_frames(int node, int priority, int transfer_id,

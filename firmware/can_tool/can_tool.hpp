@@ -21,6 +21,13 @@ namespace firmware::can_tool {
 /// Parses one candump line (default or -L format). `timestamp_ns` is set from the -L timestamp, else 0.
 [[nodiscard]] bool parse_candump_line(std::string_view line, hal::CanFrame& f, int64_t& timestamp_ns,
                                       std::string& error);
+/// Parses a candump -L timestamp "(SECONDS[.FRACTION])": the fraction is decimal (".9" = 0.9 s), 1..9 digits.
+[[nodiscard]] bool parse_candump_timestamp(std::string_view text, int64_t& timestamp_ns, std::string& error);
+/// One line of `rov-can decode` input in any of the three formats: a single word with '#' is cansend syntax,
+/// anything else a candump line (default or -L). The error names the part that is wrong (timestamp, id,
+/// length, data), never another format's complaint.
+[[nodiscard]] bool parse_frame_line(std::string_view line, hal::CanFrame& f, int64_t& timestamp_ns,
+                                    std::string& error);
 
 /// Frames of one RawCommand transfer (validated: node 1..127, priority 0..31, transfer ID 0..31, 1..20
 /// commands in −8192..8191; throws std::invalid_argument naming the bad value).

@@ -498,3 +498,19 @@ TEST(DroneCanAnonymous, AllocationRequestDeliveredOnlyToAnAnonymousSubscription)
   EXPECT_EQ(rx.feed(frame_of(0x1E015500u, {1, 0x40}), 1004), dc::RxResult::kAnonymousMultiFrame);
   EXPECT_EQ(rx.feed(kAnonymousType2, 1005), dc::RxResult::kIgnored);  // type 2 is not subscribed
 }
+
+TEST(DroneCanRxSlots, ThirtyTwoStatesFreedAfterTwoSecondsIdle) {
+  // One receive state per (data type, source node): 32 of them. NodeStatus (single frame) from nodes 1..32
+  // fills the table; node 33 within 2 s is refused; once the others have been idle for more than 2 s it is
+  // accepted (the idle state is reused). docs/can.md states these figures.
+  dc::Reassembler rx;
+  ASSERT_TRUE(rx.subscribe(dc::kNodeStatusId, dc::kNodeStatusSignature));
+  const auto node_status = [](uint8_t node) {
+    return frame_of(dc::message_can_id(24, dc::kNodeStatusId, node), {0, 0, 0, 0, 0, 0, 0, 0xC0});
+  };
+  ASSERT_EQ(dc::Reassembler::kSlots, 32u);
+  for (uint8_t n = 1; n <= 32; ++n)
+    ASSERT_EQ(rx.feed(node_status(n), 1'000'000'000), dc::RxResult::kComplete);
+  EXPECT_EQ(rx.feed(node_status(33), 2'999'999'999), dc::RxResult::kNoSlot);
+  EXPECT_EQ(rx.feed(node_status(33), 3'000'000'001), dc::RxResult::kComplete);
+}

@@ -46,6 +46,50 @@ TEST(RovCanTool, ParsesBothCandumpFormats) {
   EXPECT_NE(err.find("12345"), std::string::npos);
 }
 
+TEST(RovCanTool, CandumpTimestampsAreDecimalFractions) {
+  hal::CanFrame f;
+  int64_t ts = 0;
+  std::string err;
+  ASSERT_TRUE(ct::parse_frame_line("(1700000000.9) can0 0804060A#C0105F", f, ts, err)) << err;
+  EXPECT_EQ(ts, 1'700'000'000'900'000'000LL);  // .9 s, not 9 us
+  ASSERT_TRUE(ct::parse_frame_line("(1700000000.09) can0 0804060A#C0105F", f, ts, err)) << err;
+  EXPECT_EQ(ts, 1'700'000'000'090'000'000LL);
+  ASSERT_TRUE(ct::parse_frame_line("(1700000000.000001) can0 0804060A#C0105F", f, ts, err)) << err;
+  EXPECT_EQ(ts, 1'700'000'000'000'001'000LL);
+  ASSERT_TRUE(ct::parse_frame_line("(1700000000.123456789) can0 0804060A#C0105F", f, ts, err)) << err;
+  EXPECT_EQ(ts, 1'700'000'000'123'456'789LL);
+  ASSERT_TRUE(ct::parse_frame_line("(12) can0 0804060A#C0105F", f, ts, err)) << err;
+  EXPECT_EQ(ts, 12'000'000'000LL);
+  for (const char* bad :
+       {"(abc) can0 0804060A#C0105F", "(1700000000.) can0 0804060A#C0", "(-1.5) can0 0804060A#C0",
+        "(1.1234567890) can0 0804060A#C0", "(99999999999.0) can0 0804060A#C0", "() can0 1#00"}) {
+    EXPECT_FALSE(ct::parse_frame_line(bad, f, ts, err)) << bad;
+    EXPECT_EQ(err.rfind("bad timestamp '(", 0), 0u) << bad << ": " << err;
+  }
+}
+
+TEST(RovCanTool, BadLinesNameWhatIsWrong) {
+  hal::CanFrame f;
+  int64_t ts = 0;
+  std::string err;
+  EXPECT_FALSE(
+      ct::parse_frame_line("  can0  0804060A  [12]  01 02 03 04 05 06 07 08 09 0A 0B 0C", f, ts, err));
+  EXPECT_EQ(err, "bad length '[12]': a classic CAN frame carries 0..8 bytes");
+  EXPECT_FALSE(ct::parse_frame_line("can0 0804060A", f, ts, err));
+  EXPECT_EQ(err.rfind("not a candump line: 'can0 0804060A'", 0), 0u) << err;
+  EXPECT_FALSE(ct::parse_frame_line("(1700000000.1) can0 0804060Z#00", f, ts, err));
+  EXPECT_NE(err.find("bad CAN id '0804060Z'"), std::string::npos) << err;
+  EXPECT_FALSE(ct::parse_frame_line("(1700000000.1) can0", f, ts, err));
+  EXPECT_NE(err.find("missing frame after interface"), std::string::npos) << err;
+  EXPECT_FALSE(ct::parse_frame_line("0804060A#ABC", f, ts, err));
+  EXPECT_NE(err.find("bad data 'ABC'"), std::string::npos) << err;
+  for (const char* line :
+       {"(1700000000.1) can0 0804060A#C0105F", "0804060A#C0105F", "can0 0804060A [3] C0 10 5F"}) {
+    EXPECT_TRUE(ct::parse_frame_line(line, f, ts, err)) << line << ": " << err;
+    EXPECT_EQ(f.len, 3);
+  }
+}
+
 TEST(RovCanTool, DecodeRoundTripsItsOwnOutputAndExplainsRejections) {
   ct::Decoder d;
   std::string out;
