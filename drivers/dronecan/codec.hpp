@@ -27,6 +27,17 @@ inline constexpr uint16_t kEscStatusId = 1034;
 inline constexpr uint64_t kEscStatusSignature = 0xA9AF28AEA2FBB254ULL;
 inline constexpr uint16_t kNodeStatusId = 341;
 inline constexpr uint64_t kNodeStatusSignature = 0x0F0868D0C1A7C6F1ULL;
+/// uavcan.equipment.safety.ArmingStatus (1100.ArmingStatus.uavcan): `uint8 status`, 0 disarmed, 255 fully
+/// armed. ESC firmware (AP_Periph) keeps its outputs safe unless it hears "armed".
+inline constexpr uint16_t kArmingStatusId = 1100;
+inline constexpr uint64_t kArmingStatusSignature = 0x8700F375556A8003ULL;
+inline constexpr uint8_t kArmingStatusDisarmed = 0;
+inline constexpr uint8_t kArmingStatusFullyArmed = 255;
+/// ardupilot.indication.SafetyState (20000.SafetyState.uavcan): `uint8 status`, 0 safety on, 255 safety off.
+inline constexpr uint16_t kSafetyStateId = 20000;
+inline constexpr uint64_t kSafetyStateSignature = 0xE965701A95A1A6A1ULL;
+inline constexpr uint8_t kSafetyStateSafetyOn = 0;
+inline constexpr uint8_t kSafetyStateSafetyOff = 255;
 /// uavcan.protocol.dynamic_node_id.Allocation (1.Allocation.uavcan): sent anonymously (source node 0) by a
 /// node asking for a node ID; its ID fits the two type-ID bits of an anonymous frame.
 inline constexpr uint16_t kAllocationId = 1;

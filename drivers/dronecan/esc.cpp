@@ -18,6 +18,10 @@ const char* validate(const EscConfig& c) noexcept {
   if (c.node_status_period_ns <= 0 || c.node_status_period_ns > 1'000'000'000) {
     return "node_status_period must be in (0, 1] s";
   }
+  if (c.safety_broadcast_period_ns < 0 || c.safety_broadcast_period_ns > 1'000'000'000) {
+    return "safety_broadcast_period must be 0 (off) or in (0, 1] s";
+  }
+  if (c.safety_priority > 31) return "safety_priority must be 0..31";
   if (c.max_rx_frames_per_service < 1) return "max_rx_frames_per_service must be >= 1";
   return nullptr;
 }
@@ -89,6 +93,10 @@ hal::Status DroneCanEsc::arm() noexcept {
   if (bus_.state() == hal::CanBusState::kBusOff) return hal::Status::kBusError;
   armed_ = true;
   arm_ns_ = clock_.now_ns();
+  if (cfg_.safety_broadcast_period_ns > 0) {  // tell the ESCs at once, before the first armed command
+    publish_safety();
+    next_safety_ns_ = arm_ns_ + cfg_.safety_broadcast_period_ns;
+  }
   for (EscHealth& h : health_) {
     h.failed = false;
     h.error_growth_latched = false;
@@ -100,6 +108,23 @@ hal::Status DroneCanEsc::arm() noexcept {
 void DroneCanEsc::disarm() noexcept {
   armed_ = false;
   neutral();
+  if (cfg_.safety_broadcast_period_ns > 0) {  // disarmed and safety on at once, after the neutral command
+    publish_safety();
+    next_safety_ns_ = clock_.now_ns() + cfg_.safety_broadcast_period_ns;
+  }
+}
+
+void DroneCanEsc::publish_safety() noexcept {
+  const uint8_t arming = armed_ ? kArmingStatusFullyArmed : kArmingStatusDisarmed;
+  const uint8_t safety = armed_ ? kSafetyStateSafetyOff : kSafetyStateSafetyOn;
+  if (send_transfer(kArmingStatusId, kArmingStatusSignature, cfg_.safety_priority,
+                    std::span<const uint8_t>(&arming, 1), arming_status_tid_) == hal::Status::kOk) {
+    ++counters_.arming_status_sent;
+  }
+  if (send_transfer(kSafetyStateId, kSafetyStateSignature, cfg_.safety_priority,
+                    std::span<const uint8_t>(&safety, 1), safety_state_tid_) == hal::Status::kOk) {
+    ++counters_.safety_state_sent;
+  }
 }
 
 void DroneCanEsc::neutral() noexcept {
@@ -213,6 +238,10 @@ void DroneCanEsc::service() noexcept {
   if (now >= next_node_status_ns_) {
     publish_node_status(now);
     next_node_status_ns_ = now + cfg_.node_status_period_ns;
+  }
+  if (cfg_.safety_broadcast_period_ns > 0 && now >= next_safety_ns_) {
+    publish_safety();
+    next_safety_ns_ = now + cfg_.safety_broadcast_period_ns;
   }
 }
 

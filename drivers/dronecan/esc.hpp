@@ -1,9 +1,10 @@
 #pragma once
 /// DroneCAN ESC driver: eight thrusters as uavcan.equipment.esc.RawCommand over any hal::CanBus, ESC
-/// telemetry from uavcan.equipment.esc.Status, and our own uavcan.protocol.NodeStatus at 1 Hz so DroneCAN
-/// tools list the firmware. Type definitions: DSDL uavcan/equipment/esc/1030.RawCommand.uavcan,
-/// 1034.Status.uavcan, protocol/341.NodeStatus; NodeStatus publication period ≤ 1000 ms
-/// (MAX_BROADCASTING_PERIOD_MS in its DSDL).
+/// telemetry from uavcan.equipment.esc.Status, our own uavcan.protocol.NodeStatus at 1 Hz so DroneCAN
+/// tools list the firmware, and uavcan.equipment.safety.ArmingStatus + ardupilot.indication.SafetyState at 2
+/// Hz following the armed state (what ArduPilot sends its DroneCAN ESCs). Type definitions: DSDL
+/// uavcan/equipment/esc/1030.RawCommand.uavcan, 1034.Status.uavcan, protocol/341.NodeStatus; NodeStatus
+/// publication period ≤ 1000 ms (MAX_BROADCASTING_PERIOD_MS in its DSDL).
 #include <array>
 #include <cstdint>
 
@@ -34,6 +35,10 @@ struct EscConfig {
   /// error_count (the ESC restarted) counts as a reset, not as growth.
   uint32_t max_error_growth_per_s = 20;
   int64_t node_status_period_ns = 1'000'000'000;
+  /// uavcan.equipment.safety.ArmingStatus and ardupilot.indication.SafetyState, both following armed():
+  /// broadcast with this period (ArduPilot: 2 Hz) and at once after arm()/disarm(); 0 = not sent.
+  int64_t safety_broadcast_period_ns = 500'000'000;
+  uint8_t safety_priority = 16;
   /// Frames read per service() call at most (bounds the time spent per loop step).
   int max_rx_frames_per_service = 64;
 };
@@ -69,6 +74,8 @@ struct EscCounters {
       0;  ///< complete transfers whose payload failed to decode, or an unknown esc_index
   uint32_t rx_error_frames = 0;
   uint32_t node_status_sent = 0;
+  uint32_t arming_status_sent = 0;
+  uint32_t safety_state_sent = 0;
   uint32_t esc_counter_resets = 0;  ///< Status whose error_count dropped (an ESC restarted), all ESCs
   RxResult last_reject = RxResult::kComplete;
 };
@@ -109,6 +116,7 @@ class DroneCanEsc final : public hal::ThrusterOutput {
   void on_status(const EscStatus& st, int64_t now_ns) noexcept;
   void update_timeouts(int64_t now_ns) noexcept;
   void publish_node_status(int64_t now_ns) noexcept;
+  void publish_safety() noexcept;
 
   hal::CanBus& bus_;
   hal::Clock& clock_;
@@ -118,6 +126,9 @@ class DroneCanEsc final : public hal::ThrusterOutput {
   int64_t start_ns_ = 0;
   int64_t arm_ns_ = 0;
   int64_t next_node_status_ns_ = 0;
+  int64_t next_safety_ns_ = 0;
+  uint8_t arming_status_tid_ = 0;
+  uint8_t safety_state_tid_ = 0;
   uint8_t command_tid_ = 0;
   uint8_t node_status_tid_ = 0;
   uint8_t command_count_ = 0;  ///< RawCommand array length: highest esc_index + 1

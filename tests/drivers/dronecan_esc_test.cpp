@@ -1,8 +1,10 @@
 // DroneCanEsc over an in-memory CAN segment: command mapping, frames on the wire, telemetry → health → failed
-// mask, back-pressure, NodeStatus.
+// mask, back-pressure, NodeStatus, ArmingStatus/SafetyState.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "drivers/dronecan/esc.hpp"
 #include "drivers/dronecan/memory_bus.hpp"
@@ -111,7 +113,10 @@ TEST(DroneCanEsc, DisarmedSendsZeroArmedSendsCommands) {
   m = r.last_command();
   EXPECT_EQ(m.cmd[2], 0);
   // Three frames per 8-ESC command; transfer IDs advance by one per transfer.
-  EXPECT_EQ(esc.counters().tx_transfers, 4u);  // NodeStatus + 3 commands
+  // NodeStatus + 3 commands + ArmingStatus and SafetyState at the first service(), at arm() and at disarm().
+  EXPECT_EQ(esc.counters().tx_transfers, 10u);
+  EXPECT_EQ(esc.counters().arming_status_sent, 3u);
+  EXPECT_EQ(esc.counters().safety_state_sent, 3u);
 }
 
 TEST(DroneCanEsc, FullTxQueueDropsTheCommandAndCounts) {
@@ -296,4 +301,67 @@ TEST(DroneCanEsc, DuplicatedFramesOnTheBusLoseNoStatus) {
   EXPECT_EQ(esc.counters().rx_rejected, 80u);  // the 80 copies, refused one by one
   EXPECT_EQ(esc.counters().last_reject, dc::RxResult::kWrongToggle);
   EXPECT_EQ(esc.failed_mask(), 0u);
+}
+
+TEST(DroneCanEsc, BroadcastsArmingStatusAndSafetyStateAtTwoHertzFollowingArmed) {
+  // 5 s of service() at 100 Hz, armed from 1.005 s to 3.005 s. What an ESC hears, decoded by a receiver that
+  // knows only the DSDL: uavcan.equipment.safety.ArmingStatus (1100, uint8: 0 disarmed, 255 fully armed) and
+  // ardupilot.indication.SafetyState (20000, uint8: 0 safety on, 255 safety off).
+  Rig r;
+  dc::EscConfig c;
+  c.expect_status = false;
+  dc::DroneCanEsc esc(r.fw, r.clock, c);
+  dc::Reassembler rx;
+  ASSERT_TRUE(rx.subscribe(dc::kArmingStatusId, dc::kArmingStatusSignature));
+  ASSERT_TRUE(rx.subscribe(dc::kSafetyStateId, dc::kSafetyStateSignature));
+  ASSERT_TRUE(rx.subscribe(dc::kRawCommandId, dc::kRawCommandSignature));
+  struct Heard {
+    int64_t t;
+    uint16_t type;
+    uint8_t value;
+  };
+  std::vector<Heard> heard;
+  int64_t first_nonzero_command_ns = -1;
+  const int64_t t0 = r.clock.t;
+  for (int i = 0; i < 500; ++i) {
+    if (i == 100) {
+      ASSERT_EQ(esc.arm(), hal::Status::kOk);
+    }
+    if (i == 300) esc.disarm();
+    ASSERT_EQ(esc.write(kU), hal::Status::kOk);
+    hal::CanFrame f;
+    while (r.esc.receive(f, 0) == hal::Status::kOk) {
+      if (rx.feed(f, r.clock.t) != dc::RxResult::kComplete) continue;
+      const dc::Transfer& t = rx.transfer();
+      if (t.type_id == dc::kRawCommandId) {
+        dc::RawCommand m;
+        ASSERT_TRUE(dc::decode_raw_command(std::span<const uint8_t>(t.payload.data(), t.length), m));
+        if (m.cmd[0] != 0 && first_nonzero_command_ns < 0) first_nonzero_command_ns = r.clock.t;
+        if (m.cmd[0] != 0) {  // an armed command: the last ArmingStatus heard said armed
+          ASSERT_FALSE(heard.empty());
+          EXPECT_EQ(heard.back().value, 255);
+        }
+        continue;
+      }
+      ASSERT_EQ(t.length, 1u);
+      EXPECT_EQ(t.priority, 16);
+      heard.push_back({r.clock.t - t0, t.type_id, t.payload[0]});
+    }
+    r.clock.t += 10'000'000;
+  }
+  std::vector<int64_t> arming_t;
+  for (const Heard& h : heard) {
+    const bool armed = h.t >= 1'000'000'000 && h.t < 3'000'000'000;
+    EXPECT_EQ(h.value, armed ? 255 : 0) << "type " << h.type << " at " << h.t;
+    if (h.type == dc::kArmingStatusId) arming_t.push_back(h.t);
+  }
+  EXPECT_EQ(esc.counters().arming_status_sent, arming_t.size());
+  EXPECT_EQ(esc.counters().safety_state_sent, arming_t.size());  // one SafetyState beside each ArmingStatus
+  // 2 Hz: never more than 500 ms between two, 10 in 5 s (0, 0.5 s disarmed; at arm() 1.0 s, then 1.5, 2.0,
+  // 2.5 armed; at disarm() 3.0 s, then 3.5, 4.0, 4.5), each state change heard at once.
+  for (size_t i = 1; i < arming_t.size(); ++i) EXPECT_LE(arming_t[i] - arming_t[i - 1], 500'000'000) << i;
+  EXPECT_EQ(arming_t.size(), 10u);
+  EXPECT_NE(std::find(arming_t.begin(), arming_t.end(), 1'000'000'000), arming_t.end());  // at arm()
+  EXPECT_NE(std::find(arming_t.begin(), arming_t.end(), 3'000'000'000), arming_t.end());  // at disarm()
+  EXPECT_EQ(first_nonzero_command_ns - t0, 1'000'000'000);
 }

@@ -2,6 +2,9 @@
 // DroneCanEsc driver over an in-memory CAN segment.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 #include "control/vehicle_params.hpp"
 #include "drivers/dronecan/esc.hpp"
 #include "drivers/dronecan/memory_bus.hpp"
@@ -179,4 +182,41 @@ TEST(CanEscNode, ClosesTheLoopWithTheDriverOverCan) {
   clock.t += 600'000'000;
   node.poll(clock.t);
   EXPECT_EQ(node.commands().norm(), 0.0);
+}
+
+TEST(RovCanTool, VmTxSequenceMatchesItsExpectedFile) {
+  // The driver calls of `dronecan_vmtest tx` (tests/vm/dronecan_vmtest.cpp run_tx) on an in-memory segment
+  // with the same hand-stepped clock: the frames must be tests/vm/cases/dronecan_tx.expected, the file the VM
+  // case compares candump's capture of the real SocketCAN run with. Keeps the expected file checked on the
+  // host.
+  struct StepClock final : hal::Clock {
+    int64_t now_ns() noexcept override { return t; }
+    void sleep_until_ns(int64_t d) noexcept override { t = d > t ? d : t; }
+    int64_t t = 0;
+  } clock;
+  dc::MemoryCanSegment seg;
+  dc::EscConfig cfg;
+  cfg.node_id = 10;
+  cfg.expect_status = false;
+  cfg.reversed[1] = true;
+  {
+    dc::DroneCanEsc esc(seg.endpoint(0), clock, cfg);
+    const std::array<double, 8> u{0.5, -0.5, 1.0, -1.0, 0.0, 0.125, 0.25, -0.25};
+    ASSERT_EQ(esc.write(u), hal::Status::kOk);
+    ASSERT_EQ(esc.arm(), hal::Status::kOk);
+    clock.t += 10'000'000;
+    ASSERT_EQ(esc.write(u), hal::Status::kOk);
+    clock.t = 1'500'000'000;
+    const std::array<double, 8> full{1, 1, 1, 1, -1, -1, -1, -1};
+    ASSERT_EQ(esc.write(full), hal::Status::kOk);
+    esc.disarm();
+  }
+  std::string got;
+  hal::CanFrame f;
+  while (seg.endpoint(1).receive(f, 0) == hal::Status::kOk) got += ct::format_cansend(f) + "\n";
+  std::ifstream in(std::string(ROV_SOURCE_DIR) + "/tests/vm/cases/dronecan_tx.expected");
+  ASSERT_TRUE(in.good());
+  std::stringstream want;
+  want << in.rdbuf();
+  EXPECT_EQ(got, want.str());
 }

@@ -85,6 +85,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   dc::Reassembler tx_check;  // the driver's own traffic
   (void)tx_check.subscribe(dc::kRawCommandId, dc::kRawCommandSignature);
   (void)tx_check.subscribe(dc::kNodeStatusId, dc::kNodeStatusSignature);
+  (void)tx_check.subscribe(dc::kArmingStatusId, dc::kArmingStatusSignature);
+  (void)tx_check.subscribe(dc::kSafetyStateId, dc::kSafetyStateSignature);
 
   std::array<double, hal::kThrusterCount> u{0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7, -1.0};
   for (size_t off = 0; off + kRecord <= size; off += kRecord) {

@@ -85,16 +85,19 @@ int run_tx() {
   {
     dc::DroneCanEsc esc(can, clock, cfg);
     const std::array<double, 8> u{0.5, -0.5, 1.0, -1.0, 0.0, 0.125, 0.25, -0.25};
-    check(esc.write(u) == hal::Status::kOk, "tx.disarmed_write");  // NodeStatus (uptime 0) + zero command
-    check(esc.arm() == hal::Status::kOk, "tx.arm");
+    // NodeStatus (uptime 0), ArmingStatus 0 + SafetyState 0, zero command
+    check(esc.write(u) == hal::Status::kOk, "tx.disarmed_write");
+    check(esc.arm() == hal::Status::kOk, "tx.arm");  // ArmingStatus 255 + SafetyState 255 at once
     clock.t += 10'000'000;
     check(esc.write(u) == hal::Status::kOk, "tx.armed_write");
-    clock.t = 1'500'000'000;  // next NodeStatus due: uptime 1 s
+    clock.t = 1'500'000'000;  // next NodeStatus due (uptime 1 s), and the 2 Hz ArmingStatus/SafetyState
     const std::array<double, 8> full{1, 1, 1, 1, -1, -1, -1, -1};
     check(esc.write(full) == hal::Status::kOk, "tx.armed_write_full");
-    esc.disarm();  // neutral
+    esc.disarm();  // neutral, then ArmingStatus 0 + SafetyState 0
   }                // destructor: neutral again
-  check(can.counters().tx_frames == 17, "tx.frame_count");
+  // The same sequence on an in-memory bus must give dronecan_tx.expected too (host test
+  // RovCanTool.VmTxSequenceMatchesItsExpectedFile).
+  check(can.counters().tx_frames == 25, "tx.frame_count");
   return failures;
 }
 
