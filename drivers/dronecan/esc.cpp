@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace drivers::dronecan {
 
@@ -90,7 +91,20 @@ hal::Status DroneCanEsc::send_command(const RawCommand& cmd) noexcept {
 }
 
 hal::Status DroneCanEsc::arm() noexcept {
-  if (bus_.state() == hal::CanBusState::kBusOff) return hal::Status::kBusError;
+  refusal_[0] = '\0';
+  if (bus_.state() == hal::CanBusState::kBusOff) {
+    std::snprintf(refusal_.data(), refusal_.size(), "CAN bus off");
+    return hal::Status::kBusError;
+  }
+  const int64_t now = clock_.now_ns();
+  for (const EscHealth& h : health_) {
+    if (conflict_active(h, now)) {
+      std::snprintf(refusal_.data(), refusal_.size(), "esc_index %u claimed by nodes %u and %u",
+                    static_cast<unsigned>(h.last.esc_index), static_cast<unsigned>(h.node_id),
+                    static_cast<unsigned>(h.conflict_node));
+      return hal::Status::kBadData;
+    }
+  }
   armed_ = true;
   arm_ns_ = clock_.now_ns();
   if (cfg_.safety_broadcast_period_ns > 0) {  // tell the ESCs at once, before the first armed command
@@ -143,13 +157,25 @@ hal::Status DroneCanEsc::write(const std::array<double, hal::kThrusterCount>& u)
   return send_command(build_command(cfg_, u));
 }
 
-void DroneCanEsc::on_status(const EscStatus& st, int64_t now_ns) noexcept {
+void DroneCanEsc::on_status(const EscStatus& st, uint8_t source_node, int64_t now_ns) noexcept {
   const int t = st.esc_index < thruster_of_esc_.size() ? thruster_of_esc_[st.esc_index] : -1;
   if (t < 0) {
     ++counters_.rx_bad_payload;
     return;
   }
   EscHealth& h = health_[static_cast<size_t>(t)];
+  if (h.seen && source_node != h.node_id) {
+    const bool owner_silent = now_ns - h.last_status_ns > cfg_.status_timeout_ns;
+    if (armed_ || !owner_silent) {  // two nodes claim this esc_index: keep the owner, remember the other
+      ++counters_.rx_foreign_status;
+      h.conflict_node = source_node;
+      h.conflict_ns = now_ns;
+      return;
+    }
+    h.node_id = source_node;  // disarmed, the owner gone: the ESC answers under a new node ID
+    h.conflict_node = 0;
+  }
+  if (!h.seen) h.node_id = source_node;
   ++counters_.rx_status;
   if (h.window_start_ns == 0 || !h.seen) {
     h.window_start_ns = now_ns;
@@ -185,7 +211,7 @@ void DroneCanEsc::update_timeouts(int64_t now_ns) noexcept {
       const int64_t since = std::max(arm_ns_, h.seen ? h.last_status_ns : arm_ns_);
       timed_out = now_ns - since > cfg_.status_timeout_ns;
     }
-    h.failed = timed_out || h.error_growth_latched;
+    h.failed = timed_out || h.error_growth_latched || (armed_ && conflict_active(h, now_ns));
   }
 }
 
@@ -223,7 +249,7 @@ void DroneCanEsc::service() noexcept {
       EscStatus st;
       if (decode_esc_status(std::span<const uint8_t>(rx_.transfer().payload.data(), rx_.transfer().length),
                             st)) {
-        on_status(st, now);
+        on_status(st, rx_.transfer().source_node, now);
       } else {
         ++counters_.rx_bad_payload;
       }

@@ -58,6 +58,14 @@ struct EscHealth {
   uint32_t window_growth = 0;
   int64_t window_start_ns = 0;
   uint32_t counter_resets = 0;  ///< error_count drops seen (ESC restarts)
+  /// The node whose Status this esc_index follows: the first to report it; another node takes over only
+  /// while disarmed and after the owner has been silent for status_timeout (an ESC given a new node ID).
+  uint8_t node_id = 0;
+  /// Another node that reported this esc_index (0: none) and when it last did. While it is within
+  /// status_timeout, arming is refused naming both nodes, and an armed thruster is failed; a foreign node's
+  /// Status is never applied while armed (it cannot clear a real failure).
+  uint8_t conflict_node = 0;
+  int64_t conflict_ns = 0;
 };
 
 struct EscCounters {
@@ -77,6 +85,7 @@ struct EscCounters {
   uint32_t arming_status_sent = 0;
   uint32_t safety_state_sent = 0;
   uint32_t esc_counter_resets = 0;  ///< Status whose error_count dropped (an ESC restarted), all ESCs
+  uint32_t rx_foreign_status = 0;   ///< Status for an esc_index from a node other than its owner
   RxResult last_reject = RxResult::kComplete;
 };
 
@@ -85,7 +94,11 @@ class DroneCanEsc final : public hal::ThrusterOutput {
   DroneCanEsc(hal::CanBus& bus, hal::Clock& clock, const EscConfig& config) noexcept;
   ~DroneCanEsc() override;
 
+  /// Refused (kBusError) on a bus-off controller, and (kBadData) while two nodes claim one esc_index:
+  /// arm_refusal() then says which.
   [[nodiscard]] hal::Status arm() noexcept override;
+  /// Why the last arm() was refused ("" after a successful arm).
+  [[nodiscard]] const char* arm_refusal() const noexcept { return refusal_.data(); }
   void disarm() noexcept override;
   [[nodiscard]] bool armed() const noexcept override { return armed_; }
   /// Services the bus (telemetry, NodeStatus) then sends one RawCommand. kWouldBlock: the TX queue was full
@@ -113,7 +126,10 @@ class DroneCanEsc final : public hal::ThrusterOutput {
   hal::Status send_transfer(uint16_t type_id, uint64_t signature, uint8_t priority,
                             std::span<const uint8_t> payload, uint8_t& transfer_id) noexcept;
   hal::Status send_command(const RawCommand& cmd) noexcept;
-  void on_status(const EscStatus& st, int64_t now_ns) noexcept;
+  void on_status(const EscStatus& st, uint8_t source_node, int64_t now_ns) noexcept;
+  [[nodiscard]] bool conflict_active(const EscHealth& h, int64_t now_ns) const noexcept {
+    return h.conflict_node != 0 && now_ns - h.conflict_ns <= cfg_.status_timeout_ns;
+  }
   void update_timeouts(int64_t now_ns) noexcept;
   void publish_node_status(int64_t now_ns) noexcept;
   void publish_safety() noexcept;
@@ -135,6 +151,7 @@ class DroneCanEsc final : public hal::ThrusterOutput {
   std::array<int8_t, 32> thruster_of_esc_{};
   std::array<EscHealth, hal::kThrusterCount> health_{};
   EscCounters counters_{};
+  std::array<char, 96> refusal_{};
 };
 
 }  // namespace drivers::dronecan

@@ -365,3 +365,48 @@ TEST(DroneCanEsc, BroadcastsArmingStatusAndSafetyStateAtTwoHertzFollowingArmed) 
   EXPECT_NE(std::find(arming_t.begin(), arming_t.end(), 3'000'000'000), arming_t.end());  // at disarm()
   EXPECT_EQ(first_nonzero_command_ns - t0, 1'000'000'000);
 }
+
+TEST(DroneCanEsc, TwoNodesClaimingOneEscIndexRefuseArmingAndFailTheThruster) {
+  // ESC 3 is node 23; a second node, 42, also sends esc.Status with esc_index 3 (two ESCs configured alike).
+  Rig r;
+  dc::EscConfig c;
+  c.status_timeout_ns = 500'000'000;
+  dc::DroneCanEsc esc(r.fw, r.clock, c);
+  uint8_t tid = 0;
+  const auto step = [&](bool node23, bool node42) {
+    r.clock.t += 100'000'000;
+    for (uint8_t e = 0; e < 8; ++e) {
+      if (e != 3 || node23) r.send_status(e, 3, static_cast<uint8_t>(20 + e), tid);
+    }
+    if (node42) r.send_status(3, 0, 42, tid);
+    tid = dc::next_transfer_id(tid);
+    ASSERT_EQ(esc.write(kU), hal::Status::kOk);
+  };
+  for (int i = 0; i < 10; ++i) step(true, true);
+  EXPECT_EQ(esc.arm(), hal::Status::kBadData);
+  EXPECT_STREQ(esc.arm_refusal(), "esc_index 3 claimed by nodes 23 and 42");
+  EXPECT_FALSE(esc.armed());
+  EXPECT_EQ(esc.counters().rx_foreign_status, 10u);
+  EXPECT_EQ(esc.health(3).node_id, 23);
+  // Node 42 goes quiet: 0.6 s later (> status_timeout) the vehicle arms.
+  for (int i = 0; i < 6; ++i) step(true, false);
+  ASSERT_EQ(esc.arm(), hal::Status::kOk) << esc.arm_refusal();
+  EXPECT_STREQ(esc.arm_refusal(), "");
+  for (int i = 0; i < 3; ++i) step(true, false);
+  EXPECT_EQ(esc.failed_mask(), 0u);
+  // Armed, node 42 speaks again: thruster 3 is failed while it does (its telemetry cannot be trusted)...
+  step(true, true);
+  EXPECT_EQ(esc.failed_mask(), 1u << 3);
+  for (int i = 0; i < 6; ++i) step(true, false);
+  EXPECT_EQ(esc.failed_mask(), 0u);  // ...and not latched once it is gone
+  // The real ESC 3 dies; node 42's Status does not clear the failure (it used to).
+  for (int i = 0; i < 8; ++i) step(false, true);
+  EXPECT_EQ(esc.failed_mask(), 1u << 3);
+  EXPECT_EQ(esc.health(3).node_id, 23);
+  // Disarmed, with node 23 silent beyond the timeout, node 42 becomes ESC 3 (a re-addressed ESC) and arms.
+  esc.disarm();
+  for (int i = 0; i < 7; ++i) step(false, true);
+  EXPECT_EQ(esc.health(3).node_id, 42);
+  EXPECT_EQ(esc.arm(), hal::Status::kOk) << esc.arm_refusal();
+  EXPECT_EQ(esc.failed_mask(), 0u);
+}
