@@ -27,6 +27,21 @@ inline constexpr uint16_t kEscStatusId = 1034;
 inline constexpr uint64_t kEscStatusSignature = 0xA9AF28AEA2FBB254ULL;
 inline constexpr uint16_t kNodeStatusId = 341;
 inline constexpr uint64_t kNodeStatusSignature = 0x0F0868D0C1A7C6F1ULL;
+/// uavcan.equipment.safety.ArmingStatus (1100.ArmingStatus.uavcan): `uint8 status`, 0 disarmed, 255 fully
+/// armed. ESC firmware (AP_Periph) keeps its outputs safe unless it hears "armed".
+inline constexpr uint16_t kArmingStatusId = 1100;
+inline constexpr uint64_t kArmingStatusSignature = 0x8700F375556A8003ULL;
+inline constexpr uint8_t kArmingStatusDisarmed = 0;
+inline constexpr uint8_t kArmingStatusFullyArmed = 255;
+/// ardupilot.indication.SafetyState (20000.SafetyState.uavcan): `uint8 status`, 0 safety on, 255 safety off.
+inline constexpr uint16_t kSafetyStateId = 20000;
+inline constexpr uint64_t kSafetyStateSignature = 0xE965701A95A1A6A1ULL;
+inline constexpr uint8_t kSafetyStateSafetyOn = 0;
+inline constexpr uint8_t kSafetyStateSafetyOff = 255;
+/// uavcan.protocol.dynamic_node_id.Allocation (1.Allocation.uavcan): sent anonymously (source node 0) by a
+/// node asking for a node ID; its ID fits the two type-ID bits of an anonymous frame.
+inline constexpr uint16_t kAllocationId = 1;
+inline constexpr uint64_t kAllocationSignature = 0x0B2A812620A11D40ULL;
 
 /// RawCommand: `int14[<=20] cmd`, range [−8192, 8191] [TYPES]. Max serialised size 36 bytes (20 × 14 bits).
 inline constexpr int kRawCommandMaxCmds = 20;
@@ -136,5 +151,16 @@ struct NodeStatus {
 [[nodiscard]] size_t encode_node_status(const NodeStatus& msg,
                                         std::span<uint8_t, kNodeStatusBytes> out) noexcept;
 [[nodiscard]] bool decode_node_status(std::span<const uint8_t> payload, NodeStatus& msg) noexcept;
+
+/// uavcan.protocol.dynamic_node_id.Allocation: uint7 node_id (anonymous: the preferred ID, 0 = none), bool
+/// first_part_of_unique_id, uint8[<=16] unique_id (tail array: its length is the remaining whole bytes).
+struct Allocation {
+  uint8_t node_id = 0;
+  bool first_part_of_unique_id = false;
+  uint8_t unique_id_length = 0;
+  std::array<uint8_t, 16> unique_id{};
+};
+/// False when the payload is empty or carries more than 16 unique-ID bytes.
+[[nodiscard]] bool decode_allocation(std::span<const uint8_t> payload, Allocation& msg) noexcept;
 
 }  // namespace drivers::dronecan

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace drivers::dronecan {
 
@@ -18,6 +19,10 @@ const char* validate(const EscConfig& c) noexcept {
   if (c.node_status_period_ns <= 0 || c.node_status_period_ns > 1'000'000'000) {
     return "node_status_period must be in (0, 1] s";
   }
+  if (c.safety_broadcast_period_ns < 0 || c.safety_broadcast_period_ns > 1'000'000'000) {
+    return "safety_broadcast_period must be 0 (off) or in (0, 1] s";
+  }
+  if (c.safety_priority > 31) return "safety_priority must be 0..31";
   if (c.max_rx_frames_per_service < 1) return "max_rx_frames_per_service must be >= 1";
   return nullptr;
 }
@@ -86,9 +91,26 @@ hal::Status DroneCanEsc::send_command(const RawCommand& cmd) noexcept {
 }
 
 hal::Status DroneCanEsc::arm() noexcept {
-  if (bus_.state() == hal::CanBusState::kBusOff) return hal::Status::kBusError;
+  refusal_[0] = '\0';
+  if (bus_.state() == hal::CanBusState::kBusOff) {
+    std::snprintf(refusal_.data(), refusal_.size(), "CAN bus off");
+    return hal::Status::kBusError;
+  }
+  const int64_t now = clock_.now_ns();
+  for (const EscHealth& h : health_) {
+    if (conflict_active(h, now)) {
+      std::snprintf(refusal_.data(), refusal_.size(), "esc_index %u claimed by nodes %u and %u",
+                    static_cast<unsigned>(h.last.esc_index), static_cast<unsigned>(h.node_id),
+                    static_cast<unsigned>(h.conflict_node));
+      return hal::Status::kBadData;
+    }
+  }
   armed_ = true;
   arm_ns_ = clock_.now_ns();
+  if (cfg_.safety_broadcast_period_ns > 0) {  // tell the ESCs at once, before the first armed command
+    publish_safety();
+    next_safety_ns_ = arm_ns_ + cfg_.safety_broadcast_period_ns;
+  }
   for (EscHealth& h : health_) {
     h.failed = false;
     h.error_growth_latched = false;
@@ -100,6 +122,23 @@ hal::Status DroneCanEsc::arm() noexcept {
 void DroneCanEsc::disarm() noexcept {
   armed_ = false;
   neutral();
+  if (cfg_.safety_broadcast_period_ns > 0) {  // disarmed and safety on at once, after the neutral command
+    publish_safety();
+    next_safety_ns_ = clock_.now_ns() + cfg_.safety_broadcast_period_ns;
+  }
+}
+
+void DroneCanEsc::publish_safety() noexcept {
+  const uint8_t arming = armed_ ? kArmingStatusFullyArmed : kArmingStatusDisarmed;
+  const uint8_t safety = armed_ ? kSafetyStateSafetyOff : kSafetyStateSafetyOn;
+  if (send_transfer(kArmingStatusId, kArmingStatusSignature, cfg_.safety_priority,
+                    std::span<const uint8_t>(&arming, 1), arming_status_tid_) == hal::Status::kOk) {
+    ++counters_.arming_status_sent;
+  }
+  if (send_transfer(kSafetyStateId, kSafetyStateSignature, cfg_.safety_priority,
+                    std::span<const uint8_t>(&safety, 1), safety_state_tid_) == hal::Status::kOk) {
+    ++counters_.safety_state_sent;
+  }
 }
 
 void DroneCanEsc::neutral() noexcept {
@@ -118,23 +157,47 @@ hal::Status DroneCanEsc::write(const std::array<double, hal::kThrusterCount>& u)
   return send_command(build_command(cfg_, u));
 }
 
-void DroneCanEsc::on_status(const EscStatus& st, int64_t now_ns) noexcept {
+void DroneCanEsc::on_status(const EscStatus& st, uint8_t source_node, int64_t now_ns) noexcept {
   const int t = st.esc_index < thruster_of_esc_.size() ? thruster_of_esc_[st.esc_index] : -1;
   if (t < 0) {
     ++counters_.rx_bad_payload;
     return;
   }
   EscHealth& h = health_[static_cast<size_t>(t)];
+  if (h.seen && source_node != h.node_id) {
+    const bool owner_silent = now_ns - h.last_status_ns > cfg_.status_timeout_ns;
+    if (armed_ || !owner_silent) {  // two nodes claim this esc_index: keep the owner, remember the other
+      ++counters_.rx_foreign_status;
+      h.conflict_node = source_node;
+      h.conflict_ns = now_ns;
+      return;
+    }
+    h.node_id = source_node;  // disarmed, the owner gone: the ESC answers under a new node ID
+    h.conflict_node = 0;
+  }
+  if (!h.seen) h.node_id = source_node;
   ++counters_.rx_status;
   if (h.window_start_ns == 0 || !h.seen) {
     h.window_start_ns = now_ns;
-    h.window_errors = st.error_count;
-  } else if (now_ns - h.window_start_ns >= 1'000'000'000) {
-    const uint32_t growth = st.error_count - h.window_errors;  // modular: the counter may wrap
-    const double per_s = static_cast<double>(growth) * 1e9 / static_cast<double>(now_ns - h.window_start_ns);
-    if (armed_ && per_s > static_cast<double>(cfg_.max_error_growth_per_s)) h.error_growth_latched = true;
-    h.window_start_ns = now_ns;
-    h.window_errors = st.error_count;
+    h.window_growth = 0;
+  } else {
+    const uint32_t prev = h.last.error_count;
+    uint64_t added = 0;
+    if (st.error_count >= prev) {
+      added = st.error_count - prev;
+    } else {  // the ESC restarted and its counter began again at 0: it gained error_count since then
+      added = st.error_count;
+      ++h.counter_resets;
+      ++counters_.esc_counter_resets;
+    }
+    h.window_growth = static_cast<uint32_t>(std::min<uint64_t>(h.window_growth + added, UINT32_MAX));
+    if (now_ns - h.window_start_ns >= 1'000'000'000) {
+      const double per_s =
+          static_cast<double>(h.window_growth) * 1e9 / static_cast<double>(now_ns - h.window_start_ns);
+      if (armed_ && per_s > static_cast<double>(cfg_.max_error_growth_per_s)) h.error_growth_latched = true;
+      h.window_start_ns = now_ns;
+      h.window_growth = 0;
+    }
   }
   h.seen = true;
   h.last_status_ns = now_ns;
@@ -148,7 +211,7 @@ void DroneCanEsc::update_timeouts(int64_t now_ns) noexcept {
       const int64_t since = std::max(arm_ns_, h.seen ? h.last_status_ns : arm_ns_);
       timed_out = now_ns - since > cfg_.status_timeout_ns;
     }
-    h.failed = timed_out || h.error_growth_latched;
+    h.failed = timed_out || h.error_growth_latched || (armed_ && conflict_active(h, now_ns));
   }
 }
 
@@ -186,7 +249,7 @@ void DroneCanEsc::service() noexcept {
       EscStatus st;
       if (decode_esc_status(std::span<const uint8_t>(rx_.transfer().payload.data(), rx_.transfer().length),
                             st)) {
-        on_status(st, now);
+        on_status(st, rx_.transfer().source_node, now);
       } else {
         ++counters_.rx_bad_payload;
       }
@@ -201,6 +264,10 @@ void DroneCanEsc::service() noexcept {
   if (now >= next_node_status_ns_) {
     publish_node_status(now);
     next_node_status_ns_ = now + cfg_.node_status_period_ns;
+  }
+  if (cfg_.safety_broadcast_period_ns > 0 && now >= next_safety_ns_) {
+    publish_safety();
+    next_safety_ns_ = now + cfg_.safety_broadcast_period_ns;
   }
 }
 

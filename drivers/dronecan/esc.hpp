@@ -1,9 +1,10 @@
 #pragma once
 /// DroneCAN ESC driver: eight thrusters as uavcan.equipment.esc.RawCommand over any hal::CanBus, ESC
-/// telemetry from uavcan.equipment.esc.Status, and our own uavcan.protocol.NodeStatus at 1 Hz so DroneCAN
-/// tools list the firmware. Type definitions: DSDL uavcan/equipment/esc/1030.RawCommand.uavcan,
-/// 1034.Status.uavcan, protocol/341.NodeStatus; NodeStatus publication period ≤ 1000 ms
-/// (MAX_BROADCASTING_PERIOD_MS in its DSDL).
+/// telemetry from uavcan.equipment.esc.Status, our own uavcan.protocol.NodeStatus at 1 Hz so DroneCAN
+/// tools list the firmware, and uavcan.equipment.safety.ArmingStatus + ardupilot.indication.SafetyState at 2
+/// Hz following the armed state (what ArduPilot sends its DroneCAN ESCs). Type definitions: DSDL
+/// uavcan/equipment/esc/1030.RawCommand.uavcan, 1034.Status.uavcan, protocol/341.NodeStatus; NodeStatus
+/// publication period ≤ 1000 ms (MAX_BROADCASTING_PERIOD_MS in its DSDL).
 #include <array>
 #include <cstdint>
 
@@ -30,9 +31,14 @@ struct EscConfig {
   /// When true, an armed thruster whose ESC sends no Status for status_timeout_ns is reported failed.
   bool expect_status = true;
   int64_t status_timeout_ns = 500'000'000;
-  /// Error-count growth per second above which an ESC is latched failed until the next arm().
+  /// Error-count growth per second above which an ESC is latched failed until the next arm(). A drop of
+  /// error_count (the ESC restarted) counts as a reset, not as growth.
   uint32_t max_error_growth_per_s = 20;
   int64_t node_status_period_ns = 1'000'000'000;
+  /// uavcan.equipment.safety.ArmingStatus and ardupilot.indication.SafetyState, both following armed():
+  /// broadcast with this period (ArduPilot: 2 Hz) and at once after arm()/disarm(); 0 = not sent.
+  int64_t safety_broadcast_period_ns = 500'000'000;
+  uint8_t safety_priority = 16;
   /// Frames read per service() call at most (bounds the time spent per loop step).
   int max_rx_frames_per_service = 64;
 };
@@ -46,8 +52,20 @@ struct EscHealth {
   EscStatus last{};
   bool failed = false;
   bool error_growth_latched = false;
-  uint32_t window_errors = 0;  ///< error_count at the start of the current 1 s window
+  /// Errors counted in the current 1 s window: the sum of the increases between consecutive Status
+  /// messages. error_count is reset when the ESC restarts (its DSDL), so a drop is a reset, never a growth of
+  /// 2^32 - drop: the errors since the restart (the new value) are what the window gains.
+  uint32_t window_growth = 0;
   int64_t window_start_ns = 0;
+  uint32_t counter_resets = 0;  ///< error_count drops seen (ESC restarts)
+  /// The node whose Status this esc_index follows: the first to report it; another node takes over only
+  /// while disarmed and after the owner has been silent for status_timeout (an ESC given a new node ID).
+  uint8_t node_id = 0;
+  /// Another node that reported this esc_index (0: none) and when it last did. While it is within
+  /// status_timeout, arming is refused naming both nodes, and an armed thruster is failed; a foreign node's
+  /// Status is never applied while armed (it cannot clear a real failure).
+  uint8_t conflict_node = 0;
+  int64_t conflict_ns = 0;
 };
 
 struct EscCounters {
@@ -64,6 +82,10 @@ struct EscCounters {
       0;  ///< complete transfers whose payload failed to decode, or an unknown esc_index
   uint32_t rx_error_frames = 0;
   uint32_t node_status_sent = 0;
+  uint32_t arming_status_sent = 0;
+  uint32_t safety_state_sent = 0;
+  uint32_t esc_counter_resets = 0;  ///< Status whose error_count dropped (an ESC restarted), all ESCs
+  uint32_t rx_foreign_status = 0;   ///< Status for an esc_index from a node other than its owner
   RxResult last_reject = RxResult::kComplete;
 };
 
@@ -72,7 +94,11 @@ class DroneCanEsc final : public hal::ThrusterOutput {
   DroneCanEsc(hal::CanBus& bus, hal::Clock& clock, const EscConfig& config) noexcept;
   ~DroneCanEsc() override;
 
+  /// Refused (kBusError) on a bus-off controller, and (kBadData) while two nodes claim one esc_index:
+  /// arm_refusal() then says which.
   [[nodiscard]] hal::Status arm() noexcept override;
+  /// Why the last arm() was refused ("" after a successful arm).
+  [[nodiscard]] const char* arm_refusal() const noexcept { return refusal_.data(); }
   void disarm() noexcept override;
   [[nodiscard]] bool armed() const noexcept override { return armed_; }
   /// Services the bus (telemetry, NodeStatus) then sends one RawCommand. kWouldBlock: the TX queue was full
@@ -100,9 +126,13 @@ class DroneCanEsc final : public hal::ThrusterOutput {
   hal::Status send_transfer(uint16_t type_id, uint64_t signature, uint8_t priority,
                             std::span<const uint8_t> payload, uint8_t& transfer_id) noexcept;
   hal::Status send_command(const RawCommand& cmd) noexcept;
-  void on_status(const EscStatus& st, int64_t now_ns) noexcept;
+  void on_status(const EscStatus& st, uint8_t source_node, int64_t now_ns) noexcept;
+  [[nodiscard]] bool conflict_active(const EscHealth& h, int64_t now_ns) const noexcept {
+    return h.conflict_node != 0 && now_ns - h.conflict_ns <= cfg_.status_timeout_ns;
+  }
   void update_timeouts(int64_t now_ns) noexcept;
   void publish_node_status(int64_t now_ns) noexcept;
+  void publish_safety() noexcept;
 
   hal::CanBus& bus_;
   hal::Clock& clock_;
@@ -112,12 +142,16 @@ class DroneCanEsc final : public hal::ThrusterOutput {
   int64_t start_ns_ = 0;
   int64_t arm_ns_ = 0;
   int64_t next_node_status_ns_ = 0;
+  int64_t next_safety_ns_ = 0;
+  uint8_t arming_status_tid_ = 0;
+  uint8_t safety_state_tid_ = 0;
   uint8_t command_tid_ = 0;
   uint8_t node_status_tid_ = 0;
   uint8_t command_count_ = 0;  ///< RawCommand array length: highest esc_index + 1
   std::array<int8_t, 32> thruster_of_esc_{};
   std::array<EscHealth, hal::kThrusterCount> health_{};
   EscCounters counters_{};
+  std::array<char, 96> refusal_{};
 };
 
 }  // namespace drivers::dronecan

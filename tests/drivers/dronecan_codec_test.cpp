@@ -302,7 +302,7 @@ TEST_F(DroneCanRx, RejectsWrongToggle) {
   f[1].data[7] ^= 0x20;
   EXPECT_EQ(rx.feed(f[0], 1), dc::RxResult::kInProgress);
   EXPECT_EQ(rx.feed(f[1], 2), dc::RxResult::kWrongToggle);
-  EXPECT_EQ(rx.feed(f[2], 3), dc::RxResult::kNoStart);  // the transfer was abandoned
+  EXPECT_EQ(rx.feed(f[2], 3), dc::RxResult::kWrongToggle);  // still waiting for toggle 1: never delivered
   hal::CanFrame first_toggled = f[0];
   first_toggled.data[7] |= 0x20;
   EXPECT_EQ(rx.feed(first_toggled, 4), dc::RxResult::kWrongToggle);
@@ -317,8 +317,74 @@ TEST_F(DroneCanRx, RejectsMissingEnd) {
     g[i].data[g[i].len - 1] = static_cast<uint8_t>((g[i].data[g[i].len - 1] & 0xE0) | 4);
   EXPECT_EQ(rx.feed(g[0], 3), dc::RxResult::kInProgress);
   EXPECT_EQ(rx.missing_end_count(), 1u);
-  EXPECT_EQ(rx.feed(f[2], 4), dc::RxResult::kWrongTransferId);  // the old end frame arriving late
-  EXPECT_EQ(rx.feed(g[1], 5), dc::RxResult::kNoStart);
+  EXPECT_EQ(rx.feed(f[2], 4), dc::RxResult::kWrongTransferId);  // the old end frame arriving late...
+  EXPECT_EQ(rx.feed(g[1], 5), dc::RxResult::kInProgress);       // ...does not abort the new transfer
+  EXPECT_EQ(rx.feed(g[2], 6), dc::RxResult::kComplete);
+  EXPECT_EQ(rx.transfer().transfer_id, 4);
+}
+
+// A CAN frame received twice (a transmitter that retransmits after a lost acknowledgement, a bridge that
+// forwards twice) must not abort the multi-frame transfer in progress: the specification's receiver and
+// libcanard ignore the copy (its toggle or transfer ID is not the expected one) and keep their state.
+TEST_F(DroneCanRx, DuplicatedFramesDoNotAbortTheTransfer) {
+  for (size_t dup = 0; dup < 3; ++dup) {  // each frame of the 3-frame Status duplicated in turn
+    dc::Reassembler r;
+    ASSERT_TRUE(r.subscribe(dc::kEscStatusId, dc::kEscStatusSignature));
+    const int64_t t0 = 10'000 * static_cast<int64_t>(dup);
+    std::vector<dc::RxResult> got;
+    for (size_t i = 0; i < 3; ++i) {
+      got.push_back(r.feed(f[i], t0 + static_cast<int64_t>(2 * i)));
+      if (i == dup) got.push_back(r.feed(f[i], t0 + static_cast<int64_t>(2 * i + 1)));
+    }
+    const std::vector<dc::RxResult> want =
+        dup == 0 ? std::vector{dc::RxResult::kInProgress, dc::RxResult::kDuplicate, dc::RxResult::kInProgress,
+                               dc::RxResult::kComplete}
+        : dup == 1 ? std::vector{dc::RxResult::kInProgress, dc::RxResult::kInProgress,
+                                 dc::RxResult::kWrongToggle, dc::RxResult::kComplete}
+                   : std::vector{dc::RxResult::kInProgress, dc::RxResult::kInProgress,
+                                 dc::RxResult::kComplete, dc::RxResult::kDuplicate};
+    EXPECT_EQ(got, want) << "frame " << dup << " duplicated";
+    dc::EscStatus s;
+    ASSERT_TRUE(
+        dc::decode_esc_status(std::span<const uint8_t>(r.transfer().payload.data(), r.transfer().length), s));
+    EXPECT_EQ(s.error_count, 5u);
+    EXPECT_EQ(s.esc_index, 1);
+    EXPECT_EQ(r.transfer().frame_count, 3u);
+  }
+}
+
+TEST(DroneCanDuplicates, EveryFrameOfATwentyCommandRawCommandTwice) {
+  // 20 commands: 35 bytes + CRC = 6 frames, each sent twice in a row, then the next transfer: both complete.
+  dc::Reassembler rx;
+  ASSERT_TRUE(rx.subscribe(dc::kRawCommandId, dc::kRawCommandSignature));
+  int64_t t = 0;
+  for (uint8_t tid : {7, 8}) {
+    dc::RawCommand m;
+    m.count = 20;
+    for (int i = 0; i < 20; ++i) m.cmd[static_cast<size_t>(i)] = static_cast<int16_t>(400 * i - 4000 + tid);
+    std::array<uint8_t, dc::kRawCommandMaxBytes> p;
+    const size_t len = dc::encode_raw_command(m, p);
+    std::array<hal::CanFrame, dc::kMaxFramesPerTransfer> frames;
+    const size_t n =
+        dc::split_transfer(dc::message_can_id(8, dc::kRawCommandId, 10), dc::kRawCommandSignature,
+                           std::span<const uint8_t>(p.data(), len), tid, frames);
+    ASSERT_EQ(n, 6u);
+    int complete = 0, refused = 0;
+    for (size_t i = 0; i < n; ++i) {
+      for (int copy = 0; copy < 2; ++copy) {
+        const dc::RxResult res = rx.feed(frames[i], t += 100);
+        if (res == dc::RxResult::kComplete) ++complete;
+        if (res == dc::RxResult::kDuplicate || res == dc::RxResult::kWrongToggle) ++refused;
+      }
+    }
+    EXPECT_EQ(complete, 1);
+    EXPECT_EQ(refused, 6);
+    dc::RawCommand back;
+    ASSERT_TRUE(dc::decode_raw_command(
+        std::span<const uint8_t>(rx.transfer().payload.data(), rx.transfer().length), back));
+    ASSERT_EQ(back.count, 20);
+    for (int i = 0; i < 20; ++i) EXPECT_EQ(back.cmd[static_cast<size_t>(i)], m.cmd[static_cast<size_t>(i)]);
+  }
 }
 
 TEST_F(DroneCanRx, RejectsStaleTransfer) {
@@ -351,4 +417,100 @@ TEST_F(DroneCanRx, RejectsMalformedAndIgnoresForeignFrames) {
   EXPECT_EQ(rx.feed(frame_of(dc::message_can_id(8, 1030, 3), {0xC0}), 5),
             dc::RxResult::kIgnored);  // other type
   EXPECT_EQ(rx.feed(f[1], 6), dc::RxResult::kNoStart);
+}
+
+// Anonymous frames [TL "ID field"]: source node 0 carries priority, a 14-bit discriminator and only the two
+// low bits of the message type ID. The frames below are written field by field from the specification, the
+// way pydronecan's Transfer.message_id packs them (discriminator << 10 | (type & 3) << 8, source 0).
+namespace {
+// Allocation request (uavcan.protocol.dynamic_node_id.Allocation, type 1) at priority 30 with discriminator
+// 0x55: bits 23..8 read 0x155 = 341, the NodeStatus ID. Payload: node_id 0 (uint7) + first_part 1 (bool) =
+// 0x01, then six unique-ID bytes; tail 0xC0 (start, end, toggle 0, tid 0). 7 bytes of payload, like a
+// NodeStatus.
+const hal::CanFrame kAllocationRequest =
+    frame_of(0x1E015500u, {0x01, 0x11, 0x22, 0x33, 0x44, 0x55, 0x66, 0xC0});
+// 08040600#6400C0: priority 8, discriminator 0x101, type bits 2: bits 23..8 spell 1030 (RawCommand).
+const hal::CanFrame kAnonymousType2 = frame_of(0x08040600u, {0x64, 0x00, 0xC0});
+}  // namespace
+
+TEST(DroneCanAnonymous, CanIdCarriesOnlyTwoTypeBits) {
+  EXPECT_EQ(dc::anonymous_can_id(30, 0x55, 1), 0x1E015500u);
+  const auto a = dc::parse_can_id(0x08040600u);
+  EXPECT_TRUE(a.anonymous);
+  EXPECT_FALSE(a.service);
+  EXPECT_EQ(a.priority, 8);
+  EXPECT_EQ(a.type_id, 2);
+  EXPECT_EQ(a.discriminator, 0x101);
+  EXPECT_EQ(a.source_node, 0);
+  const auto m = dc::parse_can_id(dc::message_can_id(8, dc::kRawCommandId, 10));
+  EXPECT_FALSE(m.anonymous);
+  EXPECT_EQ(m.type_id, dc::kRawCommandId);
+}
+
+TEST(DroneCanAnonymous, NeverDecodedAsAnOrdinaryMessage) {
+  dc::Reassembler rx;
+  ASSERT_TRUE(rx.subscribe(dc::kRawCommandId, dc::kRawCommandSignature));
+  ASSERT_TRUE(rx.subscribe(dc::kNodeStatusId, dc::kNodeStatusSignature));
+  ASSERT_TRUE(rx.subscribe(dc::kEscStatusId, dc::kEscStatusSignature));
+  EXPECT_EQ(rx.feed(kAnonymousType2, 1000), dc::RxResult::kIgnored);     // was a RawCommand [100] from node 0
+  EXPECT_EQ(rx.feed(kAllocationRequest, 2000), dc::RxResult::kIgnored);  // was a NodeStatus from node 0
+  // A full multi-frame Status sent from node 0: its ID bits spell 1034 but it is an anonymous type-2 frame.
+  dc::EscStatus s;
+  s.esc_index = 0;
+  std::array<uint8_t, dc::kEscStatusBytes> p;
+  (void)dc::encode_esc_status(s, p);
+  std::array<hal::CanFrame, dc::kMaxFramesPerTransfer> f;
+  ASSERT_EQ(dc::split_transfer(dc::message_can_id(16, dc::kEscStatusId, 0), dc::kEscStatusSignature, p, 0, f),
+            3u);
+  for (size_t i = 0; i < 3; ++i)
+    EXPECT_EQ(rx.feed(f[i], 3000 + static_cast<int64_t>(i)), dc::RxResult::kIgnored);
+}
+
+TEST(DroneCanAnonymous, AllocationRequestDeliveredOnlyToAnAnonymousSubscription) {
+  dc::Reassembler rx;
+  ASSERT_FALSE(rx.subscribe_anonymous(4));  // two bits only
+  ASSERT_TRUE(rx.subscribe_anonymous(dc::kAllocationId));
+  ASSERT_EQ(rx.feed(kAllocationRequest, 1000), dc::RxResult::kComplete);
+  const dc::Transfer& t = rx.transfer();
+  EXPECT_TRUE(t.anonymous);
+  EXPECT_EQ(t.type_id, dc::kAllocationId);
+  EXPECT_EQ(t.discriminator, 0x55);
+  EXPECT_EQ(t.priority, 30);
+  EXPECT_EQ(t.source_node, 0);
+  dc::Allocation a;
+  ASSERT_TRUE(dc::decode_allocation(std::span<const uint8_t>(t.payload.data(), t.length), a));
+  EXPECT_EQ(a.node_id, 0);
+  EXPECT_TRUE(a.first_part_of_unique_id);
+  ASSERT_EQ(a.unique_id_length, 6);
+  EXPECT_EQ(a.unique_id[0], 0x11);
+  EXPECT_EQ(a.unique_id[5], 0x66);
+  // The same request repeated is delivered again (no transfer-ID state for anonymous senders).
+  EXPECT_EQ(rx.feed(kAllocationRequest, 1001), dc::RxResult::kComplete);
+  // Preferred node ID 125 (0x7D << 1 | 0 = 0xFA), second stage.
+  ASSERT_EQ(rx.feed(frame_of(0x1E015500u, {0xFA, 0x77, 0xC1}), 1002), dc::RxResult::kComplete);
+  ASSERT_TRUE(dc::decode_allocation(std::span<const uint8_t>(rx.transfer().payload.data(), 2), a));
+  EXPECT_EQ(a.node_id, 125);
+  EXPECT_FALSE(a.first_part_of_unique_id);
+  EXPECT_EQ(a.unique_id_length, 1);
+  // Multi-frame anonymous transfers are not allowed [TL].
+  EXPECT_EQ(rx.feed(frame_of(0x1E015500u, {1, 2, 3, 4, 5, 6, 7, 0x80}), 1003),
+            dc::RxResult::kAnonymousMultiFrame);
+  EXPECT_EQ(rx.feed(frame_of(0x1E015500u, {1, 0x40}), 1004), dc::RxResult::kAnonymousMultiFrame);
+  EXPECT_EQ(rx.feed(kAnonymousType2, 1005), dc::RxResult::kIgnored);  // type 2 is not subscribed
+}
+
+TEST(DroneCanRxSlots, ThirtyTwoStatesFreedAfterTwoSecondsIdle) {
+  // One receive state per (data type, source node): 32 of them. NodeStatus (single frame) from nodes 1..32
+  // fills the table; node 33 within 2 s is refused; once the others have been idle for more than 2 s it is
+  // accepted (the idle state is reused). docs/can.md states these figures.
+  dc::Reassembler rx;
+  ASSERT_TRUE(rx.subscribe(dc::kNodeStatusId, dc::kNodeStatusSignature));
+  const auto node_status = [](uint8_t node) {
+    return frame_of(dc::message_can_id(24, dc::kNodeStatusId, node), {0, 0, 0, 0, 0, 0, 0, 0xC0});
+  };
+  ASSERT_EQ(dc::Reassembler::kSlots, 32u);
+  for (uint8_t n = 1; n <= 32; ++n)
+    ASSERT_EQ(rx.feed(node_status(n), 1'000'000'000), dc::RxResult::kComplete);
+  EXPECT_EQ(rx.feed(node_status(33), 2'999'999'999), dc::RxResult::kNoSlot);
+  EXPECT_EQ(rx.feed(node_status(33), 3'000'000'001), dc::RxResult::kComplete);
 }

@@ -1,8 +1,10 @@
 // DroneCanEsc over an in-memory CAN segment: command mapping, frames on the wire, telemetry → health → failed
-// mask, back-pressure, NodeStatus.
+// mask, back-pressure, NodeStatus, ArmingStatus/SafetyState.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "drivers/dronecan/esc.hpp"
 #include "drivers/dronecan/memory_bus.hpp"
@@ -111,7 +113,10 @@ TEST(DroneCanEsc, DisarmedSendsZeroArmedSendsCommands) {
   m = r.last_command();
   EXPECT_EQ(m.cmd[2], 0);
   // Three frames per 8-ESC command; transfer IDs advance by one per transfer.
-  EXPECT_EQ(esc.counters().tx_transfers, 4u);  // NodeStatus + 3 commands
+  // NodeStatus + 3 commands + ArmingStatus and SafetyState at the first service(), at arm() and at disarm().
+  EXPECT_EQ(esc.counters().tx_transfers, 10u);
+  EXPECT_EQ(esc.counters().arming_status_sent, 3u);
+  EXPECT_EQ(esc.counters().safety_state_sent, 3u);
 }
 
 TEST(DroneCanEsc, FullTxQueueDropsTheCommandAndCounts) {
@@ -213,4 +218,195 @@ TEST(DroneCanEsc, PublishesNodeStatusAtOneHertz) {
   }
   EXPECT_EQ(node_status, 5);
   EXPECT_EQ(esc.counters().node_status_sent, 5u);
+}
+
+TEST(DroneCanEsc, StatusFromAnonymousSourceChangesNothing) {
+  // A full esc.Status for esc_index 3 sent from source node 0: on the wire an anonymous frame of type 2 (the
+  // low bits of 1034) that also breaks the single-frame rule. The armed thruster stays without telemetry and
+  // times out as if nothing had been received.
+  Rig r;
+  dc::EscConfig c;
+  c.status_timeout_ns = 300'000'000;
+  dc::DroneCanEsc esc(r.fw, r.clock, c);
+  ASSERT_EQ(esc.arm(), hal::Status::kOk);
+  uint8_t tid = 0;
+  for (int step = 0; step < 5; ++step) {  // 0.5 s at 10 Hz
+    r.clock.t += 100'000'000;
+    for (uint8_t e = 0; e < 8; ++e) r.send_status(e, 0, e == 3 ? 0 : static_cast<uint8_t>(20 + e), tid);
+    tid = dc::next_transfer_id(tid);
+    ASSERT_EQ(esc.write(kU), hal::Status::kOk);
+  }
+  EXPECT_FALSE(esc.health(3).seen);
+  EXPECT_EQ(esc.failed_mask(), 1u << 3);
+  EXPECT_EQ(esc.counters().rx_status, 35u);
+  EXPECT_EQ(esc.counters().rx_rejected, 0u);  // ignored, not a transport error
+}
+
+TEST(DroneCanEsc, ErrorCountResetByAnEscRestartIsNotGrowth) {
+  // ESC 4 reports error_count 100 for 1 s, restarts (its counter reset to 0, as the Status DSDL says it is on
+  // restart), then counts 0, 1, 2, ... at 5 errors/s: below the 10/s limit. The drop 100 -> 0 used to be a
+  // modular growth of 4 294 967 196 and latched the thruster failed until the next arm.
+  Rig r;
+  dc::EscConfig c;
+  c.max_error_growth_per_s = 10;
+  dc::DroneCanEsc esc(r.fw, r.clock, c);
+  ASSERT_EQ(esc.arm(), hal::Status::kOk);
+  uint8_t tid = 0;
+  for (int step = 0; step < 40; ++step) {  // 4 s at 10 Hz
+    r.clock.t += 100'000'000;
+    const uint32_t e4 = step < 10 ? 100u : static_cast<uint32_t>((step - 10) / 2);
+    for (uint8_t e = 0; e < 8; ++e) r.send_status(e, e == 4 ? e4 : 3u, 20 + e, tid);
+    tid = dc::next_transfer_id(tid);
+    ASSERT_EQ(esc.write(kU), hal::Status::kOk);
+    ASSERT_EQ(esc.failed_mask(), 0u) << "step " << step;
+  }
+  EXPECT_EQ(esc.health(4).counter_resets, 1u);
+  EXPECT_EQ(esc.counters().esc_counter_resets, 1u);
+  EXPECT_EQ(esc.health(4).last.error_count, 14u);
+  // A restart does not hide a real burst: from 14 the counter drops to 0 and then climbs to 60 in 1 s.
+  for (int step = 0; step < 12; ++step) {
+    r.clock.t += 100'000'000;
+    for (uint8_t e = 0; e < 8; ++e)
+      r.send_status(e, e == 4 ? static_cast<uint32_t>(step * 5) : 3u, 20 + e, tid);
+    tid = dc::next_transfer_id(tid);
+    ASSERT_EQ(esc.write(kU), hal::Status::kOk);
+  }
+  EXPECT_EQ(esc.health(4).counter_resets, 2u);
+  EXPECT_EQ(esc.failed_mask(), 1u << 4);  // 50 errors/s after the restart
+}
+
+TEST(DroneCanEsc, DuplicatedFramesOnTheBusLoseNoStatus) {
+  // Each ESC's 3-frame Status arrives with its middle frame twice: every transfer still completes.
+  Rig r;
+  dc::EscConfig c;
+  dc::DroneCanEsc esc(r.fw, r.clock, c);
+  ASSERT_EQ(esc.arm(), hal::Status::kOk);
+  for (uint8_t tid = 0; tid < 10; ++tid) {  // 1 s at 10 Hz
+    r.clock.t += 100'000'000;
+    for (uint8_t e = 0; e < 8; ++e) {
+      dc::EscStatus s;
+      s.esc_index = e;
+      s.error_count = 3;
+      std::array<uint8_t, dc::kEscStatusBytes> p;
+      (void)dc::encode_esc_status(s, p);
+      std::array<hal::CanFrame, dc::kMaxFramesPerTransfer> f;
+      ASSERT_EQ(dc::split_transfer(dc::message_can_id(16, dc::kEscStatusId, 20 + e), dc::kEscStatusSignature,
+                                   p, tid, f),
+                3u);
+      for (size_t i : {0u, 1u, 1u, 2u}) ASSERT_EQ(r.esc.send(f[i]), hal::Status::kOk);
+    }
+    ASSERT_EQ(esc.write(kU), hal::Status::kOk);
+  }
+  EXPECT_EQ(esc.counters().rx_status, 80u);
+  EXPECT_EQ(esc.counters().rx_rejected, 80u);  // the 80 copies, refused one by one
+  EXPECT_EQ(esc.counters().last_reject, dc::RxResult::kWrongToggle);
+  EXPECT_EQ(esc.failed_mask(), 0u);
+}
+
+TEST(DroneCanEsc, BroadcastsArmingStatusAndSafetyStateAtTwoHertzFollowingArmed) {
+  // 5 s of service() at 100 Hz, armed from 1.005 s to 3.005 s. What an ESC hears, decoded by a receiver that
+  // knows only the DSDL: uavcan.equipment.safety.ArmingStatus (1100, uint8: 0 disarmed, 255 fully armed) and
+  // ardupilot.indication.SafetyState (20000, uint8: 0 safety on, 255 safety off).
+  Rig r;
+  dc::EscConfig c;
+  c.expect_status = false;
+  dc::DroneCanEsc esc(r.fw, r.clock, c);
+  dc::Reassembler rx;
+  ASSERT_TRUE(rx.subscribe(dc::kArmingStatusId, dc::kArmingStatusSignature));
+  ASSERT_TRUE(rx.subscribe(dc::kSafetyStateId, dc::kSafetyStateSignature));
+  ASSERT_TRUE(rx.subscribe(dc::kRawCommandId, dc::kRawCommandSignature));
+  struct Heard {
+    int64_t t;
+    uint16_t type;
+    uint8_t value;
+  };
+  std::vector<Heard> heard;
+  int64_t first_nonzero_command_ns = -1;
+  const int64_t t0 = r.clock.t;
+  for (int i = 0; i < 500; ++i) {
+    if (i == 100) {
+      ASSERT_EQ(esc.arm(), hal::Status::kOk);
+    }
+    if (i == 300) esc.disarm();
+    ASSERT_EQ(esc.write(kU), hal::Status::kOk);
+    hal::CanFrame f;
+    while (r.esc.receive(f, 0) == hal::Status::kOk) {
+      if (rx.feed(f, r.clock.t) != dc::RxResult::kComplete) continue;
+      const dc::Transfer& t = rx.transfer();
+      if (t.type_id == dc::kRawCommandId) {
+        dc::RawCommand m;
+        ASSERT_TRUE(dc::decode_raw_command(std::span<const uint8_t>(t.payload.data(), t.length), m));
+        if (m.cmd[0] != 0 && first_nonzero_command_ns < 0) first_nonzero_command_ns = r.clock.t;
+        if (m.cmd[0] != 0) {  // an armed command: the last ArmingStatus heard said armed
+          ASSERT_FALSE(heard.empty());
+          EXPECT_EQ(heard.back().value, 255);
+        }
+        continue;
+      }
+      ASSERT_EQ(t.length, 1u);
+      EXPECT_EQ(t.priority, 16);
+      heard.push_back({r.clock.t - t0, t.type_id, t.payload[0]});
+    }
+    r.clock.t += 10'000'000;
+  }
+  std::vector<int64_t> arming_t;
+  for (const Heard& h : heard) {
+    const bool armed = h.t >= 1'000'000'000 && h.t < 3'000'000'000;
+    EXPECT_EQ(h.value, armed ? 255 : 0) << "type " << h.type << " at " << h.t;
+    if (h.type == dc::kArmingStatusId) arming_t.push_back(h.t);
+  }
+  EXPECT_EQ(esc.counters().arming_status_sent, arming_t.size());
+  EXPECT_EQ(esc.counters().safety_state_sent, arming_t.size());  // one SafetyState beside each ArmingStatus
+  // 2 Hz: never more than 500 ms between two, 10 in 5 s (0, 0.5 s disarmed; at arm() 1.0 s, then 1.5, 2.0,
+  // 2.5 armed; at disarm() 3.0 s, then 3.5, 4.0, 4.5), each state change heard at once.
+  for (size_t i = 1; i < arming_t.size(); ++i) EXPECT_LE(arming_t[i] - arming_t[i - 1], 500'000'000) << i;
+  EXPECT_EQ(arming_t.size(), 10u);
+  EXPECT_NE(std::find(arming_t.begin(), arming_t.end(), 1'000'000'000), arming_t.end());  // at arm()
+  EXPECT_NE(std::find(arming_t.begin(), arming_t.end(), 3'000'000'000), arming_t.end());  // at disarm()
+  EXPECT_EQ(first_nonzero_command_ns - t0, 1'000'000'000);
+}
+
+TEST(DroneCanEsc, TwoNodesClaimingOneEscIndexRefuseArmingAndFailTheThruster) {
+  // ESC 3 is node 23; a second node, 42, also sends esc.Status with esc_index 3 (two ESCs configured alike).
+  Rig r;
+  dc::EscConfig c;
+  c.status_timeout_ns = 500'000'000;
+  dc::DroneCanEsc esc(r.fw, r.clock, c);
+  uint8_t tid = 0;
+  const auto step = [&](bool node23, bool node42) {
+    r.clock.t += 100'000'000;
+    for (uint8_t e = 0; e < 8; ++e) {
+      if (e != 3 || node23) r.send_status(e, 3, static_cast<uint8_t>(20 + e), tid);
+    }
+    if (node42) r.send_status(3, 0, 42, tid);
+    tid = dc::next_transfer_id(tid);
+    ASSERT_EQ(esc.write(kU), hal::Status::kOk);
+  };
+  for (int i = 0; i < 10; ++i) step(true, true);
+  EXPECT_EQ(esc.arm(), hal::Status::kBadData);
+  EXPECT_STREQ(esc.arm_refusal(), "esc_index 3 claimed by nodes 23 and 42");
+  EXPECT_FALSE(esc.armed());
+  EXPECT_EQ(esc.counters().rx_foreign_status, 10u);
+  EXPECT_EQ(esc.health(3).node_id, 23);
+  // Node 42 goes quiet: 0.6 s later (> status_timeout) the vehicle arms.
+  for (int i = 0; i < 6; ++i) step(true, false);
+  ASSERT_EQ(esc.arm(), hal::Status::kOk) << esc.arm_refusal();
+  EXPECT_STREQ(esc.arm_refusal(), "");
+  for (int i = 0; i < 3; ++i) step(true, false);
+  EXPECT_EQ(esc.failed_mask(), 0u);
+  // Armed, node 42 speaks again: thruster 3 is failed while it does (its telemetry cannot be trusted)...
+  step(true, true);
+  EXPECT_EQ(esc.failed_mask(), 1u << 3);
+  for (int i = 0; i < 6; ++i) step(true, false);
+  EXPECT_EQ(esc.failed_mask(), 0u);  // ...and not latched once it is gone
+  // The real ESC 3 dies; node 42's Status does not clear the failure (it used to).
+  for (int i = 0; i < 8; ++i) step(false, true);
+  EXPECT_EQ(esc.failed_mask(), 1u << 3);
+  EXPECT_EQ(esc.health(3).node_id, 23);
+  // Disarmed, with node 23 silent beyond the timeout, node 42 becomes ESC 3 (a re-addressed ESC) and arms.
+  esc.disarm();
+  for (int i = 0; i < 7; ++i) step(false, true);
+  EXPECT_EQ(esc.health(3).node_id, 42);
+  EXPECT_EQ(esc.arm(), hal::Status::kOk) << esc.arm_refusal();
+  EXPECT_EQ(esc.failed_mask(), 0u);
 }

@@ -2,6 +2,9 @@
 // DroneCanEsc driver over an in-memory CAN segment.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 #include "control/vehicle_params.hpp"
 #include "drivers/dronecan/esc.hpp"
 #include "drivers/dronecan/memory_bus.hpp"
@@ -46,6 +49,50 @@ TEST(RovCanTool, ParsesBothCandumpFormats) {
   EXPECT_NE(err.find("12345"), std::string::npos);
 }
 
+TEST(RovCanTool, CandumpTimestampsAreDecimalFractions) {
+  hal::CanFrame f;
+  int64_t ts = 0;
+  std::string err;
+  ASSERT_TRUE(ct::parse_frame_line("(1700000000.9) can0 0804060A#C0105F", f, ts, err)) << err;
+  EXPECT_EQ(ts, 1'700'000'000'900'000'000LL);  // .9 s, not 9 us
+  ASSERT_TRUE(ct::parse_frame_line("(1700000000.09) can0 0804060A#C0105F", f, ts, err)) << err;
+  EXPECT_EQ(ts, 1'700'000'000'090'000'000LL);
+  ASSERT_TRUE(ct::parse_frame_line("(1700000000.000001) can0 0804060A#C0105F", f, ts, err)) << err;
+  EXPECT_EQ(ts, 1'700'000'000'000'001'000LL);
+  ASSERT_TRUE(ct::parse_frame_line("(1700000000.123456789) can0 0804060A#C0105F", f, ts, err)) << err;
+  EXPECT_EQ(ts, 1'700'000'000'123'456'789LL);
+  ASSERT_TRUE(ct::parse_frame_line("(12) can0 0804060A#C0105F", f, ts, err)) << err;
+  EXPECT_EQ(ts, 12'000'000'000LL);
+  for (const char* bad :
+       {"(abc) can0 0804060A#C0105F", "(1700000000.) can0 0804060A#C0", "(-1.5) can0 0804060A#C0",
+        "(1.1234567890) can0 0804060A#C0", "(99999999999.0) can0 0804060A#C0", "() can0 1#00"}) {
+    EXPECT_FALSE(ct::parse_frame_line(bad, f, ts, err)) << bad;
+    EXPECT_EQ(err.rfind("bad timestamp '(", 0), 0u) << bad << ": " << err;
+  }
+}
+
+TEST(RovCanTool, BadLinesNameWhatIsWrong) {
+  hal::CanFrame f;
+  int64_t ts = 0;
+  std::string err;
+  EXPECT_FALSE(
+      ct::parse_frame_line("  can0  0804060A  [12]  01 02 03 04 05 06 07 08 09 0A 0B 0C", f, ts, err));
+  EXPECT_EQ(err, "bad length '[12]': a classic CAN frame carries 0..8 bytes");
+  EXPECT_FALSE(ct::parse_frame_line("can0 0804060A", f, ts, err));
+  EXPECT_EQ(err.rfind("not a candump line: 'can0 0804060A'", 0), 0u) << err;
+  EXPECT_FALSE(ct::parse_frame_line("(1700000000.1) can0 0804060Z#00", f, ts, err));
+  EXPECT_NE(err.find("bad CAN id '0804060Z'"), std::string::npos) << err;
+  EXPECT_FALSE(ct::parse_frame_line("(1700000000.1) can0", f, ts, err));
+  EXPECT_NE(err.find("missing frame after interface"), std::string::npos) << err;
+  EXPECT_FALSE(ct::parse_frame_line("0804060A#ABC", f, ts, err));
+  EXPECT_NE(err.find("bad data 'ABC'"), std::string::npos) << err;
+  for (const char* line :
+       {"(1700000000.1) can0 0804060A#C0105F", "0804060A#C0105F", "can0 0804060A [3] C0 10 5F"}) {
+    EXPECT_TRUE(ct::parse_frame_line(line, f, ts, err)) << line << ": " << err;
+    EXPECT_EQ(f.len, 3);
+  }
+}
+
 TEST(RovCanTool, DecodeRoundTripsItsOwnOutputAndExplainsRejections) {
   ct::Decoder d;
   std::string out;
@@ -61,6 +108,41 @@ TEST(RovCanTool, DecodeRoundTripsItsOwnOutputAndExplainsRejections) {
   bad[1].data[3] ^= 0x10;
   for (const auto& f : bad) out = d.feed(f, t += 1000);
   EXPECT_NE(out.find("bad transfer CRC"), std::string::npos) << out;
+}
+
+TEST(RovCanTool, DecodeShowsAnonymousFramesAsAnonymous) {
+  // candump lines a peer stack would put on the bus: pydronecan-style allocation request (anonymous, type 1,
+  // discriminator 0x55, whose ID bits 23..8 spell 341 = NodeStatus) and an anonymous type-2 frame whose bits
+  // spell 1030 = RawCommand.
+  ct::Decoder d;
+  hal::CanFrame f;
+  int64_t ts = 0;
+  std::string err;
+  ASSERT_TRUE(ct::parse_candump_line("(1700000000.100000) can0 1E015500#01112233445566C0", f, ts, err))
+      << err;
+  EXPECT_EQ(
+      d.feed(f, ts),
+      "anonymous prio 30 discriminator 0x0055 tid 0 Allocation request (dynamic node ID) preferred_node_id=0 "
+      "first_part_of_unique_id=1 unique_id=[11 22 33 44 55 66]");
+  ASSERT_TRUE(ct::parse_cansend("08040600#6400C0", f, err)) << err;
+  const std::string out = d.feed(f, ts + 1000);
+  EXPECT_EQ(out.find("RawCommand"), std::string::npos) << out;
+  EXPECT_NE(out.find("anonymous frame (source node 0, discriminator 0x0101)"), std::string::npos) << out;
+  EXPECT_NE(out.find("ends in 2"), std::string::npos) << out;
+  ASSERT_TRUE(ct::parse_cansend("1E015500#0102030405060780", f, err)) << err;
+  EXPECT_NE(d.feed(f, ts + 2000).find("anonymous frame not a single-frame transfer"), std::string::npos);
+}
+
+TEST(CanEscNode, AnonymousFramesChangeNothing) {
+  dc::MemoryCanSegment seg;
+  host_sim::CanEscNode node(seg.endpoint(1), {});
+  hal::CanFrame f;
+  std::string err;
+  ASSERT_TRUE(ct::parse_cansend("08040600#6400C0", f, err)) << err;  // would be RawCommand [100] from node 0
+  ASSERT_EQ(seg.endpoint(0).send(f), hal::Status::kOk);
+  node.poll(1'000'000);
+  EXPECT_EQ(node.commands_received(), 0u);
+  EXPECT_EQ(node.commands().norm(), 0.0);
 }
 
 TEST(CanEscNode, ClosesTheLoopWithTheDriverOverCan) {
@@ -100,4 +182,41 @@ TEST(CanEscNode, ClosesTheLoopWithTheDriverOverCan) {
   clock.t += 600'000'000;
   node.poll(clock.t);
   EXPECT_EQ(node.commands().norm(), 0.0);
+}
+
+TEST(RovCanTool, VmTxSequenceMatchesItsExpectedFile) {
+  // The driver calls of `dronecan_vmtest tx` (tests/vm/dronecan_vmtest.cpp run_tx) on an in-memory segment
+  // with the same hand-stepped clock: the frames must be tests/vm/cases/dronecan_tx.expected, the file the VM
+  // case compares candump's capture of the real SocketCAN run with. Keeps the expected file checked on the
+  // host.
+  struct StepClock final : hal::Clock {
+    int64_t now_ns() noexcept override { return t; }
+    void sleep_until_ns(int64_t d) noexcept override { t = d > t ? d : t; }
+    int64_t t = 0;
+  } clock;
+  dc::MemoryCanSegment seg;
+  dc::EscConfig cfg;
+  cfg.node_id = 10;
+  cfg.expect_status = false;
+  cfg.reversed[1] = true;
+  {
+    dc::DroneCanEsc esc(seg.endpoint(0), clock, cfg);
+    const std::array<double, 8> u{0.5, -0.5, 1.0, -1.0, 0.0, 0.125, 0.25, -0.25};
+    ASSERT_EQ(esc.write(u), hal::Status::kOk);
+    ASSERT_EQ(esc.arm(), hal::Status::kOk);
+    clock.t += 10'000'000;
+    ASSERT_EQ(esc.write(u), hal::Status::kOk);
+    clock.t = 1'500'000'000;
+    const std::array<double, 8> full{1, 1, 1, 1, -1, -1, -1, -1};
+    ASSERT_EQ(esc.write(full), hal::Status::kOk);
+    esc.disarm();
+  }
+  std::string got;
+  hal::CanFrame f;
+  while (seg.endpoint(1).receive(f, 0) == hal::Status::kOk) got += ct::format_cansend(f) + "\n";
+  std::ifstream in(std::string(ROV_SOURCE_DIR) + "/tests/vm/cases/dronecan_tx.expected");
+  ASSERT_TRUE(in.good());
+  std::stringstream want;
+  want << in.rdbuf();
+  EXPECT_EQ(got, want.str());
 }
