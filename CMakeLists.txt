@@ -33,9 +33,13 @@ target_include_directories(rov_deps SYSTEM INTERFACE "${ROV_DEPS_INCLUDE}")
 # EIGEN_RUNTIME_NO_MALLOC: the loop switches Eigen heap use off around each step (asserts in debug builds).
 target_compile_definitions(rov_deps INTERFACE TOML_HEADER_ONLY=1 TOML_EXCEPTIONS=1 EIGEN_MPL2_ONLY EIGEN_RUNTIME_NO_MALLOC)
 
-# Warnings as errors on project code only.
+# Warnings on project code only; as errors only where the project controls the compiler: every preset in
+# CMakePresets.json (developers, .ci/test) turns ROV_WERROR on. A plain build (`cmake -S . -B b
+# -DCMAKE_BUILD_TYPE=Release`, any toolchain) leaves it off: another compiler version or -O3 may warn where the
+# presets' GCC 12 at -O2 does not, and that must not stop someone building the firmware.
+option(ROV_WERROR "Treat warnings in project code as errors (on in every preset)" OFF)
 add_library(rov_warnings INTERFACE)
-target_compile_options(rov_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+target_compile_options(rov_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${ROV_WERROR}>:-Werror>)
 
 if(ROV_STATIC)
   # Static glibc links malloc as one object; replacing malloc there would clash, so only operator new is counted.

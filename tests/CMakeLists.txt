@@ -5,6 +5,11 @@ if(CMAKE_CROSSCOMPILING)
   set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
   set(BUILD_GMOCK ON CACHE BOOL "" FORCE)
   add_subdirectory(/usr/src/googletest "${CMAKE_BINARY_DIR}/googletest" EXCLUDE_FROM_ALL)
+  # Third-party source: at -O3 GCC 12 reports its -Wrestrict false positive (GCC PR 105329/105651) inside
+  # gtest.cc's StreamingListener::UrlEncode; not our code to restructure.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(gtest PRIVATE -Wno-restrict)
+  endif()
   set(ROV_GTEST_MAIN GTest::gtest_main)
   if(NOT TARGET GTest::gtest_main)
     add_library(GTest::gtest_main ALIAS gtest_main)
@@ -41,10 +46,11 @@ function(rov_test_folder folder)
   target_link_libraries(${name} PRIVATE rov_test_support ${ARG_LINK} ${ROV_GTEST_MAIN})
   rov_use_pch(${name} <gtest/gtest.h>)
   # GCC 12 misreports std::string temporaries joined with + (string(n, c) + "\n") under -Warray-bounds,
-  # -Wstringop-overflow and -Wstringop-overread (GCC bugs 105651, 106199); with the precompiled headers they fire in
-  # a handful of test sources. Test code only; the libraries keep every warning.
-  target_compile_options(${name} PRIVATE
-                         $<$<CXX_COMPILER_ID:GNU>:-Wno-array-bounds -Wno-stringop-overflow -Wno-stringop-overread>)
+  # -Wstringop-overflow, -Wstringop-overread and (at -O3, plain Release builds) -Wrestrict (GCC bugs 105329,
+  # 105651, 106199); with the precompiled headers they fire in a handful of test sources. Test code only; the
+  # libraries keep every warning.
+  target_compile_options(${name} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-array-bounds -Wno-stringop-overflow
+                                             -Wno-stringop-overread -Wno-restrict>)
   if(ROV_STATIC)
     target_link_options(${name} PRIVATE -static)
   endif()

@@ -17,7 +17,10 @@ list(APPEND CMAKE_TRY_COMPILE_PLATFORM_VARIABLES ROV_CPU)
 set(CMAKE_C_COMPILER ${ROV_TARGET_TRIPLE}-gcc)
 set(CMAKE_CXX_COMPILER ${ROV_TARGET_TRIPLE}-g++)
 set(CMAKE_C_FLAGS_INIT "-mcpu=${ROV_CPU} -mfpu=neon-fp-armv8 -mfloat-abi=hard")
-set(CMAKE_CXX_FLAGS_INIT "-mcpu=${ROV_CPU} -mfpu=neon-fp-armv8 -mfloat-abi=hard")
+# -Wno-psabi: GCC's note "parameter passing for argument of type ... changed in GCC 7.1" (structs such as
+# std::span<hal::CanFrame, 8> passed by value on the AAPCS) concerns linking with code built by GCC < 7.1; every
+# object and library of the target here is built by the same GCC 12 (Debian's armhf port), so it is noise.
+set(CMAKE_CXX_FLAGS_INIT "-mcpu=${ROV_CPU} -mfpu=neon-fp-armv8 -mfloat-abi=hard -Wno-psabi")
 
 set(CMAKE_FIND_ROOT_PATH /usr/${ROV_TARGET_TRIPLE})
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)

@@ -243,7 +243,12 @@ std::string Decoder::feed(const hal::CanFrame& f, int64_t now_ns) {
       dc::RawCommand m;
       if (!dc::decode_raw_command(p, m)) return head + "RawCommand: payload too long";
       std::string s = head + "RawCommand cmd=[";
-      for (int i = 0; i < m.count; ++i) s += (i ? "," : "") + std::to_string(m.cmd[static_cast<size_t>(i)]);
+      // Appended piece by piece: `"," + std::to_string(...)` (an insert at 0 of a temporary) trips
+      // GCC 12's -Wrestrict false positive at -O3 (GCC PR 105329/105651).
+      for (int i = 0; i < m.count; ++i) {
+        if (i) s += ',';
+        s += std::to_string(m.cmd[static_cast<size_t>(i)]);
+      }
       return s + "]";
     }
     case dc::kEscStatusId: {

@@ -50,6 +50,12 @@ const toml::array* array_of(const TomlDoc& doc, const std::string& key, std::siz
   return a;
 }
 
+std::string element_text(std::size_t i) {
+  std::string s = "element ";
+  s += std::to_string(i);
+  return s;
+}
+
 template <std::size_t N>
 std::array<long long, N> ints(const TomlDoc& doc, const std::string& key, long long lo, long long hi,
                               std::array<long long, N> fallback) {
@@ -58,9 +64,16 @@ std::array<long long, N> ints(const TomlDoc& doc, const std::string& key, long l
   std::array<long long, N> out{};
   for (std::size_t i = 0; i < N; ++i) {
     const auto v = (*a)[i].value_exact<int64_t>();
-    if (!v || *v < lo || *v > hi)
-      doc.fail(key, "element " + std::to_string(i) + " must be an integer in " + std::to_string(lo) + "…" +
-                        std::to_string(hi));
+    if (!v || *v < lo || *v > hi) {
+      // Appended piece by piece: the same message as one `"element " + ... + ...` expression trips GCC 12's
+      // -Warray-bounds false positive at -O3 on armhf (GCC PR 105651).
+      std::string why = element_text(i);
+      why += " must be an integer in ";
+      why += std::to_string(lo);
+      why += "…";
+      why += std::to_string(hi);
+      doc.fail(key, why);
+    }
     out[i] = *v;
   }
   return out;
@@ -73,7 +86,11 @@ std::array<bool, N> bools(const TomlDoc& doc, const std::string& key) {
   if (a == nullptr) return out;
   for (std::size_t i = 0; i < N; ++i) {
     const auto v = (*a)[i].value_exact<bool>();
-    if (!v) doc.fail(key, "element " + std::to_string(i) + " must be true or false");
+    if (!v) {
+      std::string why = element_text(i);  // appended: see ints()
+      why += " must be true or false";
+      doc.fail(key, why);
+    }
     out[i] = *v;
   }
   return out;

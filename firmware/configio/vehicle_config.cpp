@@ -18,6 +18,14 @@ std::string fmt(double v) {
   std::snprintf(buf, sizeof buf, "%.6g", v);
   return buf;
 }
+/// "thruster[i]", appended piece by piece: `"thruster[" + std::to_string(i) + "]"` trips GCC 12's -Wrestrict
+/// false positive at -O3 on armhf (GCC PR 105329/105651).
+std::string thruster_key(std::size_t i) {
+  std::string s = "thruster[";
+  s += std::to_string(i);
+  s += ']';
+  return s;
+}
 [[noreturn]] void fail_value(const std::string& file, const std::string& key, const std::string& value,
                              const std::string& rule) {
   throw ConfigError(file + ": " + key + " = " + value + ": " + rule);
@@ -59,7 +67,7 @@ control::VehicleParams parse_vehicle(const TomlDoc& doc) {
   if (n != static_cast<std::size_t>(control::kThrusters))
     doc.fail("thruster", "need exactly 8 [[thruster]] tables, found " + std::to_string(n));
   for (std::size_t i = 0; i < n; ++i) {
-    const std::string base = "thruster[" + std::to_string(i) + "]";
+    const std::string base = thruster_key(i);
     doc.check_known(base, {"position_m", "direction", "max_thrust_n", "reversed", "name"});
     auto& th = p.thrusters[i];
     th.position_m = doc.vec<3>(base + ".position_m");
@@ -153,7 +161,7 @@ void validate_vehicle(const control::VehicleParams& p, const std::string& file) 
   if (p.cg_m.norm() > 10.0) fail_value(file, "vehicle.cg_m", fmt(p.cg_m.norm()) + " m from the origin", "must be within 10 m");
   if (p.cb_m.norm() > 10.0) fail_value(file, "vehicle.cb_m", fmt(p.cb_m.norm()) + " m from the origin", "must be within 10 m");
   for (std::size_t i = 0; i < p.thrusters.size(); ++i) {
-    const std::string base = "thruster[" + std::to_string(i) + "]";
+    const std::string base = thruster_key(i);
     const auto& t = p.thrusters[i];
     if (!(t.max_thrust_n >= kThrustMinN && t.max_thrust_n <= kThrustMaxN))
       fail_value(file, base + ".max_thrust_n", fmt(t.max_thrust_n),

@@ -66,7 +66,10 @@ void run_allocation(const AllocArgs& a) {
   for (const auto& e : alloc.entries()) {
     const auto f = failed_list(e.mask);
     std::string s = f.empty() ? "none" : "";
-    for (int i : f) s += (s.empty() ? "" : ",") + std::to_string(i);
+    for (int i : f) {  // appended piece by piece: `"," + std::to_string(i)` trips GCC 12's -Wrestrict at -O3
+      if (!s.empty()) s += ',';
+      s += std::to_string(i);
+    }
     std::cout << "  failed " << s << ": rank " << e.rank
               << (e.controllable ? "  controllable" : "  NOT controllable") << "\n";
   }
