@@ -174,7 +174,7 @@ void write_text_file(const std::string& path, const std::string& text) {
 
 std::string lqr_gains_command(const std::string& vehicle_path, const std::string& controller_path,
                               const std::string& gains_path) {
-  return "rov-design lqr --vehicle " + vehicle_path + " --controller " + controller_path + " --out " +
+  return "rov-design lqr --vehicle " + vehicle_path + " --controller " + controller_path + " --write " +
          gains_path;
 }
 

@@ -1,6 +1,6 @@
-// rov-design lqr: linearise the vehicle model, solve the CARE for LQR (and LQI), print the design and write
-// the gains file the firmware loads (optionally a header to compile them in). Nothing of this runs in the
-// loop.
+// rov-design lqr: linearise the vehicle model, solve the CARE for LQR (and LQI) and print the design; with
+// --write FILE also write the gains file the firmware loads (with --header, a header to compile them in).
+// Without either it writes nothing. Nothing of this runs in the loop.
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <iostream>
@@ -22,7 +22,7 @@ struct LqrArgs {
   std::optional<double> weight_n, buoyancy_n;
   bool no_added_mass = false;
   bool json = false;
-  std::string out = "lqr_gains.toml";
+  std::string write;  ///< gains file to write; empty: print only
   std::string header;
 };
 
@@ -71,11 +71,11 @@ void run_lqr(const LqrArgs& a) {
   f.weight_n = p.weight_n;
   f.buoyancy_n = p.buoyancy_n;
   f.added_mass = !a.no_added_mass;
-  if (!a.out.empty()) config::write_text_file(a.out, config::lqr_gains_toml(f));
+  if (!a.write.empty()) config::write_text_file(a.write, config::lqr_gains_toml(f));
   const control::VehicleParams as_filed = config::load_vehicle(a.vehicle);
-  if (!a.out.empty() &&
+  if (!a.write.empty() &&
       (p.weight_n != as_filed.weight_n || p.buoyancy_n != as_filed.buoyancy_n || a.no_added_mass))
-    std::cerr << "rov-design lqr: note: " << a.out
+    std::cerr << "rov-design lqr: note: " << a.write
               << " is designed with --weight-n/--buoyancy-n/--no-added-mass;"
               << " the firmware refuses it with " << a.vehicle
               << " (the design's W, B, added mass must be the vehicle file's)\n";
@@ -121,7 +121,7 @@ void run_lqr(const LqrArgs& a) {
         .raw("open_loop_poles", poles_json(d0.open_loop_poles))
         .raw("closed_loop_poles", poles_json(d0.closed_loop_poles))
         .raw("designs", json::array(items))
-        .raw("gains_file", a.out.empty() ? "null" : json::escape(a.out))
+        .raw("gains_file", a.write.empty() ? "null" : json::escape(a.write))
         .raw("header_file", a.header.empty() ? "null" : json::escape(a.header));
     std::cout << o.str() << "\n";
     return;
@@ -143,16 +143,16 @@ void run_lqr(const LqrArgs& a) {
       print_poles(std::cout, "LQI closed-loop poles", d.lqi_closed_loop_poles);
     }
   }
-  if (!a.out.empty()) std::cout << "\nwrote " << a.out << "\n";
+  if (!a.write.empty()) std::cout << "\nwrote " << a.write << "\n";
   if (!a.header.empty()) std::cout << "wrote " << a.header << "\n";
 }
 }  // namespace
 
 void add_lqr_command(CLI::App& app) {
   auto a = std::make_shared<LqrArgs>();
-  CLI::App* sub = app.add_subcommand(
-      "lqr",
-      "Design LQR/LQI gains: linearise at each [lqr] design point, solve the CARE, write the gains file");
+  CLI::App* sub = app.add_subcommand("lqr",
+                                     "Design LQR/LQI gains: linearise at each [lqr] design point, solve the "
+                                     "CARE, print the design; --write FILE: also write the gains file");
   sub->add_option("--vehicle", a->vehicle, "vehicle TOML")->check(CLI::ExistingFile)->capture_default_str();
   sub->add_option("--controller", a->controller, "controller TOML with [lqr] (and optional [lqi])")
       ->required()
@@ -160,9 +160,13 @@ void add_lqr_command(CLI::App& app) {
   sub->add_option("--weight-n", a->weight_n, "override the vehicle's weight W (N)");
   sub->add_option("--buoyancy-n", a->buoyancy_n, "override the vehicle's buoyancy B (N)");
   sub->add_flag("--no-added-mass", a->no_added_mass, "design with M_A = 0 (as the report did)");
-  sub->add_option("--out,--write", a->out, "gains file to write (TOML; empty string: do not write)")
-      ->capture_default_str();
-  sub->add_option("--header", a->header, "also write the gains as a C++ header (compile-in)");
+  // Like `zn --write`: a file appears only when asked for, never in the current folder by default.
+  const CLI::Validator file_name(
+      [](std::string& v) { return v.empty() ? std::string("needs a file name") : std::string(); }, "FILE");
+  sub->add_option("--write", a->write, "write the gains file the firmware loads (TOML) to FILE")
+      ->check(file_name);
+  sub->add_option("--header", a->header, "also write the gains as a C++ header (compile-in) to FILE")
+      ->check(file_name);
   sub->add_flag("--json", a->json,
                 "print JSON (A, B, K, S, open_loop_poles, closed_loop_poles as [re, im], designs[...])");
   sub->callback([a] { run_lqr(*a); });

@@ -23,11 +23,18 @@ endif()
 set(gains_out ${CMAKE_BINARY_DIR}/cli_lqr_gains.toml)
 rov_cli_test(lqr_report_json RC 0
              CMD ${design} lqr --controller firmware/config/lqr_report.toml --weight-n 110 --buoyancy-n 120
-                 --no-added-mass --out ${gains_out} --json
+                 --no-added-mass --write ${gains_out} --json
              KEYS A B K S open_loop_poles closed_loop_poles designs gains_file)
 rov_cli_test(lqi_default_json RC 0
-             CMD ${design} lqr --controller firmware/config/lqi_default.toml --out ${gains_out} --json
+             CMD ${design} lqr --controller firmware/config/lqi_default.toml --json
              KEYS K S closed_loop_poles designs)
+# No file appears in the current folder unless --write (or --header) names one.
+string(REPLACE ";" "\\;" design_cmd "${design}")
+add_test(NAME cli.lqr_writes_only_when_asked
+         COMMAND ${CMAKE_COMMAND} "-DDESIGN=${design_cmd}" -DSRC=${CMAKE_SOURCE_DIR}
+                 -DDIR=${CMAKE_CURRENT_BINARY_DIR}/lqr_writes_only_when_asked
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/lqr_writes_only_when_asked.cmake)
+set_tests_properties(cli.lqr_writes_only_when_asked PROPERTIES LABELS cli)
 rov_cli_test(allocation_json RC 0 CMD ${design} allocation --vehicle firmware/config/bluerov2_heavy.toml --json
              KEYS T K allocation failures not_controllable)
 rov_cli_test(lqr_bad_weight RC 2 CMD ${design} lqr --controller firmware/config/lqr_report.toml --weight-n -3

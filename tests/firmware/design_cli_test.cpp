@@ -30,7 +30,7 @@ const std::string kRoot = ROV_SOURCE_DIR;
 TEST(DesignCli, LqrJsonHasTheDesign) {
   const std::string out = run({"lqr", "--vehicle", kRoot + "/firmware/config/bluerov2_heavy.toml",
                                "--controller", kRoot + "/firmware/config/lqr_report.toml", "--weight-n",
-                               "110", "--buoyancy-n", "120", "--no-added-mass", "--out",
+                               "110", "--buoyancy-n", "120", "--no-added-mass", "--write",
                                std::string(ROV_BINARY_DIR) + "/design_cli_test_gains.toml", "--json"});
   for (const char* k : {"A", "B", "K", "S", "open_loop_poles", "closed_loop_poles", "designs", "gains_file"})
     EXPECT_TRUE(has_key(out, k)) << k << " missing in " << out.substr(0, 200);
@@ -53,14 +53,14 @@ TEST(DesignCli, AllocationJsonHasTheFailureTable) {
 TEST(DesignCli, BadInputIsAConfigErrorNamingTheOption) {
   try {
     (void)run({"lqr", "--vehicle", kRoot + "/firmware/config/bluerov2_heavy.toml", "--controller",
-               kRoot + "/firmware/config/lqr_report.toml", "--weight-n", "-3", "--out", ""});
+               kRoot + "/firmware/config/lqr_report.toml", "--weight-n", "-3"});
     FAIL() << "accepted --weight-n -3";
   } catch (const config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("--weight-n"), std::string::npos) << e.what();
   }
   try {
     (void)run({"lqr", "--vehicle", kRoot + "/firmware/config/bluerov2_heavy.toml", "--controller",
-               kRoot + "/firmware/config/bluerov2_heavy.toml", "--out", ""});
+               kRoot + "/firmware/config/bluerov2_heavy.toml"});
     FAIL() << "accepted a vehicle file as controller";
   } catch (const config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find(": lqr = <missing>"), std::string::npos) << e.what();

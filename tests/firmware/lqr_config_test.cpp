@@ -152,7 +152,7 @@ TEST(LqrGainsFile, RoundTripsExactly) {
 TEST(LqrGainsFile, CommittedDefaultGainsAreCurrent) {
   // firmware/config/lqi_default_gains.toml and firmware/gains/lqi_default_gains.hpp are rov-design output; if
   // this fails, rerun: rov-design lqr --vehicle firmware/config/bluerov2_heavy.toml
-  //   --controller firmware/config/lqi_default.toml --out firmware/config/lqi_default_gains.toml
+  //   --controller firmware/config/lqi_default.toml --write firmware/config/lqi_default_gains.toml
   //   --header firmware/gains/lqi_default_gains.hpp
   const LqrGainsFile fresh = default_design();
   const LqrGainsFile file = load_lqr_gains(kDefaultGains, kVehicle, kDefaultController);
@@ -321,7 +321,7 @@ TEST(LqrFlightGains, AGainsFileOfAnotherControllerIsRefused) {
   expect_flight_refusal(kDefaultGains,
                         {kDefaultGains + ": gains.controller_hash = " + found, "expected " + expected, ctl,
                          "regenerate: rov-design lqr --vehicle " + kVehicle + " --controller " + ctl +
-                             " --out " + kDefaultGains},
+                             " --write " + kDefaultGains},
                         ctl);
   try {
     (void)firmware::make_controller(ctl, load_vehicle(kVehicle), kVehicle, firmware::kDesignAtStartAllowed);
@@ -356,8 +356,8 @@ TEST(LqrFlightGains, ADesignForAnotherWeightBuoyancyOrAddedMassIsRefused) {
   int i = 0;
   for (const Case& c : cases) {
     const std::string out = temp_file("flags_" + std::to_string(i++) + ".toml");
-    std::vector<std::string> args = {"lqr",   "--vehicle", kVehicle, "--controller", kDefaultController,
-                                     "--out", out};
+    std::vector<std::string> args = {"lqr",     "--vehicle", kVehicle, "--controller", kDefaultController,
+                                     "--write", out};
     args.insert(args.end(), c.flags.begin(), c.flags.end());
     (void)firmware::design::run_design({firmware::design::add_lqr_command}, args);
     std::vector<std::string> fragments = c.fragments;
@@ -436,7 +436,7 @@ TEST(LqrFlightGains, Version1IsRefusedWithTheCommandToRerun) {
   const std::string g = write_temp("version1.toml", text);
   expect_flight_refusal(g, {g + ": gains.version = 1: this firmware reads version 2", "no controller_hash",
                             "regenerate: rov-design lqr --vehicle " + kVehicle + " --controller " +
-                                kDefaultController + " --out " + g});
+                                kDefaultController + " --write " + g});
 }
 
 TEST(LqrFlightGains, DesignAtStartIsRefusedWhenNotAllowed) {
@@ -450,7 +450,7 @@ TEST(LqrFlightGains, DesignAtStartIsRefusedWhenNotAllowed) {
   } catch (const ConfigError& e) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find(ctl + ": controller.gains_file = <missing>: required"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("rov-design lqr --vehicle " + kVehicle + " --controller " + ctl + " --out " +
+    EXPECT_NE(msg.find("rov-design lqr --vehicle " + kVehicle + " --controller " + ctl + " --write " +
                        temp_file("no_gains_file_gains.toml")),
               std::string::npos)
         << msg;
@@ -483,7 +483,7 @@ TEST(LqrFlightGains, ShippedGainsFilesAreWhatRovDesignWrites) {
     const std::string out = temp_file("regenerated_" + std::filesystem::path(g).filename().string());
     (void)firmware::design::run_design(
         {firmware::design::add_lqr_command},
-        {"lqr", "--vehicle", kRoot + "/" + shipped.vehicle_file, "--controller", c, "--out", out});
+        {"lqr", "--vehicle", kRoot + "/" + shipped.vehicle_file, "--controller", c, "--write", out});
     const LqrGainsFile fresh = load_lqr_gains(out, "", "");
     SCOPED_TRACE(rel_g + " is stale; regenerate: " + command);
     EXPECT_EQ(shipped.vehicle_file, "firmware/config/bluerov2_heavy.toml");
