@@ -55,6 +55,67 @@ std::array<DofMetrics, 6> dof_metrics(const std::vector<LogRecord>& rec) {
   return out;
 }
 
+std::vector<MoveMetrics> move_metrics(const std::vector<LogRecord>& rec, const std::vector<Move>& moves) {
+  std::vector<MoveMetrics> out;
+  if (rec.empty()) return out;
+  double armed_s = rec.back().t_s;
+  for (const auto& r : rec)
+    if (r.mode == 1) {
+      armed_s = r.t_s;
+      break;
+    }
+  for (std::size_t i = 0; i < moves.size(); ++i) {
+    MoveMetrics m;
+    m.move = moves[i];
+    m.start_s = std::max(moves[i].t_s, armed_s);
+    m.end_s = i + 1 < moves.size() ? moves[i + 1].t_s : rec.back().t_s;
+    // Records of [start_s, end_s): k0 the first, k1 one past the last.
+    std::size_t k0 = 0;
+    while (k0 < rec.size() && rec[k0].t_s < m.start_s) ++k0;
+    std::size_t k1 = k0;
+    if (i + 1 == moves.size()) k1 = rec.size();
+    while (k1 < rec.size() && rec[k1].t_s < m.end_s) ++k1;
+    if (k0 >= k1) {
+      out.push_back(m);  // not reached: the run ended (or was never armed) before this move
+      continue;
+    }
+    auto err = [&](const LogRecord& r, int d) {
+      const double e = m.move.to(d) - r.eta_true(d);
+      return d >= 3 ? control::wrap_angle(e) : e;
+    };
+    bool all = true;
+    double slowest = 0.0;
+    for (int d = 0; d < 6; ++d) {
+      // The commanded step of this axis (not what is left of the previous move's error).
+      const double step = d >= 3 ? control::wrap_angle(m.move.to(d) - m.move.from(d)) : m.move.to(d) - m.move.from(d);
+      if (std::abs(step) >= 1e-3) {
+        double worst = 0.0;
+        for (std::size_t k = k0; k < k1; ++k) worst = std::max(worst, -err(rec[k], d) * (step > 0 ? 1.0 : -1.0));
+        m.overshoot_pct = std::max(m.overshoot_pct, 100.0 * worst / std::abs(step));
+      }
+      const double band = std::max(0.02 * std::abs(step), kSettlingBandFloor);
+      std::optional<std::size_t> last_out;
+      for (std::size_t k = k0; k < k1; ++k)
+        if (std::abs(err(rec[k], d)) > band) last_out = k;
+      auto& st = m.settling_s[static_cast<std::size_t>(d)];
+      if (!last_out) st = 0.0;
+      else if (*last_out + 1 < k1) st = rec[*last_out + 1].t_s - m.start_s;
+      if (st) slowest = std::max(slowest, *st);
+      else all = false;
+    }
+    if (all) m.settled_s = slowest;
+    for (std::size_t k = k0; k < k1; ++k) {
+      if (rec[k].t_s < m.end_s - kHoldWindowS) continue;
+      for (int d = 0; d < 6; ++d) {
+        double& h = d < 3 ? m.hold_max_err_m : m.hold_max_err_rad;
+        h = std::max(h, std::abs(err(rec[k], d)));
+      }
+    }
+    out.push_back(m);
+  }
+  return out;
+}
+
 std::array<ThrusterMetrics, 8> thruster_metrics(const std::vector<LogRecord>& rec) {
   std::array<ThrusterMetrics, 8> out{};
   if (rec.empty()) return out;

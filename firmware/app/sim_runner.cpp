@@ -13,6 +13,8 @@
 #include <sstream>
 
 #include "control/allocation/allocator.hpp"
+#include "control/model/model.hpp"
+#include "control/trajectory/time_bound.hpp"
 #include "control/trajectory/trajectory.hpp"
 #include "firmware/app/controller_factory.hpp"
 #include "firmware/configio/lqr_design_config.hpp"
@@ -232,6 +234,15 @@ SimRun run_scenario(const config::Scenario& sc, const std::string& controller_fi
   run.plant_rate_hz = sc.plant_rate_hz;
   run.realtime = opt.realtime;
   run.duration_s = duration_s;
+  if (opt.mavlink_port < 0 && !opt.pilot_script) {
+    const control::Model model(vehicle);
+    const control::Allocator allocator(vehicle);
+    control::Vec6 from = sc.eta0;
+    for (const auto& s : sc.setpoints) {
+      run.moves.push_back({s.t_s, from, s.sp.eta_d, control::move_bound(model, allocator, from, s.sp.eta_d).bound_s});
+      from = s.sp.eta_d;
+    }
+  }
   // Memory does not grow with the mission: every record goes to the streamed log.csv; the metrics keep at most
   // max_records_in_memory of them, evenly spaced (all of them for missions up to that many steps).
   const uint64_t limit = std::max<uint64_t>(opt.max_records_in_memory, 1);
@@ -309,6 +320,26 @@ std::string summary_json(const SimRun& run) {
   }
   std::vector<std::string> th;
   for (const auto& m : tm) th.push_back(json::Object().num("final", m.final).num("max_abs", m.max_abs).str());
+  std::vector<std::string> moves;
+  auto opt_num = [](const std::optional<double>& v) { return v ? json::number(*v) : std::string("null"); };
+  for (const MoveMetrics& m : move_metrics(run.records, run.moves)) {
+    std::vector<std::string> per_axis;
+    for (const auto& st : m.settling_s) per_axis.push_back(opt_num(st));
+    moves.push_back(json::Object()
+                        .num("t_s", m.move.t_s)
+                        .raw("to", json::vector(m.move.to))
+                        .num("bound_s", m.move.bound_s)
+                        .num("from_s", m.start_s)
+                        .num("until_s", m.end_s)
+                        .raw("settling_s", json::array(per_axis))
+                        .raw("settled_s", opt_num(m.settled_s))
+                        .raw("settled_over_bound",
+                             m.settled_s && m.move.bound_s > 0 ? json::number(*m.settled_s / m.move.bound_s) : "null")
+                        .num("overshoot_pct", m.overshoot_pct)
+                        .num("hold_max_error_m", m.hold_max_err_m)
+                        .num("hold_max_error_rad", m.hold_max_err_rad)
+                        .str());
+  }
   json::Object tasks;
   for (std::size_t i = 0; i < run.task_times.size(); ++i)
     tasks.raw(run.task_times[i].first,
@@ -348,6 +379,7 @@ std::string summary_json(const SimRun& run) {
       .str("estimator", run.estimator)
       .num("duration_s", run.duration_s)
       .raw("dof", dof.str())
+      .raw("moves", json::array(moves))
       .raw("thrusters", json::array(th))
       .raw("loop", loop.str())
       .num("wall_time_s", run.wall_time_s)
@@ -360,6 +392,48 @@ std::string summary_json(const SimRun& run) {
       .str();
 }
 
+namespace {
+std::string moves_table(const SimRun& run) {
+  const std::vector<MoveMetrics> mm = move_metrics(run.records, run.moves);
+  if (mm.empty()) return "";
+  std::ostringstream o;
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "moves: the plant's truth against each commanded set-point, from the command (or arming); settle: "
+                "last entry\ninto max(2 %% of the step, 1 cm / 0.01 rad), per axis; hold: max |error| over the "
+                "move's last %.0f s\n",
+                kHoldWindowS);
+  o << buf;
+  std::snprintf(buf, sizeof buf, "%-4s %7s %-36s %7s %7s %7s %7s %7s %7s %7s %9s %8s %11s %12s\n", "move", "t_s",
+                "to [x y z phi theta psi]", "bound_s", "x", "y", "z", "phi", "theta", "psi", "settle_s", "/bound",
+                "overshoot%", "hold_m/rad");
+  o << buf;
+  auto settle = [](const std::optional<double>& v) {
+    char b[16];
+    if (v) std::snprintf(b, sizeof b, "%.2f", *v);
+    else std::snprintf(b, sizeof b, "never");
+    return std::string(b);
+  };
+  for (std::size_t i = 0; i < mm.size(); ++i) {
+    const MoveMetrics& m = mm[i];
+    char to[64];
+    std::snprintf(to, sizeof to, "[%.2f %.2f %.2f %.2f %.2f %.2f]", m.move.to(0), m.move.to(1), m.move.to(2),
+                  m.move.to(3), m.move.to(4), m.move.to(5));
+    char ratio[16];
+    if (m.settled_s && m.move.bound_s > 0) std::snprintf(ratio, sizeof ratio, "%.2f", *m.settled_s / m.move.bound_s);
+    else std::snprintf(ratio, sizeof ratio, m.settled_s ? "-" : "never");
+    char hold[32];
+    std::snprintf(hold, sizeof hold, "%.4f/%.4f", m.hold_max_err_m, m.hold_max_err_rad);
+    std::snprintf(buf, sizeof buf, "%-4zu %7.2f %-36s %7.2f %7s %7s %7s %7s %7s %7s %9s %8s %11.2f %12s\n", i + 1,
+                  m.move.t_s, to, m.move.bound_s, settle(m.settling_s[0]).c_str(), settle(m.settling_s[1]).c_str(),
+                  settle(m.settling_s[2]).c_str(), settle(m.settling_s[3]).c_str(), settle(m.settling_s[4]).c_str(),
+                  settle(m.settling_s[5]).c_str(), settle(m.settled_s).c_str(), ratio, m.overshoot_pct, hold);
+    o << buf;
+  }
+  return o.str();
+}
+}  // namespace
+
 std::string summary_table(const SimRun& run) {
   const auto dm = dof_metrics(run.records);
   const auto tm = thruster_metrics(run.records);
@@ -369,18 +443,31 @@ std::string summary_table(const SimRun& run) {
     << "  " << run.duration_s << " s at " << run.rate_hz << " Hz (plant " << run.plant_rate_hz << " Hz)"
     << (run.realtime ? "  real time" : "")
     << (run.gains_designed_at_start ? "  (gains designed at start: no gains file)" : "") << "\n";
-  std::snprintf(buf, sizeof buf, "%-6s %10s %10s %12s %11s %11s %10s\n", "dof", "target", "final", "ss_error",
-                "overshoot%", "settle_s", "iae");
+  // With the scenario's moves known, overshoot and settling are per move (moves_table): the per-DoF figures of
+  // summary.json measure from the last change of the flown set-point, which a trajectory changes every step.
+  const bool per_move = !run.moves.empty();
+  if (per_move) {
+    std::snprintf(buf, sizeof buf, "%-6s %10s %10s %12s %10s   (end of the run; overshoot and settling per move below)\n",
+                  "dof", "target", "final", "ss_error", "iae");
+  } else {
+    std::snprintf(buf, sizeof buf, "%-6s %10s %10s %12s %11s %11s %10s\n", "dof", "target", "final", "ss_error",
+                  "overshoot%", "settle_s", "iae");
+  }
   o << buf;
   for (int d = 0; d < 6; ++d) {
     const auto& m = dm[static_cast<std::size_t>(d)];
     char st[32];
     if (m.settling_time_s) std::snprintf(st, sizeof st, "%.2f", *m.settling_time_s);
     else std::snprintf(st, sizeof st, "never");
-    std::snprintf(buf, sizeof buf, "%-6s %10.4f %10.4f %12.5f %11.2f %11s %10.4f\n", kDofNames[d], m.target, m.final,
-                  m.steady_state_error, m.overshoot_pct, st, m.iae);
+    if (per_move)
+      std::snprintf(buf, sizeof buf, "%-6s %10.4f %10.4f %12.5f %10.4f\n", kDofNames[d], m.target, m.final,
+                    m.steady_state_error, m.iae);
+    else
+      std::snprintf(buf, sizeof buf, "%-6s %10.4f %10.4f %12.5f %11.2f %11s %10.4f\n", kDofNames[d], m.target,
+                    m.final, m.steady_state_error, m.overshoot_pct, st, m.iae);
     o << buf;
   }
+  o << moves_table(run);
   o << "thrusters final:";
   for (const auto& m : tm) {
     std::snprintf(buf, sizeof buf, " %+.4f", m.final);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "firmware/app/device_backends.hpp"
+#include "firmware/app/metrics.hpp"
 #include "firmware/configio/scenario_config.hpp"
 #include "firmware/link/mavlink_link.hpp"
 #include "firmware/link/pilot.hpp"
@@ -59,6 +60,8 @@ struct SimRun {
   bool gains_designed_at_start = false;
   double rate_hz = 100.0, plant_rate_hz = 1000.0, duration_s = 0.0;
   std::vector<LogRecord> records;  ///< eta_true filled from the plant; every metrics_every_nth_step-th record
+  /// The scenario's set-points as moves with their time-optimal bounds (none in pilot modes, which ignore them).
+  std::vector<Move> moves;
   uint64_t metrics_every_nth_step = 1;
   std::string log_file;  ///< the streamed log.csv ("" when none was streamed)
   uint64_t log_records_written = 0, log_records_dropped = 0;

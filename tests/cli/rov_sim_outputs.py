@@ -50,8 +50,13 @@ def main():
     check('--out = "%s": not a folder' % not_dir in p.stderr, "bad --out: names the option and path", p.stderr)
     check(s < 3.0, "bad --out: refused before flying (%.2f s)" % s)
 
-    # The message blames what the user gave: --record-mag, not the scenario's key.
-    p, _ = run(rov_sim, ["--scenario", scenario, "--out", work + "/rm", "--record-mag", work + "/m.csv", "--no-plots",
+    # The message blames what the user gave: --record-mag, not the scenario's key (the default mission with its
+    # magnetometer taken out).
+    no_mag = work + "/no_mag.toml"
+    text = open(scenario).read().replace("magnetometer = true", "magnetometer = false", 1)
+    text = text.replace('vehicle = "', 'vehicle = "' + root + "/", 1).replace('controller = "', 'controller = "' + root + "/", 1)
+    open(no_mag, "w").write(text)
+    p, _ = run(rov_sim, ["--scenario", no_mag, "--out", work + "/rm", "--record-mag", work + "/m.csv", "--no-plots",
                          "-q"], root)
     check(p.returncode == 2 and p.stderr.startswith('rov-sim: --record-mag = "%s/m.csv": the scenario' % work),
           "--record-mag without a magnetometer: blames the option", p.stderr)
