@@ -29,11 +29,13 @@ rov_cli_test(lqi_default_json RC 0
              CMD ${design} lqr --controller firmware/config/lqi_default.toml --json
              KEYS K S closed_loop_poles designs)
 # No file appears in the current folder unless --write (or --header) names one.
+# (The command is a list under emulation, "qemu-aarch64;-L;…;rov-design": its semicolons are escaped in the list
+# of -D arguments, and that list is expanded unquoted, as rov_cli_test does, so the script gets it as a list.)
 string(REPLACE ";" "\\;" design_cmd "${design}")
+set(lqr_write_defs "-DDESIGN=${design_cmd}" -DSRC=${CMAKE_SOURCE_DIR}
+    -DDIR=${CMAKE_CURRENT_BINARY_DIR}/lqr_writes_only_when_asked)
 add_test(NAME cli.lqr_writes_only_when_asked
-         COMMAND ${CMAKE_COMMAND} "-DDESIGN=${design_cmd}" -DSRC=${CMAKE_SOURCE_DIR}
-                 -DDIR=${CMAKE_CURRENT_BINARY_DIR}/lqr_writes_only_when_asked
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/lqr_writes_only_when_asked.cmake)
+         COMMAND ${CMAKE_COMMAND} ${lqr_write_defs} -P ${CMAKE_CURRENT_SOURCE_DIR}/lqr_writes_only_when_asked.cmake)
 set_tests_properties(cli.lqr_writes_only_when_asked PROPERTIES LABELS cli)
 rov_cli_test(allocation_json RC 0 CMD ${design} allocation --vehicle firmware/config/bluerov2_heavy.toml --json
              KEYS T K allocation failures not_controllable)
