@@ -6,7 +6,7 @@
 # the simulated board (the installed rov-sim, the default mission from its installed scenarios).
 # usage: package_test.sh BUILD_DIR DEB_ARCH WORK_DIR [EMULATOR...]
 set -euo pipefail
-build=$1 arch=$2 work=$3
+build=$(realpath "$1") arch=$2 work=$(realpath -m "$3")  # absolute: the script changes folder
 shift 3
 emu=("$@")
 rm -rf "$work" && mkdir -p "$work/pk" "$work/root/var/lib/dpkg/info" "$work/root/var/lib/dpkg/updates"
