@@ -115,7 +115,7 @@ add_subdirectory(host_sim)
 add_library(rov_alloc_counter STATIC tests/support/alloc_counter.cpp)
 target_link_libraries(rov_alloc_counter PUBLIC rov_root)
 add_subdirectory(firmware)
-include(cmake/packaging.cmake)
+include(firmware/packaging/packaging.cmake)
 
 if(ROV_BUILD_TESTS)
   enable_testing()

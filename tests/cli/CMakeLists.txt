@@ -222,7 +222,7 @@ if(NOT CMAKE_CROSSCOMPILING)
   endif()
 endif()
 
-# The Debian packages of this build (cmake/packaging.cmake) installed by dpkg into an empty root; the installed
+# The Debian packages of this build (firmware/packaging/packaging.cmake) installed by dpkg into an empty root; the installed
 # rov-fw --check-config and rov-sim's default mission run from it (under qemu in the cross builds).
 find_program(ROV_DPKG dpkg)
 if(ROV_DPKG AND CPACK_DEBIAN_PACKAGE_ARCHITECTURE)
