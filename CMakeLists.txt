@@ -68,11 +68,22 @@ target_link_libraries(rov_root INTERFACE rov_deps rov_warnings)
 # test binaries) costs 1.5-3 s of CPU per source. Measured in fresh-clone .ci/test runs on the idle 2-core machine:
 # host build + suite 468 -> 400 s, ASan+UBSan build + suite 740 -> 632 s. Only third-party and standard headers go
 # in, so no layering rule changes (control/ still sees no hal/). -DROV_PCH=OFF builds without.
+# One header is compiled per kind (`lib`: the libraries, `test`: the test binaries, whose header adds GoogleTest)
+# and the other targets of that kind reuse it: their flags and definitions are the same, and building the header
+# again per target cost 7-8 s of CPU each under GCC (about 100 s of a cross build). A target whose flags drift
+# from the owner's fails to build (-Winvalid-pch with -Werror) rather than silently losing the header.
 option(ROV_PCH "Precompile the Eigen/standard (and GoogleTest) headers of the larger targets" ON)
-function(rov_use_pch target)
-  if(ROV_PCH)
+function(rov_use_pch target kind)
+  if(NOT ROV_PCH)
+    return()
+  endif()
+  get_property(owner GLOBAL PROPERTY ROV_PCH_OWNER_${kind})
+  if(owner)
+    target_precompile_headers(${target} REUSE_FROM ${owner})
+  else()
     target_precompile_headers(${target} PRIVATE <Eigen/Dense> <algorithm> <array> <cmath> <cstdint> <string>
                               <vector> ${ARGN})
+    set_property(GLOBAL PROPERTY ROV_PCH_OWNER_${kind} ${target})
   endif()
 endfunction()
 

@@ -12,6 +12,7 @@ add_library(rov_control STATIC
   allocation/allocator_setup.cpp
   estimation/estimator.cpp
   estimation/ins.cpp
+  linalg/decompositions.cpp
   lqr/linearize.cpp
   lqr/lqr.cpp
   lqr/lqr_stability.cpp
@@ -24,7 +25,7 @@ add_library(rov_control STATIC
   types.cpp
   vehicle_params.cpp)
 target_link_libraries(rov_control PUBLIC rov_root rov_thrusters)
-rov_use_pch(rov_control)
+rov_use_pch(rov_control lib)
 
 add_library(rov_design STATIC
   estimation/mag_fit.cpp
@@ -36,4 +37,4 @@ add_library(rov_design STATIC
   tuning/transfer_function.cpp
   tuning/zn.cpp)
 target_link_libraries(rov_design PUBLIC rov_control)
-rov_use_pch(rov_design)
+rov_use_pch(rov_design lib)

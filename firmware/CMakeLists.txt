@@ -45,7 +45,7 @@ add_library(rov_vehicle_core STATIC
   loop/trajectory_setpoints.cpp
   vehicle/run_vehicle.cpp)
 target_link_libraries(rov_vehicle_core PUBLIC rov_root rov_control rov_hal rov_drivers rov_platform Threads::Threads)
-rov_use_pch(rov_vehicle_core)
+rov_use_pch(rov_vehicle_core lib)
 
 # LQR design from a controller file at start (the CARE): the simulator's and the tools' LqrDesigner.
 add_library(rov_design_config STATIC configio/lqr_design_config.cpp)
@@ -65,7 +65,7 @@ add_library(rov_sim_app STATIC
   app/sim_runner.cpp
   configio/scenario_config.cpp)
 target_link_libraries(rov_sim_app PUBLIC rov_vehicle_core rov_design_config rov_host_sim rov_alloc_counter)
-rov_use_pch(rov_sim_app)
+rov_use_pch(rov_sim_app lib)
 
 # The flight log's reader: the tools and tests, not the flight program (which only writes).
 add_library(rov_flightlog_reader STATIC flightlog/log_reader.cpp)

@@ -61,7 +61,7 @@ function(rov_test_folder folder)
   set(name rov_${folder}_tests)
   add_executable(${name} ${srcs})
   target_link_libraries(${name} PRIVATE rov_test_support ${ARG_LINK} ${ROV_GTEST_MAIN})
-  rov_use_pch(${name} <gtest/gtest.h>)
+  rov_use_pch(${name} test <gtest/gtest.h>)
   # GCC 12 misreports std::string temporaries joined with + (string(n, c) + "\n") under -Warray-bounds,
   # -Wstringop-overflow, -Wstringop-overread and (at -O3, plain Release builds) -Wrestrict (GCC bugs 105329,
   # 105651, 106199); with the precompiled headers they fire in a handful of test sources. Test code only; the
