@@ -1,9 +1,11 @@
 #include "control/lqr/care.hpp"
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/Dense>
 #include <cmath>
 #include <complex>
 #include <sstream>
+
+#include "control/linalg/decompositions.hpp"
 
 namespace control {
 
@@ -44,10 +46,10 @@ double care_residual(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, co
 
 bool is_stabilizable(const MatrixXd& a, const MatrixXd& b, std::string* why) {
   const Eigen::Index n = a.rows();
-  Eigen::EigenSolver<MatrixXd> es(a, false);
+  const Eigen::VectorXcd ev = linalg::eigenvalues(a);
   const double scale = a.norm() + b.norm();
   for (Eigen::Index i = 0; i < n; ++i) {
-    const std::complex<double> l = es.eigenvalues()(i);
+    const std::complex<double> l = ev(i);
     if (l.real() < -1e-9 * std::max(1.0, scale)) continue;
     MatrixXcd m(n, n + b.cols());
     m << a.cast<std::complex<double>>() - l * MatrixXcd::Identity(n, n), b.cast<std::complex<double>>();
@@ -61,10 +63,10 @@ bool is_stabilizable(const MatrixXd& a, const MatrixXd& b, std::string* why) {
 
 bool is_detectable(const MatrixXd& a, const MatrixXd& c, std::string* why) {
   const Eigen::Index n = a.rows();
-  Eigen::EigenSolver<MatrixXd> es(a, false);
+  const Eigen::VectorXcd ev = linalg::eigenvalues(a);
   const double scale = a.norm() + c.norm();
   for (Eigen::Index i = 0; i < n; ++i) {
-    const std::complex<double> l = es.eigenvalues()(i);
+    const std::complex<double> l = ev(i);
     if (l.real() < -1e-9 * std::max(1.0, scale)) continue;
     MatrixXcd m(n + c.rows(), n);
     m << a.cast<std::complex<double>>() - l * MatrixXcd::Identity(n, n), c.cast<std::complex<double>>();
@@ -81,9 +83,9 @@ bool is_detectable(const MatrixXd& a, const MatrixXd& c, std::string* why) {
 }
 
 MatrixXd psd_sqrt(const MatrixXd& q) {
-  Eigen::SelfAdjointEigenSolver<MatrixXd> es(0.5 * (q + q.transpose()));
-  const Eigen::VectorXd d = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
-  return es.eigenvectors() * d.asDiagonal() * es.eigenvectors().transpose();
+  const linalg::SymmetricEigen es = linalg::symmetric_eigen(q);
+  const Eigen::VectorXd d = es.values.cwiseMax(0.0).cwiseSqrt();
+  return es.vectors * d.asDiagonal() * es.vectors.transpose();
 }
 
 MatrixXd solve_lyapunov(const MatrixXd& a, const MatrixXd& c) {
@@ -131,16 +133,15 @@ CareResult solve_care(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, c
   }
   const MatrixXd rs = 0.5 * (r + r.transpose()), qs = 0.5 * (q + q.transpose());
   {
-    Eigen::SelfAdjointEigenSolver<MatrixXd> er(rs, Eigen::EigenvaluesOnly);
-    const double lo = er.eigenvalues().minCoeff(), hi = er.eigenvalues().maxCoeff();
+    const Eigen::VectorXd er = linalg::symmetric_eigenvalues(rs);
+    const double lo = er.minCoeff(), hi = er.maxCoeff();
     if (!(lo > 1e-12 * std::max(1.0, hi))) {
       out.status = CareStatus::kRNotPositiveDefinite;
       out.message = "R must be positive definite (smallest eigenvalue " + std::to_string(lo) + ")";
       return out;
     }
-    Eigen::SelfAdjointEigenSolver<MatrixXd> eq(qs, Eigen::EigenvaluesOnly);
-    const double qlo = eq.eigenvalues().minCoeff(),
-                 qhi = std::max(1.0, eq.eigenvalues().cwiseAbs().maxCoeff());
+    const Eigen::VectorXd eq = linalg::symmetric_eigenvalues(qs);
+    const double qlo = eq.minCoeff(), qhi = std::max(1.0, eq.cwiseAbs().maxCoeff());
     if (qlo < -1e-12 * qhi) {
       out.status = CareStatus::kQNotPositiveSemidefinite;
       out.message = "Q must be positive semidefinite (smallest eigenvalue " + std::to_string(qlo) + ")";
@@ -212,8 +213,7 @@ CareResult solve_care(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, c
   out.k = rllt.solve(b.transpose() * s);
   out.residual_rel = res;
   // The solution must stabilise: eig(A − BK) strictly in the left half plane.
-  Eigen::EigenSolver<MatrixXd> ec(a - b * out.k, false);
-  const double max_re = ec.eigenvalues().real().maxCoeff();
+  const double max_re = linalg::eigenvalues(a - b * out.k).real().maxCoeff();
   if (!(res < 1e-8) || !(max_re < 0.0)) {
     out.status = CareStatus::kNoConvergence;
     std::ostringstream o;

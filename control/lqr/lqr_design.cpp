@@ -1,6 +1,7 @@
 #include "control/lqr/lqr_design.hpp"
 
-#include <Eigen/Eigenvalues>
+#include "control/linalg/decompositions.hpp"
+
 
 namespace control {
 
@@ -13,10 +14,10 @@ LqrPointDesign design_lqr_point(const Model& m, double roll_rad, double pitch_ra
   eta0(kPitch) = pitch_rad;
   d.lin = linearize_analytic(m, eta0);
   const Eigen::MatrixXd a = d.lin.a, b = d.lin.b;
-  d.open_loop_poles = Eigen::EigenSolver<Eigen::MatrixXd>(a, false).eigenvalues();
+  d.open_loop_poles = linalg::eigenvalues(a);
   d.lqr = solve_care(a, b, w.q, w.r);
   if (d.lqr.ok())
-    d.closed_loop_poles = Eigen::EigenSolver<Eigen::MatrixXd>(a - b * d.lqr.k, false).eigenvalues();
+    d.closed_loop_poles = linalg::eigenvalues(a - b * d.lqr.k);
   d.lqi_requested = w.q_integral.size() > 0;
   if (d.lqi_requested) {
     Eigen::MatrixXd a_aug, b_aug;
@@ -27,7 +28,7 @@ LqrPointDesign design_lqr_point(const Model& m, double roll_rad, double pitch_ra
     d.lqi = solve_care(a_aug, b_aug, q_aug, w.r);
     if (d.lqi.ok())
       d.lqi_closed_loop_poles =
-          Eigen::EigenSolver<Eigen::MatrixXd>(a_aug - b_aug * d.lqi.k, false).eigenvalues();
+          linalg::eigenvalues(a_aug - b_aug * d.lqi.k);
   }
   return d;
 }

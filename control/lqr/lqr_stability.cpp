@@ -1,7 +1,8 @@
 #include "control/lqr/lqr_stability.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <unsupported/Eigen/MatrixFunctions>
+
+#include "control/linalg/decompositions.hpp"
 
 namespace control {
 
@@ -42,12 +43,12 @@ std::complex<double> largest_modulus(const Eigen::VectorXcd& ev) {
 ClosedLoopStability lqr_closed_loop_stability(const Linearization& lin, const Mat6x12& k, double period_s) {
   ClosedLoopStability s;
   const Eigen::MatrixXd a_cl = lin.a - lin.b * k;
-  s.slowest_pole = largest_real(Eigen::EigenSolver<Eigen::MatrixXd>(a_cl, false).eigenvalues());
+  s.slowest_pole = largest_real(linalg::eigenvalues(a_cl));
   Mat12 a_d;
   Mat12x6 b_d;
   zero_order_hold(lin.a, lin.b, period_s, a_d, b_d);
   const Eigen::MatrixXd phi = a_d - b_d * k;
-  s.largest_sampled_pole = largest_modulus(Eigen::EigenSolver<Eigen::MatrixXd>(phi, false).eigenvalues());
+  s.largest_sampled_pole = largest_modulus(linalg::eigenvalues(phi));
   return s;
 }
 
@@ -56,7 +57,7 @@ ClosedLoopStability lqi_closed_loop_stability(const Linearization& lin, const Ma
   Eigen::MatrixXd a_aug, b_aug;
   augment_integral(lin.a, lin.b, a_aug, b_aug);
   const Eigen::MatrixXd a_cl = a_aug - b_aug * k;
-  s.slowest_pole = largest_real(Eigen::EigenSolver<Eigen::MatrixXd>(a_cl, false).eigenvalues());
+  s.slowest_pole = largest_real(linalg::eigenvalues(a_cl));
   // z_k = [δx_k; ξ_{k−1}]: ξ_k = ξ_{k−1} + T C δx_k, τ_k = −(K_x + T K_ξ C) δx_k − K_ξ ξ_{k−1}.
   Mat12 a_d;
   Mat12x6 b_d;
@@ -70,7 +71,7 @@ ClosedLoopStability lqi_closed_loop_stability(const Linearization& lin, const Ma
   phi.topRightCorner(12, 6) = -b_d * k_xi;
   phi.block(12, 0, 6, 6) = period_s * Mat6::Identity();
   phi.bottomRightCorner(6, 6).setIdentity();
-  s.largest_sampled_pole = largest_modulus(Eigen::EigenSolver<Eigen::MatrixXd>(phi, false).eigenvalues());
+  s.largest_sampled_pole = largest_modulus(linalg::eigenvalues(phi));
   return s;
 }
 

@@ -1,7 +1,6 @@
 #include "firmware/configio/lqr_config.hpp"
 
 #include "firmware/configio/tomlpp.hpp"
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -10,6 +9,7 @@
 #include <sstream>
 
 #include "control/allocation/allocator.hpp"
+#include "control/linalg/decompositions.hpp"
 #include "control/model/model.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/util/json.hpp"
@@ -58,8 +58,7 @@ Eigen::MatrixXd parse_weight(const TomlDoc& doc, const std::string& key, int n, 
                           "] = " + fmt(m(i, j)) + " but [" + std::to_string(j) + "][" + std::to_string(i) +
                           "] = " + fmt(m(j, i)) + ")");
   m = 0.5 * (m + m.transpose());
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(m, Eigen::EigenvaluesOnly);
-  const double lo = es.eigenvalues().minCoeff();
+  const double lo = control::linalg::symmetric_eigenvalues(m).minCoeff();
   if (psd && lo < -1e-12 * scale)
     doc.fail(key, "must be positive semidefinite (smallest eigenvalue " + fmt(lo) + ")");
   if (!psd && !(lo > 1e-12 * scale))

@@ -1,6 +1,5 @@
 #include "firmware/configio/mag_config.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -8,6 +7,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "control/linalg/decompositions.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 
 namespace firmware::config {
@@ -27,8 +27,7 @@ control::Mat3 parse_mat3(const TomlDoc& d, const std::string& key) {
 void check_soft_iron(const TomlDoc& d, const std::string& key, const control::Mat3& m) {
   if ((m - m.transpose()).cwiseAbs().maxCoeff() > 1e-6 * m.cwiseAbs().maxCoeff())
     d.fail(key, "must be symmetric (an ellipsoid's shape; magcal writes it so)");
-  const Eigen::SelfAdjointEigenSolver<control::Mat3> es(m);
-  const control::Vec3 ev = es.eigenvalues();
+  const Eigen::VectorXd ev = control::linalg::symmetric_eigenvalues(m);
   if (!(ev.minCoeff() > 0)) d.fail(key, "must be positive definite");
   if (ev.maxCoeff() / ev.minCoeff() > 5.0)
     d.fail(key, "axis ratio over 5: that is not soft iron, recalibrate");

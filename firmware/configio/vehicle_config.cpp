@@ -1,12 +1,11 @@
 #include "firmware/configio/vehicle_config.hpp"
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
+#include "control/linalg/decompositions.hpp"
 #include "control/model/model.hpp"
 #include "control/physics.hpp"
 
@@ -181,8 +180,7 @@ void validate_vehicle(const control::VehicleParams& p, const std::string& file) 
     const control::Vec3& d = p.inertia_kgm2;
     const control::Vec3& x = p.inertia_products_kgm2;
     ic << d(0), -x(0), -x(1), -x(0), d(1), -x(2), -x(1), -x(2), d(2);
-    Eigen::SelfAdjointEigenSolver<control::Mat3> es(ic);
-    const control::Vec3 l = es.eigenvalues();
+    const control::Vec3 l = control::linalg::symmetric_eigenvalues(ic);
     std::ostringstream v;
     v << "[" << d.transpose() << "]";
     if (p.inertia_products_kgm2 != control::Vec3::Zero()) v << " products [" << x.transpose() << "]";
@@ -224,20 +222,18 @@ void validate_vehicle(const control::VehicleParams& p, const std::string& file) 
   const control::Mat6 m = model.M();
   // Inertia about the origin must be positive definite (and so must M).
   control::Mat3 io = model.M_rb().bottomRightCorner<3, 3>();
-  Eigen::SelfAdjointEigenSolver<control::Mat3> es(io);
-  if (es.eigenvalues().minCoeff() <= 0) {
+  const double io_min = control::linalg::symmetric_eigenvalues(io).minCoeff();
+  if (io_min <= 0) {
     std::ostringstream v;
     v << "[" << p.inertia_kgm2.transpose() << "] products [" << p.inertia_products_kgm2.transpose() << "]";
     fail_value(file, "vehicle.inertia_kgm2", v.str(),
-               "inertia tensor must be positive definite (smallest eigenvalue " + fmt(es.eigenvalues().minCoeff()) +
+               "inertia tensor must be positive definite (smallest eigenvalue " + fmt(io_min) +
                    ")");
   }
-  Eigen::SelfAdjointEigenSolver<control::Mat6> em(0.5 * (m + m.transpose()));
-  if (em.eigenvalues().minCoeff() <= 0)
+  if (control::linalg::symmetric_eigenvalues(m).minCoeff() <= 0)
     fail_value(file, "vehicle.mass_kg", fmt(p.mass_kg),
                "mass matrix M = M_RB + M_A is not positive definite (check cg_m against inertia_kgm2)");
-  Eigen::JacobiSVD<control::Mat68> svd(model.T());
-  const auto sv = svd.singularValues();
+  const Eigen::VectorXd sv = control::linalg::singular_values(model.T());
   const int rank = static_cast<int>((sv.array() > 1e-6 * sv(0)).count());
   if (rank < 6)
     fail_value(file, "thruster", "rank " + std::to_string(rank),

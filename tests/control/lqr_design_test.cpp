@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 
+#include "control/linalg/decompositions.hpp"
 #include "control/lqr/care.hpp"
 #include "control/lqr/linearize.hpp"
 #include "control/lqr/lqr_design.hpp"
@@ -135,11 +135,9 @@ TEST(LqrDesign, EveryReportWeightingSolvesAndStabilises) {
     EXPECT_LT(c.residual_rel, 1e-9) << w.name;
     EXPECT_LT(care_residual(l.a, l.b, w.q, w.r, c.s), 1e-9) << w.name;
     EXPECT_LT((c.s - c.s.transpose()).norm(), 1e-12 * c.s.norm()) << w.name;
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(c.s);
-    EXPECT_GT(es.eigenvalues().minCoeff(), 0.0) << w.name;  // Q > 0 ⇒ S > 0
+    EXPECT_GT(control::linalg::symmetric_eigenvalues(c.s).minCoeff(), 0.0) << w.name;  // Q > 0 ⇒ S > 0
     EXPECT_LT((c.k - w.r.inverse() * l.b.transpose() * c.s).norm(), 1e-9 * c.k.norm()) << w.name;
-    Eigen::EigenSolver<Eigen::MatrixXd> ec(l.a - l.b * c.k);
-    EXPECT_LT(ec.eigenvalues().real().maxCoeff(), 0.0) << w.name << ": closed loop not Hurwitz";
+    EXPECT_LT(control::linalg::eigenvalues(l.a - l.b * c.k).real().maxCoeff(), 0.0) << w.name << ": closed loop not Hurwitz";
   }
 }
 
@@ -155,8 +153,8 @@ TEST(LqrDesign, TheReportsPoleListDoesNotComeFromItsOwnMatrices) {
     for (Eigen::Index i = 0; i < ev.size(); ++i) d = std::min(d, std::abs(ev(i) - z));
     return d;
   };
-  const Eigen::VectorXcd ol = Eigen::EigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(l.a)).eigenvalues();
-  const Eigen::VectorXcd cl = Eigen::EigenSolver<Eigen::MatrixXd>(l.a - l.b * c.k).eigenvalues();
+  const Eigen::VectorXcd ol = control::linalg::eigenvalues(l.a);
+  const Eigen::VectorXcd cl = control::linalg::eigenvalues(l.a - l.b * c.k);
   EXPECT_GT(distance(ol, {-0.2740, 4.3867}), 0.1);
   EXPECT_GT(distance(cl, {-3.2047, 3.1841}), 0.1);
   // What they are: (computed, rounded) −0.2556 ± 3.9203i open loop; −3.2388 ± 2.4765i closed loop.

@@ -1,11 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 #include <numbers>
 #include <random>
 
+#include "control/linalg/decompositions.hpp"
 #include "control/model/model.hpp"
 
 namespace control {
@@ -21,8 +20,7 @@ Vec6 random_vec6(std::mt19937& rng, double scale) {
 TEST(Model, MassMatrixIsSymmetricPositiveDefinite) {
   const Model m(bluerov2_heavy_defaults());
   EXPECT_LT((m.M() - m.M().transpose()).norm(), 1e-15);
-  Eigen::SelfAdjointEigenSolver<Mat6> es(m.M());
-  EXPECT_GT(es.eigenvalues().minCoeff(), 0.0);
+  EXPECT_GT(control::linalg::symmetric_eigenvalues(m.M()).minCoeff(), 0.0);
   EXPECT_NEAR(m.M()(0, 0), 11.5 + 5.5, 1e-12);
   EXPECT_NEAR(m.M()(0, 4), 11.5 * 0.02, 1e-12);  // −m S(r_g) couples surge and pitch
   EXPECT_NEAR(m.M()(1, 3), -11.5 * 0.02, 1e-12);
@@ -88,8 +86,7 @@ TEST(Model, ThrusterMatrixMatchesTheLayout) {
   Vec6 col8;
   col8 << 0, 0, -1, 0.218, -0.12, 0;
   EXPECT_LT((t.col(7) - col8).norm(), 1e-12);
-  Eigen::JacobiSVD<Mat68> svd(t);
-  EXPECT_GT(svd.singularValues()(5), 0.1);
+  EXPECT_GT(control::linalg::singular_values(t)(5), 0.1);
 }
 
 TEST(Model, CurrentIsRotatedIntoBody) {

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "control/linalg/decompositions.hpp"
 #include "control/tuning/transfer_function.hpp"
 #include "control/tuning/zn.hpp"
 
@@ -19,7 +20,7 @@ TEST(TransferFunction, CanonicalFormReproducesTheDcGainAndPoles) {
   const StateSpace& ss = g.state_space();
   // DC gain −C A⁻¹ B + D = 1.
   EXPECT_NEAR((-(ss.c * ss.a.inverse() * ss.b))(0, 0) + ss.d, 1.0, 1e-12);
-  const Eigen::VectorXcd ev = ss.a.eigenvalues();
+  const Eigen::VectorXcd ev = control::linalg::eigenvalues(ss.a);
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(std::abs(ev(i) + 1.0), 0.0, 1e-4);
   EXPECT_THROW(TransferFunction({1, 0, 0}, {1, 1}), std::invalid_argument);
   EXPECT_THROW(TransferFunction({1}, {0, 0}), std::invalid_argument);

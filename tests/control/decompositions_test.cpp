@@ -1,0 +1,49 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <vector>
+
+#include "control/linalg/decompositions.hpp"
+
+using control::linalg::eigenvalues;
+using control::linalg::singular_values;
+using control::linalg::symmetric_eigen;
+using control::linalg::symmetric_eigenvalues;
+
+TEST(Decompositions, EigenvaluesOfARotationGeneratorAndATriangularMatrix) {
+  Eigen::MatrixXd a(3, 3);
+  a << -1, 2, 0, -2, -1, 0, 0, 0, -3;  // −1 ± 2i and −3
+  const Eigen::VectorXcd ev = eigenvalues(a);
+  ASSERT_EQ(ev.size(), 3);
+  std::vector<std::complex<double>> want{{-1, 2}, {-1, -2}, {-3, 0}};
+  for (const auto& w : want) {
+    double best = 1e300;
+    for (Eigen::Index i = 0; i < ev.size(); ++i) best = std::min(best, std::abs(ev(i) - w));
+    EXPECT_LT(best, 1e-12) << w;
+  }
+}
+
+TEST(Decompositions, SymmetricEigenSymmetrisesAndSortsAscending) {
+  Eigen::MatrixXd a(2, 2);
+  a << 2, 1.5, 0.5, 2;  // ½(a + aᵀ) = [[2, 1], [1, 2]]: eigenvalues 1 and 3
+  const Eigen::VectorXd v = symmetric_eigenvalues(a);
+  ASSERT_EQ(v.size(), 2);
+  EXPECT_NEAR(v(0), 1.0, 1e-12);
+  EXPECT_NEAR(v(1), 3.0, 1e-12);
+  const control::linalg::SymmetricEigen e = symmetric_eigen(a);
+  const Eigen::MatrixXd s = 0.5 * (a + a.transpose());
+  EXPECT_LT((e.vectors * e.values.asDiagonal() * e.vectors.transpose() - s).norm(), 1e-12);
+  EXPECT_LT((e.vectors.transpose() * e.vectors - Eigen::MatrixXd::Identity(2, 2)).norm(), 1e-12);
+}
+
+TEST(Decompositions, SingularValuesOfAWideMatrixDescend) {
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2, 3);
+  a(0, 1) = -4.0;
+  a(1, 2) = 0.5;
+  const Eigen::VectorXd s = singular_values(a);
+  ASSERT_EQ(s.size(), 2);
+  EXPECT_NEAR(s(0), 4.0, 1e-12);
+  EXPECT_NEAR(s(1), 0.5, 1e-12);
+}
