@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cerrno>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -390,6 +391,8 @@ std::string stats_json(const TimingStats& s) {
 }  // namespace
 
 std::string summary_json(const SimRun& run) {
+  constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();  // written as null
+  const auto counted = [&](uint64_t n) { return run.nav_counted ? static_cast<double>(n) : kUnknown; };
   const auto dm = dof_metrics(run.records);
   const auto tm = thruster_metrics(run.records);
   json::Object dof;
@@ -477,12 +480,12 @@ std::string summary_json(const SimRun& run) {
                                .str())
       .raw("navigation", json::Object()
                              .str("filter", run.ins ? "ins" : "complementary")
-                             .num("dvl_accepted", static_cast<double>(run.ins_dvl.accepted))
-                             .num("dvl_rejected", static_cast<double>(run.ins_dvl.rejected))
-                             .num("dvl_gate_resets", static_cast<double>(run.ins_dvl.resets))
-                             .num("depth_rejected", static_cast<double>(run.ins_depth.rejected))
-                             .num("heading_rejected", static_cast<double>(run.ins_heading.rejected))
-                             .num("xy_std_m", run.xy_std_m)
+                             .num("dvl_accepted", counted(run.ins_dvl.accepted))
+                             .num("dvl_rejected", counted(run.ins_dvl.rejected))
+                             .num("dvl_gate_resets", counted(run.ins_dvl.resets))
+                             .num("depth_rejected", counted(run.ins_depth.rejected))
+                             .num("heading_rejected", counted(run.ins_heading.rejected))
+                             .num("xy_std_m", run.nav_counted ? run.xy_std_m : kUnknown)
                              .str())
       .str();
 }
@@ -581,7 +584,9 @@ std::string summary_table(const SimRun& run) {
                 static_cast<unsigned long long>(run.heap_allocations_after_start), run.jitter.quantile_us(0.99),
                 run.wall_time_s);
   o << buf;
-  if (run.estimator == "sensors" && run.ins) {
+  if (run.estimator == "sensors" && run.ins && !run.nav_counted) {
+    o << "navigation (inertial filter): its sample counters are not in the flight log\n";
+  } else if (run.estimator == "sensors" && run.ins) {
     const auto src = [&](const char* name, const control::InsSourceCounters& c) {
       std::snprintf(buf, sizeof buf, " %s %u/%u/%u", name, c.accepted, c.rejected, c.resets);
       o << buf;

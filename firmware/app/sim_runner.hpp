@@ -92,6 +92,9 @@ struct SimRun {
   bool ins = false;
   control::InsSourceCounters ins_dvl{}, ins_depth{}, ins_heading{};
   double xy_std_m = 0.0;
+  /// False in a summary made from a flight log (rov-log): the filter's counters and 1σ are not logged, and
+  /// summary.json gives them as null rather than zeros.
+  bool nav_counted = true;
   /// A vehicle with a [battery] (the plant's pack, truth, every step): terminal voltage at the first and the
   /// last step and the lowest, charge drawn.
   bool has_pack = false;

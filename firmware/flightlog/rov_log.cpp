@@ -190,6 +190,11 @@ LoggedRun logged_run(const LogFile& f, uint64_t max_records) {
       run.events.push_back({f.get(k, i, t), static_cast<EventCode>(static_cast<int>(f.get(k, i, c))),
                             static_cast<int32_t>(f.get(k, i, d)), f.get(k, i, v)});
   }
+  // The inertial filter reports whether it is in use (or fell back) from the first step; its counters are not
+  // in the log.
+  run.nav_counted = false;
+  for (const auto& e : run.events)
+    if (e.code == EventCode::kNavInertial || e.code == EventCode::kNavFallback) run.ins = true;
   if (const int k = f.kind_index("timing"); k >= 0) {
     const int s = need_field(f, k, "step_us"), j = need_field(f, k, "jitter_us"),
               m = need_field(f, k, "deadline_misses");

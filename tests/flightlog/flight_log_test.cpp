@@ -389,6 +389,11 @@ TEST(FlightLog, RovSimLogsEveryStepAndRovLogSummaryHasRovSimsMetrics) {
   ASSERT_EQ(run_tool({"summary", "--json", m.dir}, out, err), 0) << err;
   EXPECT_NE(out.find("\"moves\":[{"), std::string::npos) << out;
   EXPECT_NE(out.find("\"heap_allocations_after_start\":null"), std::string::npos) << out;
+  // The navigation filter in use comes from the log's events; its counters are not logged: null, not zeros.
+  ASSERT_TRUE(m.run.ins);
+  EXPECT_TRUE(lr.run.ins);
+  EXPECT_NE(out.find("\"navigation\":{\"filter\":\"ins\",\"dvl_accepted\":null"), std::string::npos) << out;
+  EXPECT_NE(out.find("\"xy_std_m\":null"), std::string::npos) << out;
   ASSERT_EQ(run_tool({"summary", m.dir}, out, err), 0) << err;
   EXPECT_NE(out.find("measured on the truth"), std::string::npos) << out;
   EXPECT_NE(out.find("bound_s"), std::string::npos) << out;
