@@ -72,6 +72,7 @@ add_library(rov_flightlog_reader STATIC flightlog/log_reader.cpp)
 target_link_libraries(rov_flightlog_reader PUBLIC rov_root)
 
 add_library(rov_tools_app STATIC
+  app/scoreboard_identified.cpp
   flightlog/rov_log.cpp
   can_tool/can_tool.cpp
   design/cmd_allocation.cpp
@@ -88,7 +89,9 @@ set_source_files_properties(flightlog/rov_log.cpp PROPERTIES COMPILE_DEFINITIONS
 rov_executable(rov-fw SOURCES apps/rov_fw_main.cpp LINK rov_vehicle)
 rov_executable(rov-sim SOURCES apps/rov_sim_main.cpp LINK rov_sim_app)
 target_compile_definitions(rov-sim PRIVATE ROV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-rov_executable(rov-scoreboard SOURCES apps/rov_scoreboard_main.cpp LINK rov_sim_app)
+# The scoreboard's "identified vehicle" section identifies and designs (rov_tools_app: the flight-log reader and
+# rov-design's identify and lqr code).
+rov_executable(rov-scoreboard SOURCES apps/rov_scoreboard_main.cpp LINK rov_tools_app)
 target_compile_definitions(rov-scoreboard PRIVATE ROV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 rov_executable(rov-plant-demo SOURCES apps/rov_plant_demo_main.cpp LINK rov_sim_app)
 rov_executable(rov-design SOURCES design/rov_design_main.cpp LINK rov_tools_app)

@@ -67,13 +67,10 @@ std::vector<Case> standard_cases(const std::string& root) {
   return out;
 }
 
-Score score_run(const SimRun& run, const Case& c, double bound_s) {
-  Score s;
-  s.scenario = c.name;
-  s.bound_s = bound_s;
-  s.heap_allocations_after_start = run.heap_allocations_after_start;
+std::array<AxisScore, 6> score_axes(const SimRun& run, const Case& c) {
+  std::array<AxisScore, 6> a{};
   const auto& rec = run.records;
-  if (rec.empty()) return s;
+  if (rec.empty()) return a;
   const config::TimedSetpoint& cmd = c.scenario.setpoints.back();
   const control::Vec6 target = cmd.sp.eta_d;
   auto err = [&](const LogRecord& r, int d) {
@@ -83,38 +80,67 @@ Score score_run(const SimRun& run, const Case& c, double bound_s) {
   std::size_t k0 = 0;
   while (k0 + 1 < rec.size() && rec[k0].t_s < cmd.t_s) ++k0;
   const double t_end = rec.back().t_s;
-  double settle = 0.0;
-  bool any_move = false, settled = true;
   // The commanded move: from the previous set-point (or the start pose) to the last one. A DoF it does not move is
   // not scored for overshoot or settling, although the vehicle may have drifted before the command (in sensors
   // mode it floats, disarmed, while the firmware calibrates).
   const auto& sps = c.scenario.setpoints;
   const control::Vec6 from = sps.size() > 1 ? sps[sps.size() - 2].sp.eta_d : c.scenario.eta0;
   for (int d = 0; d < 6; ++d) {
-    const double commanded = d >= 3 ? control::wrap_angle(target(d) - from(d)) : target(d) - from(d);
-    const double step = std::abs(commanded) < 1e-3 ? 0.0 : commanded;
+    AxisScore& x = a[static_cast<std::size_t>(d)];
     // |mean error| over the last second.
     double sum = 0.0;
     int n = 0;
     for (auto it = rec.rbegin(); it != rec.rend() && it->t_s >= t_end - 1.0; ++it, ++n) sum += err(*it, d);
-    const double ss = n ? std::abs(sum / n) : 0.0;
-    (d < 3 ? s.ss_err_m : s.ss_err_rad) = std::max(d < 3 ? s.ss_err_m : s.ss_err_rad, ss);
+    x.ss_err = n ? std::abs(sum / n) : 0.0;
+    for (std::size_t k = 1; k < rec.size(); ++k)
+      if (rec[k].t_s >= c.hold_from_s) x.hold_max_err = std::max(x.hold_max_err, std::abs(err(rec[k], d)));
+    const double commanded = d >= 3 ? control::wrap_angle(target(d) - from(d)) : target(d) - from(d);
+    const double step = std::abs(commanded) < 1e-3 ? 0.0 : commanded;
     if (std::abs(step) < 1e-3) continue;
-    any_move = true;
+    x.moved = true;
     double worst = 0.0;
     for (std::size_t k = k0; k < rec.size(); ++k)
       worst = std::max(worst, -err(rec[k], d) * (step > 0 ? 1.0 : -1.0));
-    s.overshoot_pct = std::max(s.overshoot_pct, 100.0 * worst / std::abs(step));
+    x.overshoot_pct = 100.0 * worst / std::abs(step);
     const double band = std::max(0.02 * std::abs(step), 0.01);
     std::optional<std::size_t> last_out;
     for (std::size_t k = k0; k < rec.size(); ++k)
       if (std::abs(err(rec[k], d)) > band) last_out = k;
-    if (!last_out) continue;
-    if (*last_out + 1 >= rec.size()) {
+    if (!last_out)
+      x.settling_s = 0.0;
+    else if (*last_out + 1 < rec.size())
+      x.settling_s = rec[*last_out + 1].t_s - rec[k0].t_s;
+  }
+  return a;
+}
+
+Score score_run(const SimRun& run, const Case& c, double bound_s) {
+  Score s;
+  s.scenario = c.name;
+  s.bound_s = bound_s;
+  s.heap_allocations_after_start = run.heap_allocations_after_start;
+  const auto& rec = run.records;
+  if (rec.empty()) return s;
+  const control::Vec6 target = c.scenario.setpoints.back().sp.eta_d;
+  auto err = [&](const LogRecord& r, int d) {
+    const double e = target(d) - r.eta_true(d);
+    return d >= 3 ? control::wrap_angle(e) : e;
+  };
+  // The slowest moving DoF settles the move; the largest overshoot and errors are the row's.
+  const std::array<AxisScore, 6> axes = score_axes(run, c);
+  double settle = 0.0;
+  bool any_move = false, settled = true;
+  for (int d = 0; d < 6; ++d) {
+    const AxisScore& x = axes[static_cast<std::size_t>(d)];
+    (d < 3 ? s.ss_err_m : s.ss_err_rad) = std::max(d < 3 ? s.ss_err_m : s.ss_err_rad, x.ss_err);
+    if (d < 3) s.hold_max_err_m = std::max(s.hold_max_err_m, x.hold_max_err);
+    if (!x.moved) continue;
+    any_move = true;
+    s.overshoot_pct = std::max(s.overshoot_pct, x.overshoot_pct);
+    if (x.settling_s)
+      settle = std::max(settle, *x.settling_s);
+    else
       settled = false;
-      continue;
-    }
-    settle = std::max(settle, rec[*last_out + 1].t_s - rec[k0].t_s);
   }
   s.moved = any_move;
   if (any_move && settled) {
@@ -127,11 +153,6 @@ Score score_run(const SimRun& run, const Case& c, double bound_s) {
       for (int d = 0; d < 6; ++d) (d < 3 ? s.iae_m_s : s.iae_rad_s) += std::abs(err(rec[k], d)) * dt;
     s.energy += rec[k].u.squaredNorm() * dt;
     if (rec[k].saturated) s.saturated_s += dt;
-    if (rec[k].t_s >= c.hold_from_s) {
-      double e = 0.0;
-      for (int d = 0; d < 3; ++d) e = std::max(e, std::abs(err(rec[k], d)));
-      s.hold_max_err_m = std::max(s.hold_max_err_m, e);
-    }
   }
   s.armed_to_end = rec.back().mode == 1;
   s.has_pack = run.has_pack;
@@ -175,7 +196,8 @@ std::string opt(const std::optional<double>& v, const char* f) {
 }  // namespace
 
 std::string markdown(const std::vector<Entry>& entries, const std::vector<Case>& cases,
-                     const std::vector<Score>& scores, const std::string& command) {
+                     const std::vector<Score>& scores, const std::string& command,
+                     const std::string& extra_sections) {
   std::string o;
   o += "# Scoreboard\n\n";
   o += "Generated by `" + command +
@@ -249,6 +271,7 @@ std::string markdown(const std::vector<Entry>& entries, const std::vector<Case>&
     }
     o += "\n";
   }
+  o += extra_sections;
   o += "![step responses](scoreboard_steps.png)\n";
   return o;
 }

@@ -3,6 +3,7 @@
 /// the same scenarios (host_sim/scenarios/scoreboard/*.toml), scored against the commanded target from the
 /// command time (not against the trajectory's moving η_d) and against the time-optimal bound of the move
 /// (control::move_bound). Offline code: allocates, throws config::ConfigError for bad input.
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -62,13 +63,24 @@ struct Score {
 /// The board's scenarios (every host_sim/scenarios/scoreboard/*.toml, in a fixed order).
 [[nodiscard]] std::vector<Case> standard_cases(const std::string& root);
 
-/// Score a finished run against the case's last commanded set-point.
+/// One DoF of a finished run against the case's last commanded set-point (the definitions of Score's columns).
+struct AxisScore {
+  bool moved = false;                ///< the commanded move changes this DoF (else no settling or overshoot)
+  std::optional<double> settling_s;  ///< into the 2 % band (floor 1 cm / 0.01 rad) for good; none if never
+  double overshoot_pct = 0.0;        ///< beyond the target, % of the commanded step
+  double ss_err = 0.0;               ///< |mean error| over the last second (m or rad)
+  double hold_max_err = 0.0;         ///< largest |error| from the case's hold_from_s on (m or rad)
+};
+[[nodiscard]] std::array<AxisScore, 6> score_axes(const SimRun& run, const Case& c);
+
+/// Score a finished run against the case's last commanded set-point (score_axes, the slowest / largest DoF).
 [[nodiscard]] Score score_run(const SimRun& run, const Case& c, double bound_s);
 /// Run one entry on one case; `keep` (optional) receives the run (for traces).
 [[nodiscard]] Score run_one(const Entry& e, const Case& c, SimRun* keep = nullptr);
 
 [[nodiscard]] std::string markdown(const std::vector<Entry>& entries, const std::vector<Case>& cases,
-                                   const std::vector<Score>& scores, const std::string& command);
+                                   const std::vector<Score>& scores, const std::string& command,
+                                   const std::string& extra_sections = "");
 [[nodiscard]] std::string json(const std::vector<Score>& scores);
 
 }  // namespace firmware::scoreboard

@@ -215,7 +215,8 @@ void check_scenario_envelope(const config::Scenario& sc, const Envelope& e) {
 
 SimRun run_scenario(const config::Scenario& sc, const std::string& controller_file, const SimOptions& opt) {
   const control::VehicleParams vehicle = config::load_vehicle(sc.vehicle_file);
-  const control::VehicleParams truth = config::apply_truth(vehicle, sc.truth);
+  const control::VehicleParams truth = config::apply_truth(
+      opt.plant_vehicle_file.empty() ? vehicle : config::load_vehicle(opt.plant_vehicle_file), sc.truth);
   config::validate_vehicle(truth, sc.file + " [truth]");
 
   VehicleSetup setup;

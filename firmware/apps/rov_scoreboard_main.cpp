@@ -9,6 +9,7 @@
 
 #include "firmware/app/run_program.hpp"
 #include "firmware/app/scoreboard.hpp"
+#include "firmware/app/scoreboard_identified.hpp"
 #include "firmware/configio/toml_doc.hpp"
 
 #ifndef ROV_SOURCE_DIR
@@ -91,6 +92,15 @@ int main(int argc, char** argv) {
         }
       }
     }
+    // The identified vehicle (its own section): the identification flight, the fit, the design, the flights.
+    const sb::IdentifiedBoard ib = sb::identified_board(root, (fs::path(out) / "identified").string());
+    for (const auto& r : ib.rows)
+      std::cout << ib.c.name << " / " << r.label << ": settle "
+                << (r.score.settling_s ? std::to_string(*r.score.settling_s) : std::string("never"))
+                << " s, hold max " << r.score.hold_max_err_m << " m\n";
+    std::printf("identified vehicle: identification flight + log + fit %.2f s CPU, design + %zu flights %.2f s CPU\n",
+                ib.ident_cpu_s, ib.rows.size(), ib.flights_cpu_s);
+    for (const auto& s : sb::identified_scores(ib)) scores.push_back(s);
     {
       std::ofstream csv(fs::path(out) / "step_traces.csv");
       csv << "controller,t,x,y,z\n";
@@ -100,7 +110,7 @@ int main(int argc, char** argv) {
               << ',' << r.eta_true(2) << '\n';
     }
     write(fs::path(docs) / "scoreboard.md",
-          sb::markdown(entries, cases, scores, "build/host/bin/rov-scoreboard"));
+          sb::markdown(entries, cases, scores, "build/host/bin/rov-scoreboard", sb::identified_markdown(ib)));
     write(fs::path(docs) / "scoreboard.json", sb::json(scores) + "\n");
     std::cout << "wrote " << (fs::path(docs) / "scoreboard.md").string() << " and scoreboard.json\n";
     if (!no_plot) {

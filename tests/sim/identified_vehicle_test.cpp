@@ -1,0 +1,84 @@
+// Issue 22's closed loop on the scoreboard (docs/scoreboard.md, "identified vehicle"): on identification's plant A
+// (host_sim/scenarios/scoreboard/step_identified.toml), the tuned LQI designed on the vehicle file identified from
+// one sensors-mode identification flight settles the step sooner and holds it closer than the tuned LQI of the
+// shipped file, with raw steps and with trajectories.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <filesystem>
+
+#include "firmware/app/scoreboard_identified.hpp"
+#include "firmware/configio/lqr_config.hpp"
+#include "firmware/configio/vehicle_config.hpp"
+
+namespace firmware::scoreboard {
+namespace {
+
+const std::string kRoot = ROV_SOURCE_DIR;
+namespace fs = std::filesystem;
+
+struct Board {
+  std::string dir;
+  IdentifiedBoard b;
+  Board()
+      : dir((fs::temp_directory_path() / ("rov_identified_board_" + std::to_string(::getpid()))).string()),
+        b(identified_board(kRoot, dir)) {}
+  ~Board() { fs::remove_all(dir); }
+};
+
+const IdentifiedBoard& board() {
+  static const Board b;
+  return b.b;
+}
+
+const IdentifiedRow& row(bool identified, bool trajectory) {
+  for (const auto& r : board().rows)
+    if (r.identified == identified && r.trajectory == trajectory) return r;
+  ADD_FAILURE() << "no row identified=" << identified << " trajectory=" << trajectory;
+  static const IdentifiedRow none;
+  return none;
+}
+
+TEST(IdentifiedVehicleSim, IdentifiedLqiSettlesSoonerAndHoldsCloserThanShippedLqiOnTheMismatchedPlant) {
+  for (const bool trajectory : {false, true}) {
+    const IdentifiedRow& shipped = row(false, trajectory);
+    const IdentifiedRow& identified = row(true, trajectory);
+    std::printf("%s: settle %.2f s, hold max %.4f m; %s: settle %.2f s, hold max %.4f m (bound %.3f s)\n",
+                shipped.label.c_str(), shipped.score.settling_s.value_or(-1), shipped.score.hold_max_err_m,
+                identified.label.c_str(), identified.score.settling_s.value_or(-1),
+                identified.score.hold_max_err_m, board().bound_s);
+    ASSERT_TRUE(shipped.score.settling_s.has_value()) << shipped.label;
+    ASSERT_TRUE(identified.score.settling_s.has_value()) << identified.label;
+    EXPECT_LT(*identified.score.settling_s, *shipped.score.settling_s) << identified.label;
+    EXPECT_LT(identified.score.hold_max_err_m, shipped.score.hold_max_err_m) << identified.label;
+    EXPECT_TRUE(identified.score.armed_to_end);
+    EXPECT_EQ(identified.score.heap_allocations_after_start, 0u);
+  }
+}
+
+TEST(IdentifiedVehicleSim, FliesGainsDesignedOnTheIdentifiedFileOnThePlantOfTheShippedFile) {
+  const IdentifiedBoard& b = board();
+  // The scenario's [truth] is identification's plant A on the shipped file (docs/identification.md).
+  const control::Vec6 alt = (control::Vec6() << 0.3, -0.3, 0.3, -0.3, 0.3, -0.3).finished();
+  for (int j = 0; j < 6; ++j) {
+    EXPECT_NEAR(b.plant.added_mass(j), b.shipped.added_mass(j) * (1 + alt(j)), 1e-9) << j;
+    EXPECT_NEAR(b.plant.linear_damping(j), b.shipped.linear_damping(j) * (1 - alt(j)), 1e-9) << j;
+    EXPECT_NEAR(b.plant.quadratic_damping(j), b.shipped.quadratic_damping(j) * (1 + alt(j)), 1e-9) << j;
+  }
+  EXPECT_NEAR(b.plant.buoyancy_n, b.shipped.buoyancy_n + 5.0, 1e-9);
+  // The identified file is what the fit found, and its gains load as the firmware loads them.
+  const control::VehicleParams v = config::load_vehicle(b.vehicle_file);
+  EXPECT_NEAR(v.added_mass(0), b.fit.vehicle.added_mass(0), 1e-6);
+  EXPECT_NEAR(v.buoyancy_n, b.fit.vehicle.buoyancy_n, 1e-6);
+  EXPECT_NEAR(v.added_mass(0), b.plant.added_mass(0), 0.05 * b.plant.added_mass(0));
+  EXPECT_NE(v.added_mass(0), b.shipped.added_mass(0));
+  const config::LqrGainsFile g = config::load_flight_gains(b.gains_file, b.controller_file, b.vehicle_file, v, 100.0);
+  const config::LqrGainsFile shipped =
+      config::load_flight_gains(kRoot + "/firmware/config/lqi_tuned_gains.toml", b.shipped_controller_file,
+                                b.shipped_vehicle_file, b.shipped, 100.0);
+  EXPECT_GT((g.gains.points[0].k_lqi - shipped.gains.points[0].k_lqi).norm(),
+            1e-3 * shipped.gains.points[0].k_lqi.norm());
+}
+
+}  // namespace
+}  // namespace firmware::scoreboard
