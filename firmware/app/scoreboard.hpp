@@ -63,7 +63,8 @@ struct Score {
 /// The board's scenarios (every host_sim/scenarios/scoreboard/*.toml, in a fixed order).
 [[nodiscard]] std::vector<Case> standard_cases(const std::string& root);
 
-/// One DoF of a finished run against the case's last commanded set-point (the definitions of Score's columns).
+/// One DoF of a finished run against the case's last commanded set-point (the definitions of Score's
+/// columns).
 struct AxisScore {
   bool moved = false;                ///< the commanded move changes this DoF (else no settling or overshoot)
   std::optional<double> settling_s;  ///< into the 2 % band (floor 1 cm / 0.01 rad) for good; none if never

@@ -22,7 +22,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-double cpu_s() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+double cpu_s() {
+  return static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
+}
 
 std::string fmt(const char* f, double v) {
   char b[64];
@@ -30,7 +32,9 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
-std::string settle_text(const std::optional<double>& s) { return s ? fmt("%.2f", *s) : "never"; }
+std::string settle_text(const std::optional<double>& s) {
+  return s ? fmt("%.2f", *s) : "never";
+}
 
 }  // namespace
 
@@ -39,7 +43,8 @@ IdentifiedBoard identified_board(const std::string& root, const std::string& wor
   b.c.name = "step_identified";
   b.c.file = (fs::path(root) / "host_sim/scenarios/scoreboard/step_identified.toml").string();
   b.c.scenario = config::load_scenario(b.c.file);
-  if (b.c.scenario.setpoints.empty()) throw config::ConfigError(b.c.file + ": the scoreboard needs a [[setpoint]]");
+  if (b.c.scenario.setpoints.empty())
+    throw config::ConfigError(b.c.file + ": the scoreboard needs a [[setpoint]]");
   b.c.hold_from_s = 5.0;  // as step.toml's: after the move, about 3× its bound
   b.c.vehicle = fs::path(b.c.scenario.vehicle_file).stem().string();
   b.shipped_vehicle_file = b.c.scenario.vehicle_file;
@@ -50,7 +55,8 @@ IdentifiedBoard identified_board(const std::string& root, const std::string& wor
 
   // The identification flight on the case's plant, logged as rov-sim --log logs it, and its fit.
   const double t0 = cpu_s();
-  config::Scenario id = config::load_scenario((fs::path(root) / "host_sim/scenarios/identify/identification.toml").string());
+  config::Scenario id =
+      config::load_scenario((fs::path(root) / "host_sim/scenarios/identify/identification.toml").string());
   if (fs::weakly_canonical(id.vehicle_file) != fs::weakly_canonical(b.shipped_vehicle_file))
     throw config::ConfigError(id.file + ": flies " + id.vehicle_file + ", " + b.c.file + " " +
                               b.shipped_vehicle_file + ": the identified board needs the same vehicle file");
@@ -62,8 +68,8 @@ IdentifiedBoard identified_board(const std::string& root, const std::string& wor
   opt.flight_log.dir = log_dir;
   const SimRun ident_run = run_scenario(id, id.controller_files.front(), opt);
   if (ident_run.status != "complete")
-    throw std::runtime_error("the identification flight on " + b.c.file + "'s plant did not complete: " +
-                             ident_run.failure);
+    throw std::runtime_error("the identification flight on " + b.c.file +
+                             "'s plant did not complete: " + ident_run.failure);
   const flightlog::LogFile log = flightlog::read_logs({log_dir});
   const std::vector<control::ident::Sample> samples = design::identification_samples(log, b.shipped);
   control::ident::Options fit_opt;
@@ -76,28 +82,27 @@ IdentifiedBoard identified_board(const std::string& root, const std::string& wor
   }
   b.ident_cpu_s = cpu_s() - t0;
 
-  // The identified vehicle file, and the tuned LQI's gains for it as rov-design lqr --write makes them, beside a
-  // copy of the controller file (which names its gains file relative to itself).
+  // The identified vehicle file, and the tuned LQI's gains for it as rov-design lqr --write makes them,
+  // beside a copy of the controller file (which names its gains file relative to itself).
   const double t1 = cpu_s();
   b.vehicle_file = (fs::path(work_dir) / (b.c.vehicle + "_identified.toml")).string();
   config::write_text_file(b.vehicle_file,
                           design::identified_vehicle_toml(b.shipped_vehicle_file, b.fit.vehicle,
-                                                          "identified by rov-scoreboard (rov-design identify "
-                                                          "--keep K_p,M_q) from one identification flight on "
-                                                          "host_sim/scenarios/scoreboard/step_identified.toml's plant"));
+                                                          "identified by rov-scoreboard (as rov-design "
+                                                          "identify --keep K_p,M_q)"));
   b.controller_file = (fs::path(work_dir) / fs::path(b.shipped_controller_file).filename()).string();
   fs::copy_file(b.shipped_controller_file, b.controller_file, fs::copy_options::overwrite_existing);
-  b.gains_file = (fs::path(work_dir) /
-                  config::TomlDoc::load(b.controller_file).string("controller.gains_file"))
-                     .string();
-  const design::LqrDesign d = design::design_lqr_gains_file(config::load_vehicle(b.vehicle_file), b.vehicle_file,
-                                                            b.controller_file, true);
+  b.gains_file =
+      (fs::path(work_dir) / config::TomlDoc::load(b.controller_file).string("controller.gains_file"))
+          .string();
+  const design::LqrDesign d = design::design_lqr_gains_file(config::load_vehicle(b.vehicle_file),
+                                                            b.vehicle_file, b.controller_file, true);
   config::write_text_file(b.gains_file, config::lqr_gains_toml(d.file));
 
   // The step on the plant: the bound of the move on the plant itself (no controller can settle faster there).
-  const control::Vec6 from =
-      b.c.scenario.setpoints.size() > 1 ? b.c.scenario.setpoints[b.c.scenario.setpoints.size() - 2].sp.eta_d
-                                        : b.c.scenario.eta0;
+  const control::Vec6 from = b.c.scenario.setpoints.size() > 1
+                                 ? b.c.scenario.setpoints[b.c.scenario.setpoints.size() - 2].sp.eta_d
+                                 : b.c.scenario.eta0;
   b.bound_s = control::move_bound(control::Model(b.plant), control::Allocator(b.plant), from,
                                   b.c.scenario.setpoints.back().sp.eta_d)
                   .bound_s;
@@ -107,8 +112,9 @@ IdentifiedBoard identified_board(const std::string& root, const std::string& wor
       sc.trajectory = trajectory;
       SimOptions fly;
       if (identified) {
-        sc.vehicle_file = b.vehicle_file;              // the controller's model
-        fly.plant_vehicle_file = b.shipped_vehicle_file;  // the plant: the shipped file with the case's [truth]
+        sc.vehicle_file = b.vehicle_file;  // the controller's model
+        fly.plant_vehicle_file =
+            b.shipped_vehicle_file;  // the plant: the shipped file with the case's [truth]
       }
       const SimRun run = run_scenario(sc, identified ? b.controller_file : b.shipped_controller_file, fly);
       IdentifiedRow r;
@@ -133,11 +139,14 @@ std::vector<Score> identified_scores(const IdentifiedBoard& b) {
 
 std::string identified_markdown(const IdentifiedBoard& b) {
   std::string o = "## identified vehicle\n\n";
-  o += "Issue 22's loop closed at scoreboard time, on the plant of `host_sim/scenarios/scoreboard/" + b.c.name +
-       ".toml` (identification's plant A, docs/identification.md: added mass and quadratic damping ±30 %, linear "
+  o += "Issue 22's loop closed at scoreboard time, on the plant of `host_sim/scenarios/scoreboard/" +
+       b.c.name +
+       ".toml` (identification's plant A, docs/identification.md: added mass and quadratic damping ±30 %, "
+       "linear "
        "damping ∓30 %, buoyancy +5 N from `" +
        fs::path(b.shipped_vehicle_file).filename().string() +
-       "`). rov-scoreboard flies the identification manoeuvre (`host_sim/scenarios/identify/identification.toml`, "
+       "`). rov-scoreboard flies the identification manoeuvre "
+       "(`host_sim/scenarios/identify/identification.toml`, "
        "sensors mode, the simulated sensors' noise) once on that plant, fits its flight log as `rov-design "
        "identify --keep K_p,M_q` does, designs `" +
        fs::path(b.shipped_controller_file).filename().string() +
@@ -188,9 +197,9 @@ std::string identified_markdown(const IdentifiedBoard& b) {
     }
     o += "| " + r.label + (s.armed_to_end ? "" : " (failsafe)") + " | " + settle_text(s.settling_s) + " | " +
          (s.settling_ratio ? fmt("%.2f", *s.settling_ratio) : std::string("never")) + " | " +
-         fmt("%.2f", s.overshoot_pct) + " | " + fmt("%.4f", s.hold_max_err_m) + " | " + settle + " | " + over +
-         " | " + hold_m + " | " + hold_rad + " | " + fmt("%.4f", s.ss_err_m) + " | " + fmt("%.3f", s.energy) +
-         " | " + fmt("%.2f", s.saturated_s) + " |\n";
+         fmt("%.2f", s.overshoot_pct) + " | " + fmt("%.4f", s.hold_max_err_m) + " | " + settle + " | " +
+         over + " | " + hold_m + " | " + hold_rad + " | " + fmt("%.4f", s.ss_err_m) + " | " +
+         fmt("%.3f", s.energy) + " | " + fmt("%.2f", s.saturated_s) + " |\n";
   }
   o += "\n";
   return o;

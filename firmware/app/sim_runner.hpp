@@ -25,9 +25,9 @@ namespace firmware {
 struct SimOptions {
   bool realtime = false;  ///< pace to the wall clock through the same scheduler as on the vehicle
   double duration_s = -1.0;  ///< < 0: the scenario's
-  /// The plant's vehicle file before the scenario's [truth] ("": the scenario's vehicle file, which is also the
-  /// controller's model). Given, the controller flies its model of the scenario's file on another vehicle's
-  /// plant (the scoreboard's identified vehicle on the file it was identified from).
+  /// The plant's vehicle file before the scenario's [truth] ("": the scenario's vehicle file, which is also
+  /// the controller's model). Given, the controller flies its model of the scenario's file on another
+  /// vehicle's plant (the scoreboard's identified vehicle on the file it was identified from).
   std::string plant_vehicle_file;
   SimDevices devices = SimDevices::kIdeal;  ///< device implementations behind the loop (device_backends.hpp)
   std::string record_mag;  ///< raw magnetometer samples CSV (overrides the scenario's sensors.record_mag)

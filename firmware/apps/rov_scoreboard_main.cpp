@@ -98,8 +98,9 @@ int main(int argc, char** argv) {
       std::cout << ib.c.name << " / " << r.label << ": settle "
                 << (r.score.settling_s ? std::to_string(*r.score.settling_s) : std::string("never"))
                 << " s, hold max " << r.score.hold_max_err_m << " m\n";
-    std::printf("identified vehicle: identification flight + log + fit %.2f s CPU, design + %zu flights %.2f s CPU\n",
-                ib.ident_cpu_s, ib.rows.size(), ib.flights_cpu_s);
+    std::printf(
+        "identified vehicle: identification flight + log + fit %.2f s CPU, design + %zu flights %.2f s CPU\n",
+        ib.ident_cpu_s, ib.rows.size(), ib.flights_cpu_s);
     for (const auto& s : sb::identified_scores(ib)) scores.push_back(s);
     {
       std::ofstream csv(fs::path(out) / "step_traces.csv");

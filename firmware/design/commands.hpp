@@ -28,7 +28,8 @@ struct LqrDesign {
   std::vector<control::LqrPointDesign> designs;
   config::LqrGainsFile file;
 };
-[[nodiscard]] LqrDesign design_lqr_gains_file(const control::VehicleParams& p, const std::string& vehicle_path,
+[[nodiscard]] LqrDesign design_lqr_gains_file(const control::VehicleParams& p,
+                                              const std::string& vehicle_path,
                                               const std::string& controller_path, bool added_mass);
 
 }  // namespace firmware::design
