@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "control/model/kinematics.hpp"
 #include "control/model/model.hpp"
 
 namespace control::ident {
@@ -23,16 +24,54 @@ constexpr const char* kQuad[6] = {"X_u|u|", "Y_v|v|", "Z_w|w|", "K_p|p|", "M_q|q
 constexpr const char* kRate[6] = {"u", "v", "w", "p", "q", "r"};
 constexpr double kZ95 = 1.959963984540054;
 
-/// A window [a, b] of samples and what does not depend on the unknowns or on the thruster lag.
+/// A window [a, b] of samples and what does not depend on the unknowns or on the thruster lag. Every integral
+/// is weighted by the window's weight w (Weights), and "Δν" is ∫ẇ-weighted: −∫ẇν.
 struct Window {
   std::size_t a = 0, b = 0;
-  Vec6 dnu = Vec6::Zero();                                                  ///< ν(b) − ν(a)
-  Vec6 int_nu = Vec6::Zero();                                               ///< ∫ν
-  Vec6 int_qnu = Vec6::Zero();                                              ///< ∫|ν|ν
-  Vec6 int_crb = Vec6::Zero();                                              ///< ∫C_RB(ν)ν
-  Eigen::Matrix<double, 6, 4> int_g = Eigen::Matrix<double, 6, 4>::Zero();  ///< ∫G(η)
+  Vec6 dnu = Vec6::Zero();                                                  ///< −∫ẇν
+  Vec6 int_nu = Vec6::Zero();                                               ///< ∫wν
+  Vec6 int_qnu = Vec6::Zero();                                              ///< ∫w|ν|ν
+  Vec6 int_crb = Vec6::Zero();                                              ///< ∫wC_RB(ν)ν
+  Eigen::Matrix<double, 6, 4> int_g = Eigen::Matrix<double, 6, 4>::Zero();  ///< ∫wG(η)
   Vec6 offdiag = Vec6::Zero();                                              ///< Σ_{k≠j} M_RB,jk Δν_k
 };
+
+/// The window's weight w(t): 0 at both ends, rising linearly to 1 over the first `ramp` steps and falling
+/// over the last (ramp 0: w = 1, the plain integral). Multiplying the equation by w and integrating by parts,
+/// ∫w M ν̇ = −M ∫ẇ ν: with ramps, the velocity enters as the difference of its means over the two ramps
+/// instead of two single samples, so the estimate's rate noise in that term drops by about √ramp.
+struct Weights {
+  std::vector<double> dnu;    ///< per sample of the window: −∫ẇν = Σ dnu_i ν_i
+  std::vector<double> integ;  ///< per sample: ∫wf = Σ integ_i f_i (trapezoid)
+  std::vector<double> step;   ///< per step (sample i to i + 1): ∫w over it
+};
+
+Weights make_weights(std::size_t len, std::size_t ramp, double dt) {
+  Weights w;
+  w.dnu.assign(len + 1, 0.0);
+  w.integ.assign(len + 1, 0.0);
+  w.step.assign(len, 0.0);
+  if (ramp == 0) {
+    w.dnu.front() = -1.0;
+    w.dnu.back() = 1.0;
+    for (std::size_t i = 0; i <= len; ++i) w.integ[i] = (i == 0 || i == len) ? 0.5 * dt : dt;
+    for (std::size_t i = 0; i < len; ++i) w.step[i] = dt;
+    return w;
+  }
+  std::vector<double> wt(len + 1, 1.0);
+  const double r = static_cast<double>(ramp);
+  for (std::size_t i = 0; i <= len; ++i)
+    wt[i] = std::min({1.0, static_cast<double>(i) / r, static_cast<double>(len - i) / r});
+  for (std::size_t i = 0; i <= len; ++i) w.integ[i] = dt * wt[i];  // w is 0 at both ends
+  for (std::size_t i = 0; i < len; ++i) {
+    w.step[i] = 0.5 * dt * (wt[i] + wt[i + 1]);
+    // ẇ over step i is (wt[i+1] − wt[i]) / dt; −∫ẇν over it by the trapezoid.
+    const double dw = wt[i + 1] - wt[i];
+    w.dnu[i] -= 0.5 * dw;
+    w.dnu[i + 1] -= 0.5 * dw;
+  }
+  return w;
+}
 
 /// One column of a DoF's regression.
 struct Column {
@@ -49,7 +88,7 @@ struct Solved {
   double residual_rms = 0.0, y_rms = 0.0;
 };
 
-Solved solve(const std::vector<Column>& cols, const VectorXd& y, double window_s) {
+Solved solve(const std::vector<Column>& cols, const VectorXd& y, double weight_s) {
   const Eigen::Index n = y.size();
   std::vector<int> free;
   VectorXd rhs = y;
@@ -93,8 +132,8 @@ Solved solve(const std::vector<Column>& cols, const VectorXd& y, double window_s
     s.theta(c) = th(k) / scale(k);
     s.ci(c) = kZ95 * std::sqrt(std::max(cov(k, k), 0.0)) / scale(k);
   }
-  s.residual_rms = std::sqrt(s.rss / static_cast<double>(std::max<Eigen::Index>(n, 1))) / window_s;
-  s.y_rms = std::sqrt(y.squaredNorm() / static_cast<double>(std::max<Eigen::Index>(n, 1))) / window_s;
+  s.residual_rms = std::sqrt(s.rss / static_cast<double>(std::max<Eigen::Index>(n, 1))) / weight_s;
+  s.y_rms = std::sqrt(y.squaredNorm() / static_cast<double>(std::max<Eigen::Index>(n, 1))) / weight_s;
   return s;
 }
 
@@ -141,6 +180,11 @@ Result identify(const std::vector<Sample>& s, const VehicleParams& prior, const 
     throw std::invalid_argument("the log's step is " + fmt(dt) + " s: not a control loop's");
   const auto len = static_cast<std::size_t>(std::max(2.0, std::round(opt.window_s / dt)));
   const double window_s = static_cast<double>(len) * dt;
+  const auto ramp = std::min(static_cast<std::size_t>(std::max(0.0, std::round(opt.ramp_s / dt))), len / 2);
+  const Weights wts = make_weights(len, ramp, dt);
+  // The window equation's residual as a mean force: over ∫w (the window's length when ramp is 0).
+  double weight_s = 0.0;
+  for (double h : wts.step) weight_s += h;
 
   const Model model(prior);
   const Mat6& mrb = model.M_rb();
@@ -162,15 +206,19 @@ Result identify(const std::vector<Sample>& s, const VehicleParams& prior, const 
     Window w;
     w.a = a;
     w.b = a + len;
-    w.dnu = s[w.b].nu - s[w.a].nu;
     for (std::size_t k = a; k <= w.b; ++k) {
-      const double h = (k == a || k == w.b) ? 0.5 * dt : dt;
+      const double h = wts.integ[k - a];
       const Vec6& nu = s[k].nu;
+      w.dnu += wts.dnu[k - a] * nu;
       w.int_nu += h * nu;
       w.int_qnu += h * nu.cwiseAbs().cwiseProduct(nu);
       w.int_crb += h * coriolis_force(mrb, nu);
+      // The attitude at the rates' time: the estimate's taken back by its lead along the Euler rates.
+      Vec6 eta = s[k].eta;
+      if (s[k].attitude_lead_s != 0.0)
+        eta.segment<3>(3) -= s[k].attitude_lead_s * (euler_rate_map(eta(3), eta(4)).t * nu.tail<3>());
       for (int j = 0; j < 6; ++j)
-        for (int i = 0; i < 4; ++i) w.int_g(j, i) += h * restoring_regressor(j, i, s[k].eta);
+        for (int i = 0; i < 4; ++i) w.int_g(j, i) += h * restoring_regressor(j, i, eta);
     }
     for (int j = 0; j < 6; ++j)
       for (int k = 0; k < 6; ++k)
@@ -208,7 +256,7 @@ Result identify(const std::vector<Sample>& s, const VehicleParams& prior, const 
     }
     std::vector<Vec6> int_tau(win.size(), Vec6::Zero());
     for (std::size_t w = 0; w < win.size(); ++w)
-      for (std::size_t k = win[w].a; k < win[w].b; ++k) int_tau[w] += dt * tau_bar[k];
+      for (std::size_t k = win[w].a; k < win[w].b; ++k) int_tau[w] += wts.step[k - win[w].a] * tau_bar[k];
 
     Fit fit;
     fit.added = prior.added_mass;
@@ -221,7 +269,7 @@ Result identify(const std::vector<Sample>& s, const VehicleParams& prior, const 
       std::vector<Vec6> int_ca(win.size(), Vec6::Zero());
       for (std::size_t w = 0; w < win.size(); ++w)
         for (std::size_t k = win[w].a; k <= win[w].b; ++k)
-          int_ca[w] += ((k == win[w].a || k == win[w].b) ? 0.5 * dt : dt) * coriolis_force(ma, s[k].nu);
+          int_ca[w] += wts.integ[k - win[w].a] * coriolis_force(ma, s[k].nu);
       // Heave first (W − B), then roll and pitch (ρ), then the others with those known.
       for (int j : {2, 3, 4, 0, 1, 5}) {
         std::vector<Column> cols;
@@ -270,7 +318,7 @@ Result identify(const std::vector<Sample>& s, const VehicleParams& prior, const 
           known_g(2, fit.rho(1));
           known_g(3, fit.rho(2));
         }
-        Solved so = solve(cols, y, window_s);
+        Solved so = solve(cols, y, weight_s);
         fit.added(j) = so.theta(0) - mrb(j, j);
         if (j == 2) {
           fit.wb = so.theta(3);

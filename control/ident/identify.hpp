@@ -23,12 +23,20 @@ struct Sample {
   Vec6 eta = Vec6::Zero();
   Vec6 nu = Vec6::Zero();
   Vec6 tau_cmd = Vec6::Zero();  ///< T·f(u), without the lag
-  bool usable = true;           ///< armed, no failed thruster: windows never span an unusable step
+  /// How far the attitude in eta leads the rates in nu in time (s). The sensors-mode estimators integrate
+  /// each step's gyro sample over the step that ends at it, so their attitude leads their rate by half a
+  /// step; for the restoring moment that lead would read as a damping of −z_gW·lead (−11 mN·m·s/rad at 100
+  /// Hz, a sixth of roll's linear damping). The fit takes the attitude back by it.
+  double attitude_lead_s = 0.0;
+  bool usable = true;  ///< armed, no failed thruster: windows never span an unusable step
 };
 
 struct Options {
   std::array<bool, 6> dofs{{true, true, true, true, true, true}};  ///< which DoFs to fit (others: the file's)
-  double window_s = 0.5;             ///< integration window; windows do not overlap
+  double window_s = 0.5;  ///< integration window; windows do not overlap
+  /// Each window's weight rises from 0 over this at its start and falls to 0 over this at its end (0: plain
+  /// integral; at most half the window).
+  double ramp_s = 0.1;
   double max_time_constant_s = 0.3;  ///< the thruster lag grid: 0 … this
   double time_constant_step_s = 0.005;
   bool fit_time_constant = true;   ///< false: keep the vehicle file's

@@ -255,22 +255,32 @@ void parse_scenario_identify(const TomlDoc& d, Scenario& s) {
       e.kind = ExciteKind::kDoublet;
     } else if (kind == "chirp") {
       e.kind = ExciteKind::kChirp;
+    } else if (kind == "free") {
+      e.kind = ExciteKind::kFree;
+      // A free decay oscillates on the restoring moment: only roll and pitch have one.
+      if (e.dof != 3 && e.dof != 4) d.fail(b + ".dof", "a \"free\" segment is roll or pitch, not " + dof);
     } else {
-      d.fail(b + ".kind", "must be \"doublet\" (velocity steps) or \"chirp\"");
+      d.fail(b + ".kind", "must be \"doublet\" (velocity steps), \"chirp\" or \"free\" (free decay)");
     }
-    if (!d.has(b + ".amplitude")) d.fail(b + ".amplitude", "required (doublet: speed, m/s or rad/s; chirp: m or rad)");
+    if (!d.has(b + ".amplitude"))
+      d.fail(b + ".amplitude", "required (doublet: speed, m/s or rad/s; chirp: m or rad; free: the tilt, rad)");
     e.amplitude = positive_or(d, b + ".amplitude", 0.0);
     e.hold_s = positive_or(d, b + ".hold_s", e.hold_s);
     e.ramp_s = positive_or(d, b + ".ramp_s", e.ramp_s);
-    if (e.ramp_s > e.hold_s) d.fail(b + ".ramp_s", "must be <= hold_s");
+    if (e.kind == ExciteKind::kDoublet && e.ramp_s > e.hold_s) d.fail(b + ".ramp_s", "must be <= hold_s");
     e.f0_hz = positive_or(d, b + ".f0_hz", e.f0_hz);
     e.f1_hz = positive_or(d, b + ".f1_hz", e.f1_hz);
     if (e.f1_hz > 5.0) d.fail(b + ".f1_hz", "must be <= 5 Hz");
-    e.chirp_s = positive_or(d, b + ".duration_s", e.chirp_s);
+    if (e.kind == ExciteKind::kFree)
+      e.free_s = positive_or(d, b + ".duration_s", e.free_s);
+    else
+      e.chirp_s = positive_or(d, b + ".duration_s", e.chirp_s);
     if (e.kind == ExciteKind::kChirp && e.chirp_s * e.f0_hz < 1.0)
       d.fail(b + ".duration_s", "a chirp must last at least one period of f0_hz");
     // Attitude excitation stays clear of the Euler singularity and the envelope's usual limits.
     const double peak = e.kind == ExciteKind::kDoublet ? e.amplitude * e.hold_s : e.amplitude;
+    if (e.kind == ExciteKind::kFree && peak > 0.3)
+      d.fail(b + ".amplitude", "free-decay tilt " + std::to_string(peak) + " rad: must be <= 0.3 rad");
     if (e.dof >= 3 && e.dof <= 4 && peak > 0.8)
       d.fail(b + ".amplitude", "roll/pitch excursion " + std::to_string(peak) + " rad: must be <= 0.8 rad");
   }

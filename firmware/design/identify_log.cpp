@@ -51,6 +51,10 @@ std::vector<control::ident::Sample> identification_samples(const flightlog::LogF
   const int t = field("t_s"), armed = field("thrusters_armed"), failed = field("failed_mask");
   const control::ThrusterScale scale = control::thruster_scale(vehicle);
   const control::Mat68 tm = control::thruster_matrix(vehicle);
+  // The sensors-mode estimators (rov-fw's always) integrate each step's gyro sample over the step that ends
+  // at it (InsFilter::propagate, Estimator::update): their attitude leads their rate by half a step. Truth
+  // mode logs the plant's state at one instant.
+  const bool attitude_leads = f.meta_value("estimator") != "truth";
   std::vector<control::ident::Sample> out(f.count(k));
   for (std::size_t r = 0; r < out.size(); ++r) {
     control::ident::Sample& s = out[r];
@@ -71,6 +75,11 @@ std::vector<control::ident::Sample> identification_samples(const flightlog::LogF
     finite = finite && s.eta.allFinite() && s.nu.allFinite();
     s.usable = finite && f.get(k, r, armed) != 0.0 && f.get(k, r, failed) == 0.0;
   }
+  for (std::size_t r = 1; attitude_leads && r < out.size(); ++r) {
+    const double step_s = out[r].t_s - out[r - 1].t_s;
+    if (std::isfinite(step_s) && step_s > 0.0 && step_s < 1.0) out[r].attitude_lead_s = 0.5 * step_s;
+  }
+  if (out.size() > 1) out[0].attitude_lead_s = out[1].attitude_lead_s;
   return out;
 }
 

@@ -71,6 +71,7 @@ bool ModeSetpoints::setpoint_at(double t_s, const control::VehicleState& state,
     entry_eta_ = state.eta;
   }
   SetpointSource* src = nullptr;
+  flying_ = nullptr;
   switch (modes_.mode()) {
     case FlightMode::kManual:
     case FlightMode::kStabilize:
@@ -88,7 +89,10 @@ bool ModeSetpoints::setpoint_at(double t_s, const control::VehicleState& state,
       out = control::surface_setpoint(entry_eta_);
       return true;
   }
-  if (src != nullptr && src->setpoint_at(t_s, state, out)) return true;
+  if (src != nullptr && src->setpoint_at(t_s, state, out)) {
+    flying_ = src;
+    return true;
+  }
   out = control::hold_setpoint(entry_eta_);
   return true;
 }

@@ -97,6 +97,8 @@ class ModeSetpoints final : public SetpointSource {
   bool setpoint_at(double t_s, const control::VehicleState& state, control::Setpoint& out) noexcept override;
   /// To every source (each once).
   void capacity_changed(const control::Allocator& allocator) noexcept override;
+  /// The free DoFs of the source that gave the last set-point (none for surface or the hold fallback).
+  [[nodiscard]] uint8_t free_mask() const noexcept override { return flying_ ? flying_->free_mask() : 0; }
   /// While set (the owner sets it while the vehicle is disarmed), the entry pose follows the estimate, so a
   /// mode entered before arming holds the pose at arming, not a pose from before calibration.
   void follow_pose(bool on) noexcept { follow_ = on; }
@@ -105,6 +107,7 @@ class ModeSetpoints final : public SetpointSource {
   const FlightModes& modes_;
   Sources src_;
   bool follow_ = false;
+  SetpointSource* flying_ = nullptr;  ///< the source of the last set-point
   uint32_t entry_seen_ = 0;
   control::Vec6 entry_eta_ = control::Vec6::Zero();
 };

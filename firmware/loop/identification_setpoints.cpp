@@ -37,6 +37,18 @@ double blend(double t, double r) noexcept {
 void ExciteSegment::at(double t, double& pos, double& vel, double& acc) const noexcept {
   pos = vel = acc = 0.0;
   if (t < 0.0 || t > duration_s()) return;
+  if (kind == ExciteKind::kFree) {
+    // Tilt smoothly (raised cosine over ramp_s) and hold it; from ramp_s + hold_s the DoF is free.
+    if (t >= ramp_s + hold_s) return;
+    if (t >= ramp_s) {
+      pos = amplitude;
+      return;
+    }
+    pos = amplitude * 0.5 * (1.0 - std::cos(kPi * t / ramp_s));
+    vel = amplitude * 0.5 * kPi / ramp_s * std::sin(kPi * t / ramp_s);
+    acc = amplitude * 0.5 * kPi * kPi / (ramp_s * ramp_s) * std::cos(kPi * t / ramp_s);
+    return;
+  }
   if (kind == ExciteKind::kDoublet) {
     // v = V·(S(t) − 2·S(t − h) + S(t − 2h)): up to +V, through to −V, back to 0; the position returns to 0.
     const double offs[3] = {0.0, hold_s, 2 * hold_s}, w[3] = {1.0, -2.0, 1.0};
@@ -90,9 +102,18 @@ bool IdentificationSetpoints::setpoint_at(double t_s, const control::VehicleStat
   if (plan_.depth_m >= 0.0)
     hold(2) += (plan_.depth_m - hold(2)) * blend(t - 0.3 * plan_.start_s, 0.4 * plan_.start_s);
   out = control::hold_setpoint(hold);
+  free_mask_ = 0;
   for (std::size_t i = 0; i < plan_.n; ++i) {
     const ExciteSegment& s = plan_.seg[i];
     if (t < s.t0_s || t > s.t0_s + s.duration_s()) continue;
+    if (s.free_at(t - s.t0_s)) {
+      // Uncontrolled: the loop zeroes τ in this DoF; the set-point follows the estimate there so the
+      // controller's other outputs and its integrator see no error in it.
+      out.eta_d(s.dof) = state.eta(s.dof);
+      out.nu_d(s.dof) = state.nu(s.dof);
+      free_mask_ = static_cast<uint8_t>(1U << static_cast<unsigned>(s.dof));
+      break;
+    }
     double p = 0, v = 0, a = 0;
     s.at(t - s.t0_s, p, v, a);
     if (s.dof < 2) {

@@ -358,6 +358,7 @@ void Loop::step(int64_t t_ns, uint32_t consecutive_misses) noexcept {
 void Loop::select_setpoint() noexcept {
   const bool have_sp = setpoints_.setpoint_at(t_s_, state_, sp_);
   if (!have_sp) sp_ = control::hold_setpoint(state_.eta);  // no set-point yet: hold where we are
+  free_mask_ = have_sp ? setpoints_.free_mask() : 0;
   // The envelope, for every source: a set-point outside it is not flown.
   const EnvelopeCheck env = check_setpoint(sp_, state_.eta, cfg_.envelope);
   if (env.ok()) {
@@ -368,6 +369,7 @@ void Loop::select_setpoint() noexcept {
     if (refused_ != env.violation)
       events_.add(t_s_, EventCode::kSetpointRefused, static_cast<int32_t>(env.violation), env.value);
     refused_ = env.violation;
+    free_mask_ = 0;  // the last good set-point is flown in every DoF
     if (!have_ok_sp_) {
       last_ok_sp_ = control::hold_setpoint(state_.eta);
       last_ok_sp_.eta_d(3) = last_ok_sp_.eta_d(4) = 0.0;  // level: the pose may itself be outside
@@ -376,6 +378,7 @@ void Loop::select_setpoint() noexcept {
     sp_ = last_ok_sp_;
   }
   apply_failsafe_setpoint();
+  if (sup_ != SupervisorState::kArmed) free_mask_ = 0;  // a failsafe's hold or surface controls every DoF
   // Depth lost: no depth control (the vehicle's positive buoyancy takes it up slowly).
   if (depth_lost_) {
     sp_.eta_d(2) = state_.eta(2);
@@ -491,6 +494,8 @@ bool Loop::run_controller(const control::ControlInput& in) noexcept {
     } else {
       nonfinite_latched_ = false;
       fault_s_ = 0.0;
+      for (int j = 0; j < control::kDof; ++j)
+        if ((free_mask_ >> j) & 1U) out_.tau(j) = 0.0;  // a free DoF (identification's free decay)
     }
   }
   return flying;

@@ -214,6 +214,7 @@ class Loop {
 
   control::VehicleState state_{};
   control::Setpoint sp_{};
+  uint8_t free_mask_ = 0;  ///< DoFs sp_ leaves uncontrolled (SetpointSource::free_mask), flown as τ_j = 0
   control::ControlOutput out_{};
   control::AllocationResult alloc_{};
 

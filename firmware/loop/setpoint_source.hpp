@@ -2,6 +2,7 @@
 /// Where set-points come from (scenario timeline, pilot modes, MAVLink, UDP). Called once per step; noexcept.
 #include <array>
 #include <cstddef>
+#include <cstdint>
 
 #include "control/allocation/allocator.hpp"
 #include "control/types.hpp"
@@ -16,6 +17,9 @@ class SetpointSource {
   /// The allocation's capacity changed (on a T200 vehicle: the measured supply voltage moved). A source that
   /// plans within the capacity (TrajectorySetpoints) takes its limits from `allocator` for its next move.
   virtual void capacity_changed(const control::Allocator& allocator) noexcept { (void)allocator; }
+  /// DoFs the last set-point leaves uncontrolled (bit j: the loop flies τ_j = 0 while it flies that set-point):
+  /// the identification manoeuvre's free decay. 0 for every other source.
+  [[nodiscard]] virtual uint8_t free_mask() const noexcept { return 0; }
 };
 
 /// A timed list of set-points (the scenario's): each entry holds from its time until the next one.

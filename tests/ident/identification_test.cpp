@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -133,17 +134,91 @@ void expect_recovered(const IdentRun& r) {
     EXPECT_LT(rel_err(v.added_mass(j), r.truth.added_mass(j)), 0.05) << "added mass, DoF " << j;
     EXPECT_LT(rel_err(v.quadratic_damping(j), r.truth.quadratic_damping(j)), 0.10)
         << "quadratic damping, DoF " << j;
-    // Roll's and pitch's linear damping (0.07 N·m·s/rad, a few mN·m at the rates flown) are not held to 5 %:
-    // docs/identification.md has what they come to.
-    if (j == 3 || j == 4) continue;
     EXPECT_LT(rel_err(v.linear_damping(j), r.truth.linear_damping(j)), 0.05) << "linear damping, DoF " << j;
+  }
+  // Each linear damping's 95 % interval holds the plant's value (the added mass's are optimistic:
+  // docs/identification.md).
+  const auto expect_within = [&](const std::string& prefix, double truth) {
+    for (const auto& e : r.result.estimates) {
+      if (e.name.rfind(prefix, 0) != 0) continue;
+      EXPECT_LE(std::abs(e.value - truth), e.ci95)
+          << e.name << " " << e.value << " ± " << e.ci95 << ", plant " << truth;
+    }
+  };
+  constexpr const char* kDofName[6] = {"surge", "sway", "heave", "roll", "pitch", "yaw"};
+  for (int j = 0; j < 6; ++j) {
+    const std::string d = std::string(" ") + kDofName[j] + " (";
+    expect_within("linear damping" + d, r.truth.linear_damping(j));
   }
   EXPECT_LT(std::abs((v.weight_n - v.buoyancy_n) - wb_truth), 0.5);
   EXPECT_NEAR(v.cg_m(2), r.truth.cg_m(2), 1e-3);
   EXPECT_LE(r.result.time_constant_hi_s, 0.02);
-  // What the fit refuses of this flight can only be the roll and pitch linear damping.
-  for (const std::string& n : r.result.not_excited)
-    EXPECT_TRUE(n.rfind("linear damping roll", 0) == 0 || n.rfind("linear damping pitch", 0) == 0) << n;
+  // The fit refuses nothing of this flight.
+  for (const std::string& n : r.result.not_excited) ADD_FAILURE() << "not excited: " << n;
+}
+
+TEST(Identification, FreeDecayLeavesItsDofUncontrolledAfterTheTiltAndFollowsTheEstimateThere) {
+  IdentPlan plan;
+  plan.start_s = 1.0;
+  plan.n = 1;
+  ExciteSegment& e = plan.seg[0];
+  e.dof = 3;
+  e.kind = ExciteKind::kFree;
+  e.amplitude = 0.1;
+  e.ramp_s = 0.8;
+  e.hold_s = 2.0;
+  e.free_s = 5.0;
+  plan.schedule();
+  IdentificationSetpoints src(plan);
+  control::VehicleState st;
+  st.eta << 1.0, 2.0, 1.5, 0.03, 0.0, 0.4;
+  st.nu(3) = -0.2;
+  control::Setpoint sp;
+  const auto at = [&](double t) {
+    EXPECT_TRUE(src.setpoint_at(t, st, sp));
+    return src.free_mask();
+  };
+  EXPECT_EQ(at(0.0), 0);  // the lead-in: held
+  EXPECT_EQ(at(1.0 + 0.4), 0);
+  EXPECT_NEAR(sp.eta_d(3), 0.05, 1e-9);  // halfway up the raised-cosine tilt
+  EXPECT_EQ(at(1.0 + 2.5), 0);
+  EXPECT_NEAR(sp.eta_d(3), 0.1, 1e-12);  // held at the tilt
+  EXPECT_EQ(at(1.0 + 3.0), 1 << 3);      // free: roll follows the estimate, the rest held
+  EXPECT_EQ(sp.eta_d(3), st.eta(3));
+  EXPECT_EQ(sp.nu_d(3), st.nu(3));
+  EXPECT_EQ(sp.eta_d(5), 0.4);
+  EXPECT_EQ(sp.eta_d(4), 0.0);
+  EXPECT_EQ(at(1.0 + 7.9), 0);  // over: held again
+  EXPECT_EQ(sp.eta_d(3), 0.0);
+}
+
+TEST(Identification, TheLoopFliesNoMomentInTheFreeDof) {
+  // In the run's log: over each free-decay segment (after the first step of it) the thrusters' moment in the
+  // free DoF is nil, while the controller works in it elsewhere.
+  const IdentRun& r = ident_run();
+  const config::Scenario sc =
+      config::load_scenario(kRoot + "/host_sim/scenarios/identify/identification.toml");
+  int segments = 0;
+  for (std::size_t i = 0; i < sc.ident.n; ++i) {
+    const ExciteSegment& e = sc.ident.seg[i];
+    if (e.kind != ExciteKind::kFree) continue;
+    ++segments;
+    const double t0 = e.t0_s + e.ramp_s + e.hold_s, t1 = e.t0_s + e.duration_s();
+    double free_peak = 0.0, held_peak = 0.0;
+    std::size_t n = 0;
+    for (const auto& s : r.samples) {
+      if (s.t_s > t0 + 0.05 && s.t_s < t1 - 0.05) {
+        free_peak = std::max(free_peak, std::abs(s.tau_cmd(e.dof)));
+        ++n;
+      } else if (s.t_s > e.t0_s && s.t_s < t0 - 0.05) {
+        held_peak = std::max(held_peak, std::abs(s.tau_cmd(e.dof)));
+      }
+    }
+    EXPECT_GT(n, 100U) << i;
+    EXPECT_LT(free_peak, 1e-4) << "segment " << i;
+    EXPECT_GT(held_peak, 0.05) << "segment " << i;  // holding the tilt against the restoring moment
+  }
+  EXPECT_EQ(segments, 2);
 }
 
 TEST(Identification, RecoversAddedMassDampingAndBuoyancyOfAMismatchedPlantFromOneSensorsModeRun) {
@@ -184,8 +259,8 @@ TEST(Identification, RovDesignWritesAVehicleFileThatRovDesignLqrTakes) {
   const std::string bin = std::string(ROV_BINARY_DIR) + "/bin/rov-design";
   const std::string out = r.dir + "/identified.toml";
   const std::string cmd = bin + " identify --log " + r.dir + " --vehicle " + kRoot +
-                          "/firmware/config/bluerov2_heavy.toml --keep K_p,M_q --write " + out + " > " +
-                          r.dir + "/identify.txt 2>&1";
+                          "/firmware/config/bluerov2_heavy.toml --write " + out + " > " + r.dir +
+                          "/identify.txt 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   const control::VehicleParams v = config::load_vehicle(out);
   EXPECT_NEAR(v.added_mass(0), r.result.vehicle.added_mass(0), 1e-4 * r.result.vehicle.added_mass(0));
