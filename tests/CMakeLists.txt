@@ -52,8 +52,12 @@ if(ROV_UNDER_EMULATION)
   set(ROV_TEST_ENV ENVIRONMENT ROV_UNDER_EMULATION=1)  # also for a plain `ctest` without the test preset
 endif()
 
+# ONE_PROCESS: the folder's binary runs as one ctest test (all its tests in one process, started first), for
+# tests that share an expensive fixture built once per process: the identification flights (two 355 s manoeuvres
+# and the scoreboard's identified board) are flown 3 times instead of once per test, 11 times (about 250 s of CPU
+# under ASan+UBSan, as much again under qemu).
 function(rov_test_folder folder)
-  cmake_parse_arguments(ARG "" "" "LINK" ${ARGN})
+  cmake_parse_arguments(ARG "ONE_PROCESS" "" "LINK" ${ARGN})
   file(GLOB srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp")
   if(NOT srcs)
     return()
@@ -72,8 +76,13 @@ function(rov_test_folder folder)
     target_link_options(${name} PRIVATE -static)
   endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY "${CMAKE_SOURCE_DIR}"
-                       PROPERTIES LABELS ${folder} ${ROV_TEST_ENV} DISCOVERY_TIMEOUT 120)
+  if(ARG_ONE_PROCESS)
+    add_test(NAME ${folder}.all COMMAND ${name} WORKING_DIRECTORY "${CMAKE_SOURCE_DIR}")
+    set_tests_properties(${folder}.all PROPERTIES LABELS ${folder} COST 10000 ${ROV_TEST_ENV})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY "${CMAKE_SOURCE_DIR}"
+                         PROPERTIES LABELS ${folder} ${ROV_TEST_ENV} DISCOVERY_TIMEOUT 120)
+  endif()
 endfunction()
 
 if(ROV_TESTS_REST)
@@ -84,7 +93,7 @@ if(ROV_TESTS_REST)
   rov_test_folder(platform LINK rov_platform rov_firmware)
   rov_test_folder(sim LINK rov_firmware)
   rov_test_folder(flightlog LINK rov_firmware)
-  rov_test_folder(ident LINK rov_firmware)
+  rov_test_folder(ident ONE_PROCESS LINK rov_firmware)
 endif()
 if(ROV_TESTS_OPTIMISED)
   rov_test_folder(timing LINK rov_firmware)

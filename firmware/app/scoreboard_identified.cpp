@@ -72,9 +72,7 @@ IdentifiedBoard identified_board(const std::string& root, const std::string& wor
                              "'s plant did not complete: " + ident_run.failure);
   const flightlog::LogFile log = flightlog::read_logs({log_dir});
   const std::vector<control::ident::Sample> samples = design::identification_samples(log, b.shipped);
-  control::ident::Options fit_opt;
-  fit_opt.keep = {"K_p", "M_q"};  // rov-design identify --keep K_p,M_q (docs/identification.md)
-  b.fit = control::ident::identify(samples, b.shipped, fit_opt);
+  b.fit = control::ident::identify(samples, b.shipped, control::ident::Options{});  // as rov-design identify
   if (!b.fit.not_excited.empty()) {
     std::string why = "the identification flight on " + b.c.file + "'s plant does not excite:";
     for (const std::string& n : b.fit.not_excited) why += "\n  " + n;
@@ -89,7 +87,7 @@ IdentifiedBoard identified_board(const std::string& root, const std::string& wor
   config::write_text_file(b.vehicle_file,
                           design::identified_vehicle_toml(b.shipped_vehicle_file, b.fit.vehicle,
                                                           "identified by rov-scoreboard (as rov-design "
-                                                          "identify --keep K_p,M_q)"));
+                                                          "identify)"));
   b.controller_file = (fs::path(work_dir) / fs::path(b.shipped_controller_file).filename()).string();
   fs::copy_file(b.shipped_controller_file, b.controller_file, fs::copy_options::overwrite_existing);
   b.gains_file =
@@ -148,7 +146,7 @@ std::string identified_markdown(const IdentifiedBoard& b) {
        "`). rov-scoreboard flies the identification manoeuvre "
        "(`host_sim/scenarios/identify/identification.toml`, "
        "sensors mode, the simulated sensors' noise) once on that plant, fits its flight log as `rov-design "
-       "identify --keep K_p,M_q` does, designs `" +
+       "identify` does, designs `" +
        fs::path(b.shipped_controller_file).filename().string() +
        "`'s weights on the identified file as `rov-design lqr` does, and flies the case's step on the plant "
        "with both: **shipped file** (`lqi_tuned_gains.toml`, designed on the shipped file) and **identified "
@@ -156,8 +154,7 @@ std::string identified_markdown(const IdentifiedBoard& b) {
        fmt("%.3f", b.bound_s) + " s); hold error from t = " + fmt("%.0f", b.c.hold_from_s) +
        " s. Per axis: settling (s), overshoot (%) and the largest hold error (mm; mrad for the angles, which "
        "are not commanded to move).\n\n";
-  o += "Identified against the file and the plant (surge, sway, heave, roll, pitch, yaw; roll's and pitch's "
-       "linear damping kept at the file's):\n\n";
+  o += "Identified against the file and the plant (surge, sway, heave, roll, pitch, yaw):\n\n";
   o += "| parameter | file | plant | identified |\n|---|---|---|---|\n";
   const auto vec_row = [&](const char* name, const control::Vec6& f, const control::Vec6& p,
                            const control::Vec6& i) {

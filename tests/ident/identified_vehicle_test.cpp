@@ -84,7 +84,7 @@ TEST(IdentifiedVehicleSim, FliesGainsDesignedOnTheIdentifiedFileOnThePlantOfTheS
 }
 
 TEST(IdentifiedVehicleSim, TheCommandLineToolsMakeTheSameVehicleFileAndGainsFromTheSameLog) {
-  // rov-design identify --keep K_p,M_q on the board's identification log, then rov-design lqr on its output:
+  // rov-design identify on the board's identification log, then rov-design lqr on its output:
   // the values and gains the board flew.
 #ifdef ROV_UNDER_EMULATION
   GTEST_SKIP() << "under emulation: std::system cannot start the target's rov-design (no binfmt for qemu)";
@@ -94,7 +94,7 @@ TEST(IdentifiedVehicleSim, TheCommandLineToolsMakeTheSameVehicleFileAndGainsFrom
   const std::string bin = std::string(ROV_BINARY_DIR) + "/bin/rov-design";
   const std::string vehicle = dir + "/cli_identified.toml", gains = dir + "/cli_gains.toml";
   const std::string identify = bin + " identify --log " + dir + "/identification_log --vehicle " +
-                               b.shipped_vehicle_file + " --keep K_p,M_q --write " + vehicle + " > " + dir +
+                               b.shipped_vehicle_file + " --write " + vehicle + " > " + dir +
                                "/cli_identify.txt 2>&1";
   ASSERT_EQ(std::system(identify.c_str()), 0) << identify;
   const control::VehicleParams cli = config::load_vehicle(vehicle),
