@@ -101,14 +101,16 @@ rov_executable(rov-log SOURCES apps/rov_log_main.cpp LINK rov_tools_app)
 # The command-line front ends: CLI11 is header-only and is most of their compile time. They parse options and call
 # the libraries, nothing of theirs is on a hot path, so optimised builds compile them at -O0 (the last -O on the
 # command line wins): rov_fw_main.cpp takes 4.9 s of CPU against 10.8 s at -O1 under clang with ASan+UBSan; under
-# GCC cmd_lqr.cpp 6.2 s against 7.3 s at -O1 and 8.8-11.0 s at -O2. rov_log.cpp keeps -O1: it holds the loops
-# over a log's records (an hour is 2 million).
+# GCC cmd_lqr.cpp 6.2 s against 7.3 s at -O1 and 8.8-11.0 s at -O2. -O1 for two of them: rov_log.cpp holds the
+# loops over a log's records (an hour is 2 million), and rov_fw_main.cpp is the flight program's, where -O0 emits
+# the standard library's inline placement operator new out of line and cli.flight_symbols (rightly) refuses a
+# flight program that defines an operator new.
 set_source_files_properties(
-  apps/rov_can_main.cpp apps/rov_fw_main.cpp apps/rov_plant_demo_main.cpp apps/rov_scoreboard_main.cpp
+  apps/rov_can_main.cpp apps/rov_plant_demo_main.cpp apps/rov_scoreboard_main.cpp
   apps/rov_sim_main.cpp design/rov_design_main.cpp design/cmd_allocation.cpp design/cmd_bound.cpp design/cmd_identify.cpp
   design/cmd_lqr.cpp design/cmd_magcal.cpp design/cmd_model.cpp design/cmd_zn.cpp
   PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:RelWithDebInfo,Release>:-O0>")
-set_source_files_properties(flightlog/rov_log.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:RelWithDebInfo,Release>:-O1>")
+set_source_files_properties(flightlog/rov_log.cpp apps/rov_fw_main.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:RelWithDebInfo,Release>:-O1>")
 
 # Everything, for the test binaries.
 add_library(rov_firmware INTERFACE)
