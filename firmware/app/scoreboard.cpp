@@ -67,24 +67,32 @@ std::vector<Case> standard_cases(const std::string& root) {
   return out;
 }
 
+namespace {
+/// The plant's error from the target in DoF d (angles wrapped).
+double axis_error(const control::Vec6& target, const LogRecord& r, int d) {
+  const double e = target(d) - r.eta_true(d);
+  return d >= 3 ? control::wrap_angle(e) : e;
+}
+}  // namespace
+
+control::Vec6 scored_move_start(const config::Scenario& sc) {
+  return sc.setpoints.size() > 1 ? sc.setpoints[sc.setpoints.size() - 2].sp.eta_d : sc.eta0;
+}
+
 std::array<AxisScore, 6> score_axes(const SimRun& run, const Case& c) {
   std::array<AxisScore, 6> a{};
   const auto& rec = run.records;
   if (rec.empty()) return a;
   const config::TimedSetpoint& cmd = c.scenario.setpoints.back();
   const control::Vec6 target = cmd.sp.eta_d;
-  auto err = [&](const LogRecord& r, int d) {
-    const double e = target(d) - r.eta_true(d);
-    return d >= 3 ? control::wrap_angle(e) : e;
-  };
+  auto err = [&](const LogRecord& r, int d) { return axis_error(target, r, d); };
   std::size_t k0 = 0;
   while (k0 + 1 < rec.size() && rec[k0].t_s < cmd.t_s) ++k0;
   const double t_end = rec.back().t_s;
   // The commanded move: from the previous set-point (or the start pose) to the last one. A DoF it does not move is
   // not scored for overshoot or settling, although the vehicle may have drifted before the command (in sensors
   // mode it floats, disarmed, while the firmware calibrates).
-  const auto& sps = c.scenario.setpoints;
-  const control::Vec6 from = sps.size() > 1 ? sps[sps.size() - 2].sp.eta_d : c.scenario.eta0;
+  const control::Vec6 from = scored_move_start(c.scenario);
   for (int d = 0; d < 6; ++d) {
     AxisScore& x = a[static_cast<std::size_t>(d)];
     // |mean error| over the last second.
@@ -115,6 +123,10 @@ std::array<AxisScore, 6> score_axes(const SimRun& run, const Case& c) {
 }
 
 Score score_run(const SimRun& run, const Case& c, double bound_s) {
+  return score_run(run, c, bound_s, score_axes(run, c));
+}
+
+Score score_run(const SimRun& run, const Case& c, double bound_s, const std::array<AxisScore, 6>& axes) {
   Score s;
   s.scenario = c.name;
   s.bound_s = bound_s;
@@ -122,12 +134,8 @@ Score score_run(const SimRun& run, const Case& c, double bound_s) {
   const auto& rec = run.records;
   if (rec.empty()) return s;
   const control::Vec6 target = c.scenario.setpoints.back().sp.eta_d;
-  auto err = [&](const LogRecord& r, int d) {
-    const double e = target(d) - r.eta_true(d);
-    return d >= 3 ? control::wrap_angle(e) : e;
-  };
+  auto err = [&](const LogRecord& r, int d) { return axis_error(target, r, d); };
   // The slowest moving DoF settles the move; the largest overshoot and errors are the row's.
-  const std::array<AxisScore, 6> axes = score_axes(run, c);
   double settle = 0.0;
   bool any_move = false, settled = true;
   for (int d = 0; d < 6; ++d) {
@@ -175,8 +183,8 @@ Score run_one(const Entry& e, const Case& c, SimRun* keep) {
   const control::Allocator alloc(v);
   // The scored move: from the previous set-point (or the start pose) to the last one, as score_run takes it; at
   // the allocator's start-up capacity (a T200 vehicle: the pack's nominal voltage).
-  const control::Vec6 from = sc.setpoints.size() > 1 ? sc.setpoints[sc.setpoints.size() - 2].sp.eta_d : sc.eta0;
-  const control::MoveBound b = control::move_bound(model, alloc, from, sc.setpoints.back().sp.eta_d);
+  const control::MoveBound b =
+      control::move_bound(model, alloc, scored_move_start(sc), sc.setpoints.back().sp.eta_d);
   SimRun run = run_scenario(sc, e.controller_file, SimOptions{});
   Score s = score_run(run, c, b.bound_s);
   s.entry = e.label;

@@ -73,9 +73,14 @@ struct AxisScore {
   double hold_max_err = 0.0;         ///< largest |error| from the case's hold_from_s on (m or rad)
 };
 [[nodiscard]] std::array<AxisScore, 6> score_axes(const SimRun& run, const Case& c);
+/// Where the scored move starts: the previous set-point, or the start pose when there is one set-point.
+[[nodiscard]] control::Vec6 scored_move_start(const config::Scenario& sc);
 
 /// Score a finished run against the case's last commanded set-point (score_axes, the slowest / largest DoF).
 [[nodiscard]] Score score_run(const SimRun& run, const Case& c, double bound_s);
+/// The same with the run's score_axes already at hand.
+[[nodiscard]] Score score_run(const SimRun& run, const Case& c, double bound_s,
+                              const std::array<AxisScore, 6>& axes);
 /// Run one entry on one case; `keep` (optional) receives the run (for traces).
 [[nodiscard]] Score run_one(const Entry& e, const Case& c, SimRun* keep = nullptr);
 

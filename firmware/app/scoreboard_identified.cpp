@@ -98,11 +98,8 @@ IdentifiedBoard identified_board(const std::string& root, const std::string& wor
   config::write_text_file(b.gains_file, config::lqr_gains_toml(d.file));
 
   // The step on the plant: the bound of the move on the plant itself (no controller can settle faster there).
-  const control::Vec6 from = b.c.scenario.setpoints.size() > 1
-                                 ? b.c.scenario.setpoints[b.c.scenario.setpoints.size() - 2].sp.eta_d
-                                 : b.c.scenario.eta0;
-  b.bound_s = control::move_bound(control::Model(b.plant), control::Allocator(b.plant), from,
-                                  b.c.scenario.setpoints.back().sp.eta_d)
+  b.bound_s = control::move_bound(control::Model(b.plant), control::Allocator(b.plant),
+                                  scored_move_start(b.c.scenario), b.c.scenario.setpoints.back().sp.eta_d)
                   .bound_s;
   for (const bool trajectory : {false, true})
     for (const bool identified : {false, true}) {
@@ -120,9 +117,9 @@ IdentifiedBoard identified_board(const std::string& root, const std::string& wor
       r.trajectory = trajectory;
       r.label = std::string("LQI tuned, ") + (identified ? "identified file" : "shipped file") +
                 (trajectory ? " + trajectory" : ", raw steps");
-      r.score = score_run(run, b.c, b.bound_s);
-      r.score.entry = r.label;
       r.axes = score_axes(run, b.c);
+      r.score = score_run(run, b.c, b.bound_s, r.axes);
+      r.score.entry = r.label;
       b.rows.push_back(std::move(r));
     }
   b.flights_cpu_s = cpu_s() - t1;
