@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "firmware/app/sim_runner.hpp"
+#include "platform/linux/rt_setup.hpp"
 
 namespace firmware {
 
@@ -75,6 +76,7 @@ void LogWriter::push(const LogRecord& r, const control::Vec6& nu_true) {
 }
 
 void LogWriter::run() {
+  (void)platform::linux_os::run_as_background_thread("rov-csvlog");
   char row[1024];
   for (;;) {
     std::unique_lock<std::mutex> l(m_);

@@ -12,6 +12,7 @@
 #include "firmware/configio/scenario_config.hpp"
 #include "firmware/configio/toml_doc.hpp"
 #include "firmware/link/mavlink_cli.hpp"
+#include "platform/linux/rt_setup.hpp"
 
 #ifndef ROV_SOURCE_DIR
 #define ROV_SOURCE_DIR "."
@@ -53,14 +54,18 @@ int main(int argc, char** argv) {
   app.add_option("--vehicle", vehicle, "vehicle TOML (overrides the scenario's)");
   app.add_option("--controller", controller, "controller TOML (overrides the scenario's)");
   app.add_option("--out", out_dir, "output folder: log.csv, summary.json, PNG plots")->required();
-  app.add_option("--duration", duration, "simulated seconds (overrides the scenario's)")->check(CLI::Range(0.01, 86400.0));
-  app.add_option("--devices", devices, "device implementations: ideal (sim devices), chips (real drivers on "
-                 "register-level fakes), can (DroneCAN ESC driver over an in-memory CAN bus, or SocketCAN with "
-                 "--can-iface)");
+  app.add_option("--duration", duration, "simulated seconds (overrides the scenario's)")
+      ->check(CLI::Range(0.01, 86400.0));
+  app.add_option(
+      "--devices", devices,
+      "device implementations: ideal (sim devices), chips (real drivers on "
+      "register-level fakes), can (DroneCAN ESC driver over an in-memory CAN bus, or SocketCAN with "
+      "--can-iface)");
   std::string can_iface, can_esc_iface;
-  app.add_option("--can-iface", can_iface,
-                 "with --devices can: the firmware's DroneCAN ESC driver uses this SocketCAN interface (e.g. vcan0) "
-                 "and the simulated ESC nodes answer on it through a second socket (docs/can.md)");
+  app.add_option(
+      "--can-iface", can_iface,
+      "with --devices can: the firmware's DroneCAN ESC driver uses this SocketCAN interface (e.g. vcan0) "
+      "and the simulated ESC nodes answer on it through a second socket (docs/can.md)");
   app.add_option("--can-esc-iface", can_esc_iface,
                  "interface of the simulated ESC nodes (default: --can-iface); another interface leaves the "
                  "firmware without ESCs");
@@ -73,18 +78,31 @@ int main(int argc, char** argv) {
                                       "MAVLink v2 ground-station link on this UDP port (0 = ephemeral; needs "
                                       "--realtime): pilot modes, arming and telemetry (docs/pilot.md)");
   std::string record_mag;
-  app.add_option("--record-mag", record_mag,
-                 "write the raw magnetometer samples to this CSV (input of rov-design magcal; the scenario needs "
-                 "sensors.magnetometer = true)");
+  app.add_option(
+      "--record-mag", record_mag,
+      "write the raw magnetometer samples to this CSV (input of rov-design magcal; the scenario needs "
+      "sensors.magnetometer = true)");
   std::string log_dir;
   double log_file_mib = 64.0, log_total_mib = 1024.0;
-  app.add_option("--log", log_dir,
-                 "also write the binary flight log into this folder, as rov-fw does (docs/flight-log.md; read it "
-                 "with rov-log)");
-  app.add_option("--log-file-mb", log_file_mib, "flight log: start a new file at this size (MiB, default 64)");
+  app.add_option(
+      "--log", log_dir,
+      "also write the binary flight log into this folder, as rov-fw does (docs/flight-log.md; read it "
+      "with rov-log)");
+  app.add_option("--log-file-mb", log_file_mib,
+                 "flight log: start a new file at this size (MiB, default 64)");
   app.add_option("--log-total-mb", log_total_mib,
                  "flight log: delete the oldest logs in the folder beyond this total (MiB, default 1024)");
   app.add_flag("--realtime", realtime, "pace the loop to the wall clock (same scheduler as on the vehicle)");
+  // The vehicle's [hardware.rt] settings (docs/hardware.md) for a real-time run on this machine.
+  platform::linux_os::RtRequest rt;
+  app.add_option("--rt-priority", rt.fifo_priority,
+                 "with --realtime: the loop thread SCHED_FIFO at this priority")
+      ->check(CLI::Range(1, 99));
+  app.add_option("--rt-cpu", rt.cpu, "with --realtime: pin the loop thread to this CPU")
+      ->check(CLI::Range(0, 1023));
+  bool rt_lock_memory = false;
+  app.add_flag("--rt-lock-memory", rt_lock_memory,
+               "with --realtime: mlockall and prefault 512 KiB of the loop thread's stack");
   app.add_flag("--no-plots", no_plots, "do not write PNG plots");
   app.add_flag("--json", json, "print summary.json to stdout instead of the table");
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");
@@ -97,7 +115,8 @@ int main(int argc, char** argv) {
   try {
     firmware::config::Scenario sc = firmware::config::load_scenario(scenario_file);
     if (!vehicle.empty()) {
-      if (!std::filesystem::exists(vehicle)) throw firmware::config::ConfigError("--vehicle " + vehicle + ": file not found");
+      if (!std::filesystem::exists(vehicle))
+        throw firmware::config::ConfigError("--vehicle " + vehicle + ": file not found");
       sc.vehicle_file = vehicle;
     }
     if (!controller.empty()) {
@@ -106,8 +125,19 @@ int main(int argc, char** argv) {
       sc.controller_files = {controller};
     }
     if (sc.controller_files.empty())
-      throw firmware::config::ConfigError(sc.file + ": scenario.controller = <missing>: name a controller file in the "
+      throw firmware::config::ConfigError(sc.file +
+                                          ": scenario.controller = <missing>: name a controller file in the "
                                           "scenario or pass --controller");
+    if (rt_lock_memory) {
+      rt.lock_memory = true;
+      rt.prefault_stack_bytes = 512 * 1024;
+    }
+    if (!realtime && (rt.fifo_priority > 0 || rt.cpu >= 0 || rt.lock_memory))
+      throw firmware::config::ConfigError(
+          std::string(rt.fifo_priority > 0 ? "--rt-priority " + std::to_string(rt.fifo_priority)
+                      : rt.cpu >= 0        ? "--rt-cpu " + std::to_string(rt.cpu)
+                                           : "--rt-lock-memory") +
+          ": needs --realtime (in simulated time the loop is not paced)");
     firmware::SimOptions opt;
     opt.realtime = realtime;
     opt.duration_s = duration;
@@ -129,7 +159,8 @@ int main(int argc, char** argv) {
       std::cerr << "rov-sim: mavlink on " << mavlink.config.bind_address << ":" << port << std::endl;
     };
     opt.on_command_port = [&](uint16_t port) {
-      // One line on stderr (stdout may be --json), flushed: scripts wait for it before talking to the channel.
+      // One line on stderr (stdout may be --json), flushed: scripts wait for it before talking to the
+      // channel.
       std::cerr << "rov-sim: command channel on " << command_bind << ":" << port << std::endl;
     };
     const bool variants = sc.controller_files.size() > 1;
@@ -138,6 +169,13 @@ int main(int argc, char** argv) {
     };
     // Every output folder is checked before anything flies.
     for (const auto& cf : sc.controller_files) firmware::prepare_output_dir(dir_of(cf), "--out");
+    // On this (the loop's) thread, before any helper thread starts; the helpers drop back to SCHED_OTHER on
+    // every CPU themselves. As on the vehicle, a refused request is reported and the run goes on with more
+    // jitter.
+    if (rt.fifo_priority > 0 || rt.cpu >= 0 || rt.lock_memory) {
+      const std::string report = platform::linux_os::apply_rt(rt).to_string();
+      if (!quiet) std::cerr << report;
+    }
     install_stop_handlers();
     opt.stop = &g_signal;
     int rc = 0;
@@ -146,12 +184,14 @@ int main(int argc, char** argv) {
       opt.log_csv = dir + "/log.csv";
       const firmware::SimRun run = firmware::run_scenario(sc, cf, opt);
       const std::string summary = firmware::write_outputs(run, dir);
-      if (json) std::cout << summary << "\n";
-      else if (!quiet) std::cout << firmware::summary_table(run) << "outputs: " << dir << "/{log.csv,summary.json}\n";
+      if (json)
+        std::cout << summary << "\n";
+      else if (!quiet)
+        std::cout << firmware::summary_table(run) << "outputs: " << dir << "/{log.csv,summary.json}\n";
       if (!run.flight_log_files.empty() && !quiet && !json) {
         const auto& st = run.flight_log_stats;
-        std::cout << "flight log: " << st.records_written << " records, " << st.records_dropped << " dropped, "
-                  << st.bytes_written << " bytes, writer CPU " << st.writer_cpu_s << " s:";
+        std::cout << "flight log: " << st.records_written << " records, " << st.records_dropped
+                  << " dropped, " << st.bytes_written << " bytes, writer CPU " << st.writer_cpu_s << " s:";
         for (const auto& f : run.flight_log_files) std::cout << " " << f;
         std::cout << "\n";
       }

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "firmware/configio/toml_doc.hpp"
+#include "platform/linux/rt_setup.hpp"
 
 namespace firmware::flightlog {
 
@@ -204,6 +205,7 @@ void FlightLog::write_block(bool sync) {
 }
 
 void FlightLog::run() {
+  (void)platform::linux_os::run_as_background_thread("rov-flightlog");
   using Clock = std::chrono::steady_clock;
   const auto interval =
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(opt_.flush_interval_s));

@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "firmware/link/udp_socket.hpp"
+#include "platform/linux/rt_setup.hpp"
 
 namespace firmware::link {
 
@@ -86,6 +87,7 @@ void CommandChannel::stop() noexcept {
 }
 
 void CommandChannel::run() noexcept {
+  (void)platform::linux_os::run_as_background_thread("rov-command");
   // One byte more than the limit, plus MSG_TRUNC, tells an oversized datagram from one that fits exactly.
   std::array<char, kMaxDatagramBytes + 1> buf{};
   while (!stop_.load(std::memory_order_relaxed)) {

@@ -18,6 +18,7 @@
 #include "control/model/kinematics.hpp"
 #include "firmware/link/mavlink_messages.hpp"
 #include "firmware/link/udp_socket.hpp"
+#include "platform/linux/rt_setup.hpp"
 
 namespace firmware::link {
 
@@ -207,6 +208,7 @@ void MavlinkLink::send(const M& m) noexcept {
 }
 
 void MavlinkLink::run() noexcept {
+  (void)platform::linux_os::run_as_background_thread("rov-mavlink");
   std::array<uint8_t, 2048> buf{};
   while (!stop_.load(std::memory_order_relaxed)) {
     pollfd pfd{fd_, POLLIN, 0};

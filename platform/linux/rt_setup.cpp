@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
@@ -42,9 +43,24 @@ RtReport apply_rt(const RtRequest& req) {
   }
   if (req.prefault_stack_bytes > 0) {
     prefault(req.prefault_stack_bytes);
-    r.items.push_back({"stack prefault " + std::to_string(req.prefault_stack_bytes / 1024) + " KiB", true, ""});
+    r.items.push_back(
+        {"stack prefault " + std::to_string(req.prefault_stack_bytes / 1024) + " KiB", true, ""});
   }
   return r;
+}
+
+bool run_as_background_thread(const char* name) noexcept {
+  (void)pthread_setname_np(pthread_self(), name);  // ERANGE past 15 characters: the name is cosmetic
+  bool ok = true;
+  sched_param sp{};
+  sp.sched_priority = 0;
+  if (pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp) != 0) ok = false;
+  const long n = sysconf(_SC_NPROCESSORS_ONLN);
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  for (long c = 0; c < n && c < CPU_SETSIZE; ++c) CPU_SET(static_cast<int>(c), &set);
+  if (n > 0 && pthread_setaffinity_np(pthread_self(), sizeof set, &set) != 0) ok = false;
+  return ok;
 }
 
 std::string RtReport::to_string() const {

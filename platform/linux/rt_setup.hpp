@@ -1,6 +1,7 @@
 #pragma once
-/// Real-time set-up of the calling process/thread: SCHED_FIFO priority, mlockall, CPU affinity, stack prefault.
-/// Each request is tried and reported; failure is never fatal (the loop still runs, with more jitter).
+/// Real-time set-up of the calling process/thread: SCHED_FIFO priority, mlockall, CPU affinity, stack
+/// prefault. Each request is tried and reported; failure is never fatal (the loop still runs, with more
+/// jitter).
 #include <string>
 #include <vector>
 
@@ -24,5 +25,13 @@ struct RtReport {
 };
 
 [[nodiscard]] RtReport apply_rt(const RtRequest& req);
+
+/// Called first on a helper thread (flight log writer, links, rov-sim's CSV writer): names it (`name`, at
+/// most 15 characters, shown by top/ps) and gives it SCHED_OTHER on every online CPU. A thread inherits its
+/// creator's policy and affinity, so without this a helper of a SCHED_FIFO loop pinned to one CPU would run
+/// at the loop's priority on the loop's CPU, and a FIFO thread is not preempted by a waking one of equal
+/// priority: a block write would delay the loop's release. Returns false if the scheduler or the affinity
+/// could not be set.
+bool run_as_background_thread(const char* name) noexcept;
 
 }  // namespace platform::linux_os

@@ -91,6 +91,15 @@ if(ROV_TESTS_REST)
                      --out ${CMAKE_BINARY_DIR}/cli_sim_log --no-plots --log ${CMAKE_BINARY_DIR}/cli_sim_log/flight
                      --log-total-mb 1
                  ERR "--log-total-mb = 1.000000: must be at least --log-file-mb (64.000000)")
+    # The loop thread's real-time settings (docs/hardware.md, [hardware.rt]) mean something only in real time.
+    rov_cli_test(sim_rt_needs_realtime RC 2
+                 CMD $<TARGET_FILE:rov-sim> --scenario host_sim/scenarios/default_mission.toml
+                     --out ${CMAKE_BINARY_DIR}/cli_sim_rt --no-plots --rt-cpu 1
+                 ERR "--rt-cpu 1: needs --realtime")
+    rov_cli_test(sim_rt_priority_range RC 2
+                 CMD $<TARGET_FILE:rov-sim> --scenario host_sim/scenarios/default_mission.toml
+                     --out ${CMAKE_BINARY_DIR}/cli_sim_rt --no-plots --realtime --rt-priority 100
+                 ERR "--rt-priority: Value 100 not in range 1 to 99")
     rov_cli_test(log_not_a_log RC 2 CMD $<TARGET_FILE:rov-log> info README.md
                  ERR "README.md: not a rovctl flight log")
     # rov-design identify (docs/identification.md): a file that is not a log, a log too short to fit: exit 2 naming

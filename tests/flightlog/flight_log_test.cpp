@@ -5,6 +5,8 @@
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -215,6 +217,65 @@ TEST(FlightLog, DropsOfAFullQueueAreCountedInTheLogItself) {
   std::string out, err;
   ASSERT_EQ(run_tool({"info", dir}, out, err), 0) << err;
   EXPECT_NE(out.find("drops " + std::to_string(st.records_dropped) + " of "), std::string::npos) << out;
+}
+
+/// The thread of this process named `name` (a helper names itself when it starts): its id, or −1 after 2 s.
+pid_t task_named(const std::string& name) {
+  for (int tries = 0; tries < 200; ++tries) {
+    for (const auto& e : fs::directory_iterator("/proc/self/task")) {
+      std::ifstream in(e.path() / "comm");
+      std::string comm;
+      std::getline(in, comm);
+      if (comm == name) return static_cast<pid_t>(std::stol(e.path().filename().string()));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return -1;
+}
+
+// A thread inherits its creator's policy and affinity: the writers of a SCHED_FIFO loop pinned to one CPU
+// must not run at the loop's priority on its CPU (an equal-priority FIFO thread is not preempted, a block
+// write would delay the loop's release). Both writers put themselves back to SCHED_OTHER on every online CPU.
+TEST(FlightLog, WritersOfARealTimeLoopThreadRunAsOrdinaryThreadsOnEveryCpu) {
+  const std::string dir = temp_dir("rt_writers");
+  const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+  std::string failure;
+  int fifo_rc = 0;
+  std::thread loop_thread([&] {
+    sched_param sp{};
+    sp.sched_priority = 10;
+    fifo_rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    if (fifo_rc != 0) return;
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(0, &one);
+    if (pthread_setaffinity_np(pthread_self(), sizeof one, &one) != 0) failure = "cannot pin the loop thread";
+    FlightLogOptions o;
+    o.dir = dir;
+    FlightLog log(o, {});
+    LogWriter csv(dir + "/log.csv", true);
+    for (const char* name : {"rov-flightlog", "rov-csvlog"}) {
+      const pid_t tid = task_named(name);
+      if (tid < 0) {
+        failure += std::string(name) + ": no such thread; ";
+        continue;
+      }
+      const int policy = sched_getscheduler(tid);
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      const bool got = sched_getaffinity(tid, sizeof set, &set) == 0;
+      if (policy != SCHED_OTHER) failure += std::string(name) + ": policy " + std::to_string(policy) + "; ";
+      if (!got || CPU_COUNT(&set) != cpus)
+        failure += std::string(name) + ": on " + std::to_string(CPU_COUNT(&set)) + " CPUs; ";
+    }
+    // The loop thread keeps what it was given.
+    if (sched_getscheduler(0) != SCHED_FIFO) failure += "the loop thread lost SCHED_FIFO; ";
+    if (log.close() != "") failure += "close failed; ";
+  });
+  loop_thread.join();
+  if (fifo_rc == EPERM) GTEST_SKIP() << "SCHED_FIFO not permitted here (needs root or CAP_SYS_NICE)";
+  ASSERT_EQ(fifo_rc, 0) << std::strerror(fifo_rc);
+  EXPECT_EQ(failure, "");
 }
 
 TEST(FlightLog, RotatesAtTheFileCapAndKeepsTheFolderUnderItsTotal) {
