@@ -93,10 +93,12 @@ if(ROV_TESTS_REST)
   rov_test_folder(platform LINK rov_platform rov_firmware)
   rov_test_folder(sim LINK rov_firmware)
   rov_test_folder(flightlog LINK rov_firmware)
-  rov_test_folder(ident ONE_PROCESS LINK rov_firmware)
 endif()
 if(ROV_TESTS_OPTIMISED)
   rov_test_folder(timing LINK rov_firmware)
+  # The identification flights (docs/ci.md, "Each x86-64 test once"): long simulations whose cost is their
+  # simulated time, 84 s of CPU under ASan+UBSan in one process against a few seconds optimised.
+  rov_test_folder(ident ONE_PROCESS LINK rov_firmware)
 endif()
 
 # Further test folders with their own CMakeLists (benchmarks, VM, fuzz, tools) join here when present.
