@@ -10,7 +10,6 @@
 namespace control {
 
 namespace {
-using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 
 constexpr double kSymTol = 1e-9;  // relative asymmetry accepted in Q and R (rounding of a config file)
@@ -20,10 +19,15 @@ double rel_asymmetry(const MatrixXd& m) {
   return n == 0.0 ? 0.0 : (m - m.transpose()).norm() / n;
 }
 
-// Smallest singular value relative to the largest column scale: the PBH rank test for one λ.
-bool full_row_rank(const MatrixXcd& m, double scale) {
-  Eigen::JacobiSVD<MatrixXcd> svd(m);
-  const auto& s = svd.singularValues();
+// The PBH rank test for one λ: the smallest singular value of the complex matrix X + iY, relative to the
+// largest column scale. Computed on its real embedding [[X, −Y], [Y, X]], whose singular values are those of
+// X + iY, each twice: the real SVD of linalg is instantiated once, a complex one costs this unit most of its
+// compile time.
+bool full_row_rank(const MatrixXd& x, const MatrixXd& y, double scale) {
+  const Eigen::Index r = x.rows(), c = x.cols();
+  MatrixXd e(2 * r, 2 * c);
+  e << x, -y, y, x;
+  const Eigen::VectorXd s = linalg::singular_values(e);
   return s(s.size() - 1) > 1e-9 * std::max(1.0, scale);
 }
 
@@ -45,15 +49,17 @@ double care_residual(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, co
 }
 
 bool is_stabilizable(const MatrixXd& a, const MatrixXd& b, std::string* why) {
-  const Eigen::Index n = a.rows();
+  const Eigen::Index n = a.rows(), m = b.cols();
   const Eigen::VectorXcd ev = linalg::eigenvalues(a);
   const double scale = a.norm() + b.norm();
   for (Eigen::Index i = 0; i < n; ++i) {
     const std::complex<double> l = ev(i);
     if (l.real() < -1e-9 * std::max(1.0, scale)) continue;
-    MatrixXcd m(n, n + b.cols());
-    m << a.cast<std::complex<double>>() - l * MatrixXcd::Identity(n, n), b.cast<std::complex<double>>();
-    if (!full_row_rank(m, scale)) {
+    // [A − λI, B] = X + iY
+    MatrixXd x(n, n + m), y = MatrixXd::Zero(n, n + m);
+    x << a - l.real() * MatrixXd::Identity(n, n), b;
+    y.leftCols(n) = -l.imag() * MatrixXd::Identity(n, n);
+    if (!full_row_rank(x, y, scale)) {
       if (why) *why = "the mode at lambda = " + fmt_lambda(l) + " is not stabilisable by the inputs";
       return false;
     }
@@ -62,17 +68,17 @@ bool is_stabilizable(const MatrixXd& a, const MatrixXd& b, std::string* why) {
 }
 
 bool is_detectable(const MatrixXd& a, const MatrixXd& c, std::string* why) {
-  const Eigen::Index n = a.rows();
+  const Eigen::Index n = a.rows(), p = c.rows();
   const Eigen::VectorXcd ev = linalg::eigenvalues(a);
   const double scale = a.norm() + c.norm();
   for (Eigen::Index i = 0; i < n; ++i) {
     const std::complex<double> l = ev(i);
     if (l.real() < -1e-9 * std::max(1.0, scale)) continue;
-    MatrixXcd m(n + c.rows(), n);
-    m << a.cast<std::complex<double>>() - l * MatrixXcd::Identity(n, n), c.cast<std::complex<double>>();
-    Eigen::JacobiSVD<MatrixXcd> svd(m);
-    const auto& s = svd.singularValues();
-    if (s(s.size() - 1) <= 1e-9 * std::max(1.0, scale)) {
+    // [A − λI; C] = X + iY: full column rank n, that is its transpose's full row rank
+    MatrixXd x(n + p, n), y = MatrixXd::Zero(n + p, n);
+    x << a - l.real() * MatrixXd::Identity(n, n), c;
+    y.topRows(n) = -l.imag() * MatrixXd::Identity(n, n);
+    if (!full_row_rank(x.transpose(), y.transpose(), scale)) {
       if (why)
         *why = "the mode at lambda = " + fmt_lambda(l) +
                " has no weight in q (unstable or marginal and not penalised: (A, Q^1/2) not detectable)";

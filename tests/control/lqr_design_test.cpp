@@ -195,6 +195,32 @@ TEST(LqrDesign, IllPosedProblemsAreRefused) {
             CareStatus::kBadDimensions);
 }
 
+// PBH at a complex eigenvalue: an oscillator (λ = ±2i) beside a real unstable mode. Reached by the input or
+// seen by the output only through the real mode, the oscillator is not stabilisable (not detectable); an input
+// (output) on it makes it so.
+TEST(LqrDesign, PbhTestsDecideAtComplexEigenvalues) {
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(3, 3);
+  a(0, 1) = 2.0;
+  a(1, 0) = -2.0;
+  a(2, 2) = 0.5;
+  Eigen::MatrixXd b_real_only = Eigen::MatrixXd::Zero(3, 1), b_both = Eigen::MatrixXd::Zero(3, 2);
+  b_real_only(2, 0) = 1.0;
+  b_both(2, 0) = 1.0;
+  b_both(1, 1) = 1.0;
+  std::string why;
+  EXPECT_FALSE(is_stabilizable(a, b_real_only, &why));
+  EXPECT_NE(why.find("lambda = 0 + 2i"), std::string::npos) << why;
+  EXPECT_TRUE(is_stabilizable(a, b_both));
+  EXPECT_FALSE(is_detectable(a, b_real_only.transpose(), &why));
+  EXPECT_NE(why.find("no weight in q"), std::string::npos) << why;
+  EXPECT_TRUE(is_detectable(a, b_both.transpose()));
+  // A stable oscillator needs neither.
+  Eigen::MatrixXd damped = a;
+  damped(0, 0) = damped(1, 1) = -0.1;
+  EXPECT_TRUE(is_stabilizable(damped, b_real_only));
+  EXPECT_TRUE(is_detectable(damped, b_real_only.transpose()));
+}
+
 TEST(LqrDesign, LyapunovSolverSolves) {
   Eigen::MatrixXd a(3, 3), c(3, 3);
   a << -1, 2, 0, 0, -3, 1, 0.5, 0, -2;
