@@ -38,11 +38,13 @@ elseif(ROV_TEST_SET STREQUAL "rest")
   set(ROV_TESTS_OPTIMISED OFF)
 endif()
 
-# Shared test helpers (allocation counter, paths).
+# Shared test helpers (allocation counter, paths; the one unit that compiles std::regex for them).
+add_library(rov_test_regex STATIC support/text_regex.cpp)
+target_link_libraries(rov_test_regex PUBLIC rov_root)
 add_library(rov_test_support INTERFACE)
 target_compile_definitions(rov_test_support INTERFACE ROV_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                       ROV_BINARY_DIR="${CMAKE_BINARY_DIR}")
-target_link_libraries(rov_test_support INTERFACE rov_root)
+target_link_libraries(rov_test_support INTERFACE rov_root rov_test_regex)
 # Set by the cross presets (tests run under qemu user-mode): wall-clock budget tests skip themselves when defined
 # (instruction counts and results are unaffected by emulation, time is not). See docs/cross-compiling.md.
 option(ROV_UNDER_EMULATION "Test binaries run under an emulator (qemu): skip measured-time tests" OFF)

@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -17,6 +16,7 @@
 #include "firmware/design/commands.hpp"
 #include "firmware/gains/lqi_default_gains.hpp"
 #include "tests/firmware/design_cli_support.hpp"
+#include "tests/support/text_regex.hpp"
 
 namespace firmware::config {
 namespace {
@@ -172,16 +172,15 @@ TEST(LqrGainsFile, StaleOrForeignFilesAreRefused) {
       EXPECT_NE(std::string(e.what()).find("gains.toml: " + key), std::string::npos) << e.what();
     }
   };
-  refused(std::regex_replace(text, std::regex("vehicle_hash = \"[0-9a-f]+\""),
+  refused(rov_test::regex_replace(text, "vehicle_hash = \"[0-9a-f]+\"",
                              "vehicle_hash = \"0123456789abcdef\""),
           "gains.vehicle_hash");
-  refused(std::regex_replace(text, std::regex("controller_hash = \"[0-9a-f]+\""),
+  refused(rov_test::regex_replace(text, "controller_hash = \"[0-9a-f]+\"",
                              "controller_hash = \"0123456789abcdef\""),
           "gains.controller_hash");
-  refused(std::regex_replace(text, std::regex("version = 2"), "version = 3"), "gains.version");
-  refused(std::regex_replace(text, std::regex("rovctl-lqr-gains"), "something-else"), "gains.format");
-  refused(std::regex_replace(text, std::regex("k = \\[\n  \\[[^\\]]*\\],\n"), "k = [\n",
-                             std::regex_constants::format_first_only),
+  refused(rov_test::regex_replace(text, "version = 2", "version = 3"), "gains.version");
+  refused(rov_test::regex_replace(text, "rovctl-lqr-gains", "something-else"), "gains.format");
+  refused(rov_test::regex_replace(text, "k = \\[\n  \\[[^\\]]*\\],\n", "k = [\n", true),
           "design[0].k");
 }
 
@@ -317,8 +316,8 @@ TEST(LqrFlightGains, AGainsFileOfAnotherControllerIsRefused) {
   // lqi_default's gains named by a copy of lqi_tuned.
   const std::string ctl = write_temp(
       "tuned_with_default_gains.toml",
-      std::regex_replace(read_text(kRoot + "/firmware/config/lqi_tuned.toml"),
-                         std::regex("gains_file = \"[^\"]*\""), "gains_file = \"" + kDefaultGains + "\""));
+      rov_test::regex_replace(read_text(kRoot + "/firmware/config/lqi_tuned.toml"), "gains_file = \"[^\"]*\"",
+                              "gains_file = \"" + kDefaultGains + "\""));
   const std::string found = "'" + load_lqr_gains(kDefaultGains, "", "").controller_hash + "'";
   const std::string expected = "'" + file_hash(ctl) + "'";
   expect_flight_refusal(kDefaultGains,
@@ -434,8 +433,8 @@ TEST(LqrFlightGains, AKScaledBy1000IsRefusedAtTheLoopRate) {
 
 TEST(LqrFlightGains, Version1IsRefusedWithTheCommandToRerun) {
   std::string text = read_text(kDefaultGains);
-  text = std::regex_replace(text, std::regex("version = 2"), "version = 1");
-  text = std::regex_replace(text, std::regex("controller_hash = [^\n]*\n"), "");
+  text = rov_test::regex_replace(text, "version = 2", "version = 1");
+  text = rov_test::regex_replace(text, "controller_hash = [^\n]*\n", "");
   const std::string g = write_temp("version1.toml", text);
   expect_flight_refusal(g, {g + ": gains.version = 1: this firmware reads version 2", "no controller_hash",
                             "regenerate: rov-design lqr --vehicle " + kVehicle + " --controller " +
@@ -443,8 +442,8 @@ TEST(LqrFlightGains, Version1IsRefusedWithTheCommandToRerun) {
 }
 
 TEST(LqrFlightGains, DesignAtStartIsRefusedWhenNotAllowed) {
-  const std::string text = std::regex_replace(read_text(kRoot + "/firmware/config/lqr_report.toml"),
-                                              std::regex("gains_file = [^\n]*\n"), "");
+  const std::string text =
+      rov_test::regex_replace(read_text(kRoot + "/firmware/config/lqr_report.toml"), "gains_file = [^\n]*\n", "");
   const std::string ctl = write_temp("no_gains_file.toml", text);
   const control::VehicleParams vehicle = load_vehicle(kVehicle);
   try {

@@ -3,13 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 
 #include "firmware/configio/failsafe_config.hpp"
 #include "firmware/configio/hardware_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
+#include "tests/support/text_regex.hpp"
 
 namespace firmware::config {
 namespace {
@@ -51,26 +51,24 @@ TEST(PowerConfig, TheT200VehicleFileLoads) {
 
 TEST(PowerConfig, InconsistentVehicleFilesAreRefusedNamingTheKey) {
   // A second thrust figure on a T200 vehicle.
-  std::string e =
-      vehicle_error(std::regex_replace(t200_text(), std::regex("(\ndirection = [^\n]*\n)"),
-                                       "$1max_thrust_n = 40.0\n", std::regex_constants::format_first_only));
+  std::string e = vehicle_error(
+      rov_test::regex_replace(t200_text(), "(\ndirection = [^\n]*\n)", "$1max_thrust_n = 40.0\n", true));
   EXPECT_NE(e.find("v.toml"), std::string::npos) << e;
   EXPECT_NE(e.find("thruster[0].max_thrust_n"), std::string::npos) << e;
   EXPECT_NE(e.find("40"), std::string::npos) << e;
   // An unknown thruster type.
   e = vehicle_error(
-      std::regex_replace(t200_text(), std::regex("thruster_type = \"t200\""), "thruster_type = \"t300\""));
+      rov_test::regex_replace(t200_text(), "thruster_type = \"t200\"", "thruster_type = \"t300\""));
   EXPECT_NE(e.find("vehicle.thruster_type"), std::string::npos) << e;
   EXPECT_NE(e.find("t300"), std::string::npos) << e;
   // A 5S pack is above the T200's 20 V when full.
-  e = vehicle_error(std::regex_replace(t200_text(), std::regex("cells = 4"), "cells = 5"));
+  e = vehicle_error(rov_test::regex_replace(t200_text(), "cells = 4", "cells = 5"));
   EXPECT_NE(e.find("battery.cells"), std::string::npos) << e;
   EXPECT_NE(e.find("20 V"), std::string::npos) << e;
   // Capacity must be positive; unknown keys are refused.
-  e = vehicle_error(
-      std::regex_replace(t200_text(), std::regex("capacity_mah = 18000.0"), "capacity_mah = -1"));
+  e = vehicle_error(rov_test::regex_replace(t200_text(), "capacity_mah = 18000.0", "capacity_mah = -1"));
   EXPECT_NE(e.find("battery.capacity_mah"), std::string::npos) << e;
-  e = vehicle_error(std::regex_replace(t200_text(), std::regex("cells = 4"), "cells = 4\ncapacty_mah = 1"));
+  e = vehicle_error(rov_test::regex_replace(t200_text(), "cells = 4", "cells = 4\ncapacty_mah = 1"));
   EXPECT_NE(e.find("capacty_mah"), std::string::npos) << e;
 }
 

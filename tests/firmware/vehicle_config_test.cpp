@@ -1,11 +1,11 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <regex>
 #include <string>
 
 #include "control/model/model.hpp"
 #include "firmware/configio/vehicle_config.hpp"
+#include "tests/support/text_regex.hpp"
 
 namespace firmware::config {
 namespace {
@@ -31,8 +31,7 @@ TEST(VehicleConfig, DefaultFileEqualsBuiltInDefaults) {
 // Replace the first match of `pattern` in the default file and expect a refusal that names `key`.
 void expect_refused(const std::string& pattern, const std::string& replacement, const std::string& key,
                     const std::string& value_fragment = "") {
-  const std::string text = std::regex_replace(read_default(), std::regex(pattern), replacement,
-                                              std::regex_constants::format_first_only);
+  const std::string text = rov_test::regex_replace(read_default(), pattern, replacement, true);
   ASSERT_NE(text, read_default()) << "pattern did not match: " << pattern;
   try {
     (void)parse_vehicle(TomlDoc::parse(text, "bad_vehicle.toml"));
@@ -75,8 +74,8 @@ TEST(VehicleConfig, RefusesNonUnitDirection) {
 TEST(VehicleConfig, RefusesRankDeficientThrusterMatrix) {
   // Make all horizontal thrusters point forward: no sway, no yaw authority from them.
   std::string text = read_default();
-  text = std::regex_replace(text, std::regex(R"(direction = \[-?0.7071068, -?0.7071068, 0.0\])"),
-                            "direction = [1.0, 0.0, 0.0]");
+  text = rov_test::regex_replace(text, R"(direction = \[-?0.7071068, -?0.7071068, 0.0\])",
+                                 "direction = [1.0, 0.0, 0.0]");
   try {
     (void)parse_vehicle(TomlDoc::parse(text, "bad_vehicle.toml"));
     FAIL() << "accepted a rank-deficient T";

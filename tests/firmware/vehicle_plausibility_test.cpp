@@ -6,12 +6,12 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
-#include <regex>
 #include <string>
 #include <vector>
 
 #include "control/physics.hpp"
 #include "firmware/configio/vehicle_config.hpp"
+#include "tests/support/text_regex.hpp"
 
 namespace firmware::config {
 namespace {
@@ -23,14 +23,13 @@ std::string base_text() {
 
 /// The default file with `key = …` (its n-th occurrence, 0-based) set to `value`.
 std::string with(std::string text, const std::string& key, const std::string& value, int n = 0) {
-  const std::regex line("(^|\n)" + key + " = [^\n#]*");
-  auto it = std::sregex_iterator(text.begin(), text.end(), line);
-  for (int i = 0; i < n && it != std::sregex_iterator(); ++i) ++it;
-  EXPECT_NE(it, std::sregex_iterator()) << key << " #" << n;
-  if (it == std::sregex_iterator()) return text;
-  const auto pos = static_cast<std::size_t>(it->position()) + it->str(1).size();
-  const auto len = it->length() - static_cast<std::ptrdiff_t>(it->str(1).size());
-  return text.replace(pos, static_cast<std::size_t>(len), key + " = " + value);
+  const std::vector<rov_test::RegexMatch> lines =
+      rov_test::regex_find_all(text, "(^|\n)" + key + " = [^\n#]*");
+  EXPECT_LT(static_cast<std::size_t>(n), lines.size()) << key << " #" << n;
+  if (static_cast<std::size_t>(n) >= lines.size()) return text;
+  const rov_test::RegexMatch& m = lines[static_cast<std::size_t>(n)];
+  const std::size_t lead = m.groups[1].size();
+  return text.replace(m.position + lead, m.length - lead, key + " = " + value);
 }
 
 std::string num(double v) {
@@ -141,9 +140,8 @@ TEST(VehiclePlausibility, NoTwoThrustersAtOnePoint) {
   // Thruster k moved onto thruster j (j < k): refused naming thruster k. Thruster positions of the file:
   const std::string text = base_text();
   std::vector<std::string> pos;
-  const std::regex p("position_m = (\\[[^\\]]*\\])");
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), p); it != std::sregex_iterator(); ++it)
-    pos.push_back((*it)[1]);
+  for (const auto& m : rov_test::regex_find_all(text, "position_m = (\\[[^\\]]*\\])"))
+    pos.push_back(m.groups[1]);
   ASSERT_EQ(pos.size(), 8u);
   int cases = 0;
   for (int k = 1; k < 8; ++k) {

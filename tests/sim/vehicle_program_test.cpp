@@ -14,7 +14,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -29,6 +28,7 @@
 #include "firmware/vehicle/fw_app.hpp"
 #include "firmware/vehicle/run_vehicle.hpp"
 #include "tests/support/udp_topside.hpp"
+#include "tests/support/text_regex.hpp"
 
 namespace firmware {
 namespace {
@@ -122,18 +122,16 @@ TEST(VehicleProgram, RovFwOnASimBoardFliesWithItsFailsafeTableAndACommandChannel
   EXPECT_NE(log.find("device dvl: ok: simulated A50"), std::string::npos) << log;
   EXPECT_NE(replies.find(R"("state":"armed")"), std::string::npos) << replies;
   // The estimate's depth in the last armed reply: diving towards 1 m.
-  const std::regex eta(R"re("state":"armed","failsafe":"none"[^\n]*"eta":\[[^,]+,[^,]+,([-0-9.e]+))re");
+  const std::string eta = R"re("state":"armed","failsafe":"none"[^\n]*"eta":\[[^,]+,[^,]+,([-0-9.e]+))re";
   double z_last = -1;
-  for (std::sregex_iterator it(replies.begin(), replies.end(), eta), end; it != end; ++it)
-    z_last = std::stod((*it)[1]);
+  for (const auto& m : rov_test::regex_find_all(replies, eta)) z_last = std::stod(m.groups[1]);
   EXPECT_GT(z_last, 0.5) << replies;
 
   // Mode changes and events as rov-fw prints them: armed, then the link-loss hold and the surfacing.
-  const std::regex ev(R"(event t=([0-9.e+-]+) ([a-z_]+) )");
   double armed_t = -1, lost_t = -1, surface_t = -1;
-  for (std::sregex_iterator it(log.begin(), log.end(), ev), end; it != end; ++it) {
-    const double t = std::stod((*it)[1]);
-    const std::string what = (*it)[2];
+  for (const auto& m : rov_test::regex_find_all(log, R"(event t=([0-9.e+-]+) ([a-z_]+) )")) {
+    const double t = std::stod(m.groups[1]);
+    const std::string& what = m.groups[2];
     if (what == "armed" && armed_t < 0) armed_t = t;
     if (what == "link_lost" && lost_t < 0) lost_t = t;
     if (what == "link_lost_surfacing" && surface_t < 0) surface_t = t;
@@ -156,7 +154,7 @@ TEST(VehicleProgram, TheCommandChannelDrivesTheFlightModes) {
   FwOnSimBoard fw(11.0);
   rov_test::UdpTopside top(fw.o.command_port);
   const Stopwatch since;
-  const std::regex line(R"re("mode":"([a-z_]+)"[^\n]*"eta":\[[^,]+,[^,]+,([-0-9.e]+)[^\n]*)re");
+  const std::string line = R"re("mode":"([a-z_]+)"[^\n]*"eta":\[[^,]+,[^,]+,([-0-9.e]+)[^\n]*)re";
   std::string guided_replies, surface_replies, refused;
   int step = 0;
   while (since() < 9.5) {
@@ -180,13 +178,13 @@ TEST(VehicleProgram, TheCommandChannelDrivesTheFlightModes) {
   EXPECT_NE(refused.find(R"("refused":"auto: no mission")"), std::string::npos) << refused;
   double z_guided = -1, z_surface = -1;
   std::string last_mode;
-  for (std::sregex_iterator it(guided_replies.begin(), guided_replies.end(), line), end; it != end; ++it) {
-    EXPECT_EQ((*it)[1], "guided") << (*it)[0];
-    z_guided = std::stod((*it)[2]);
+  for (const auto& m : rov_test::regex_find_all(guided_replies, line)) {
+    EXPECT_EQ(m.groups[1], "guided") << m.groups[0];
+    z_guided = std::stod(m.groups[2]);
   }
-  for (std::sregex_iterator it(surface_replies.begin(), surface_replies.end(), line), end; it != end; ++it) {
-    last_mode = (*it)[1];
-    z_surface = std::stod((*it)[2]);
+  for (const auto& m : rov_test::regex_find_all(surface_replies, line)) {
+    last_mode = m.groups[1];
+    z_surface = std::stod(m.groups[2]);
   }
   std::printf("[ figure ] command channel modes: z %.3f m in guided, %.3f m after 3.5 s of surface\n", z_guided,
               z_surface);
