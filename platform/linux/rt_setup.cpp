@@ -55,10 +55,18 @@ bool run_as_background_thread(const char* name) noexcept {
   sched_param sp{};
   sp.sched_priority = 0;
   if (pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp) != 0) ok = false;
+  // Inherited from a loop pinned to one CPU: every other CPU. The kernel may not preempt a thread inside a
+  // system call (a PREEMPT_NONE kernel, as on this project's CI machine), so a writer's block write on the
+  // loop's CPU could delay the loop's wake-up even at SCHED_OTHER.
+  cpu_set_t inherited;
+  CPU_ZERO(&inherited);
+  const bool pinned =
+      pthread_getaffinity_np(pthread_self(), sizeof inherited, &inherited) == 0 && CPU_COUNT(&inherited) == 1;
   const long n = sysconf(_SC_NPROCESSORS_ONLN);
   cpu_set_t set;
   CPU_ZERO(&set);
-  for (long c = 0; c < n && c < CPU_SETSIZE; ++c) CPU_SET(static_cast<int>(c), &set);
+  for (long c = 0; c < n && c < CPU_SETSIZE; ++c)
+    if (!(pinned && n > 1 && CPU_ISSET(static_cast<int>(c), &inherited))) CPU_SET(static_cast<int>(c), &set);
   if (n > 0 && pthread_setaffinity_np(pthread_self(), sizeof set, &set) != 0) ok = false;
   return ok;
 }

@@ -27,11 +27,13 @@ struct RtReport {
 [[nodiscard]] RtReport apply_rt(const RtRequest& req);
 
 /// Called first on a helper thread (flight log writer, links, rov-sim's CSV writer): names it (`name`, at
-/// most 15 characters, shown by top/ps) and gives it SCHED_OTHER on every online CPU. A thread inherits its
-/// creator's policy and affinity, so without this a helper of a SCHED_FIFO loop pinned to one CPU would run
-/// at the loop's priority on the loop's CPU, and a FIFO thread is not preempted by a waking one of equal
-/// priority: a block write would delay the loop's release. Returns false if the scheduler or the affinity
-/// could not be set.
+/// most 15 characters, shown by top/ps) and gives it SCHED_OTHER on every online CPU but the loop's. A thread
+/// inherits its creator's policy and affinity, so without this a helper of a SCHED_FIFO loop pinned to one
+/// CPU would run at the loop's priority on the loop's CPU, where a FIFO thread is not preempted by a waking
+/// one of equal priority; and even at SCHED_OTHER a helper inside a long system call can hold the loop's CPU
+/// on a kernel that does not preempt system calls. An inherited single-CPU mask is taken as the loop's CPU:
+/// the helper gets every other online CPU (all of them on a one-CPU machine, or when nothing was pinned).
+/// Returns false if the scheduler or the affinity could not be set.
 bool run_as_background_thread(const char* name) noexcept;
 
 }  // namespace platform::linux_os

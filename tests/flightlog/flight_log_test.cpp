@@ -236,7 +236,7 @@ pid_t task_named(const std::string& name) {
 // A thread inherits its creator's policy and affinity: the writers of a SCHED_FIFO loop pinned to one CPU
 // must not run at the loop's priority on its CPU (an equal-priority FIFO thread is not preempted, a block
 // write would delay the loop's release). Both writers put themselves back to SCHED_OTHER on every online CPU.
-TEST(FlightLog, WritersOfARealTimeLoopThreadRunAsOrdinaryThreadsOnEveryCpu) {
+TEST(FlightLog, WritersOfAPinnedRealTimeLoopRunAsOrdinaryThreadsOnTheOtherCpus) {
   const std::string dir = temp_dir("rt_writers");
   const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
   std::string failure;
@@ -265,8 +265,11 @@ TEST(FlightLog, WritersOfARealTimeLoopThreadRunAsOrdinaryThreadsOnEveryCpu) {
       CPU_ZERO(&set);
       const bool got = sched_getaffinity(tid, sizeof set, &set) == 0;
       if (policy != SCHED_OTHER) failure += std::string(name) + ": policy " + std::to_string(policy) + "; ";
-      if (!got || CPU_COUNT(&set) != cpus)
-        failure += std::string(name) + ": on " + std::to_string(CPU_COUNT(&set)) + " CPUs; ";
+      // Every CPU but the loop's (all of them on a one-CPU machine).
+      const int expected = cpus > 1 ? static_cast<int>(cpus) - 1 : 1;
+      if (!got || CPU_COUNT(&set) != expected || (cpus > 1 && CPU_ISSET(0, &set)))
+        failure += std::string(name) + ": on " + std::to_string(CPU_COUNT(&set)) + " CPUs" +
+                   (CPU_ISSET(0, &set) ? ", the loop's among them; " : "; ");
     }
     // The loop thread keeps what it was given.
     if (sched_getscheduler(0) != SCHED_FIFO) failure += "the loop thread lost SCHED_FIFO; ";
