@@ -32,7 +32,7 @@ endforeach()
 add_library(rov_deps INTERFACE)
 target_include_directories(rov_deps SYSTEM INTERFACE "${ROV_DEPS_INCLUDE}")
 # EIGEN_RUNTIME_NO_MALLOC: the loop switches Eigen heap use off around each step (asserts in debug builds).
-target_compile_definitions(rov_deps INTERFACE TOML_HEADER_ONLY=1 TOML_EXCEPTIONS=1 EIGEN_MPL2_ONLY EIGEN_RUNTIME_NO_MALLOC)
+target_compile_definitions(rov_deps INTERFACE TOML_HEADER_ONLY=0 TOML_EXCEPTIONS=1 EIGEN_MPL2_ONLY EIGEN_RUNTIME_NO_MALLOC)
 
 # Warnings on project code only; as errors only where the project controls the compiler: every preset in
 # CMakePresets.json (developers, .ci/test) turns ROV_WERROR on. A plain build (`cmake -S . -B b

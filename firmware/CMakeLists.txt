@@ -18,6 +18,7 @@ add_library(rov_vehicle_core STATIC
   configio/params_file.cpp
   configio/pid_config.cpp
   configio/toml_doc.cpp
+  configio/tomlpp.cpp
   configio/vehicle_config.cpp
   flightlog/flight_log.cpp
   flightlog/schema.cpp

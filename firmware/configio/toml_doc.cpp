@@ -72,7 +72,11 @@ void refuse_tomlpp_unsafe(std::string_view t, const std::string& name) {
         break;
       case In::kBasic:
       case In::kMlBasic:
-        if (b == '\\') ++i;  // the escaped byte cannot close the string
+        // The escaped byte cannot close the string; a non-ASCII one is not skipped but checked (toml++ tests
+        // what follows a backslash for whitespace: a line-ending backslash).
+        if (b == '\\') {
+          if (static_cast<unsigned char>(next(1)) < 0x80) ++i;
+        }
         else if (b == '"' && (in == In::kBasic || (next(1) == '"' && next(2) == '"'))) {
           if (in == In::kMlBasic) i += 2;
           in = In::kCode;

@@ -57,7 +57,9 @@ TEST(ConfigHostileInput, ErrorQuotingAnArrayOfSmallNumbersIsWellDefined) {
 TEST(ConfigHostileInput, CharactersThatHitUndefinedBehaviourInTomlppAreRefusedOutsideComments) {
   for (const char* text :
        {"\xc2\xba = 1\n", "a = 1\n\xc2\xb5s = 2\n", "a = 1 \xc2\xb0\n", "\"k\xc3\xa9\" = 1\n",
-        "s = \"60 \xc2\xb5s\"\n", "m = \"\"\"\\\n \xc2\xb5\"\"\"\n"}) {
+        "s = \"60 \xc2\xb5s\"\n", "m = \"\"\"\\\n \xc2\xb5\"\"\"\n",
+        // right after a backslash, in a multi-line and a single-line basic string (found by fuzz.scenario)
+        "m = \"\"\"!\\\xd0\xbb\x0c\"\"\"\n", "s = \"\\\xc2\xb5\"\n"}) {
     try {
       (void)TomlDoc::parse(text, "u.toml");
       FAIL() << "accepted: " << text;

@@ -115,7 +115,7 @@ target_compile_options(rov_fuzz_flags INTERFACE ${ROV_FUZZ_FLAGS} -fsanitize=fuz
 target_link_options(rov_fuzz_flags INTERFACE -fsanitize=fuzzer,address,undefined)
 target_include_directories(rov_fuzz_flags INTERFACE "${ROV_ROOT}")
 target_include_directories(rov_fuzz_flags SYSTEM INTERFACE /usr/include/eigen3)
-target_compile_definitions(rov_fuzz_flags INTERFACE TOML_HEADER_ONLY=1 TOML_EXCEPTIONS=1 EIGEN_MPL2_ONLY
+target_compile_definitions(rov_fuzz_flags INTERFACE TOML_HEADER_ONLY=0 TOML_EXCEPTIONS=1 EIGEN_MPL2_ONLY
                                                     EIGEN_RUNTIME_NO_MALLOC ROV_SOURCE_DIR="${ROV_ROOT}")
 
 add_library(rov_fuzz_parsers STATIC ${parser_srcs})
