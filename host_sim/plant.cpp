@@ -31,10 +31,12 @@ void Plant::set_state(const Vec6& eta, const Vec6& nu) noexcept {
 
 void Plant::set_commands(const control::ThrusterCommands& u) noexcept {
   const double v = supply_v();
+  // The thruster model (thrusters::command_thrust_n): a linear thruster's force now; a T200's pulse from the
+  // ideal output stage, its force from the table at each step's voltage (step).
+  constexpr auto kLinear = thrusters::ThrusterType::kLinear;
   for (int i = 0; i < control::kThrusters; ++i) {
-    const double ui = std::isfinite(u(i)) ? std::clamp(u(i), -1.0, 1.0) : 0.0;
-    thrust_cmd_n_(i) = sign_(i) * ui * max_n_(i);
-    if (t200_) pulse_us_[static_cast<std::size_t>(i)] = thrusters::t200_pulse_us(ui * max_n_(i), v);
+    thrust_cmd_n_(i) = sign_(i) * thrusters::command_thrust_n(kLinear, u(i), max_n_(i), v);
+    if (t200_) pulse_us_[static_cast<std::size_t>(i)] = thrusters::command_pulse_us(u(i), max_n_(i), v);
   }
 }
 

@@ -23,6 +23,7 @@ struct Sample {
   Vec6 eta = Vec6::Zero();
   Vec6 nu = Vec6::Zero();
   Vec6 tau_cmd = Vec6::Zero();  ///< T·f(u), without the lag
+  double supply_v = 0.0;        ///< the supply voltage f(u) was taken at (V; the log's battery voltage)
   /// How far the attitude in eta leads the rates in nu in time (s). The sensors-mode estimators integrate
   /// each step's gyro sample over the step that ends at it, so their attitude leads their rate by half a
   /// step; for the restoring moment that lead would read as a damping of −z_gW·lead (−11 mN·m·s/rad at 100

@@ -179,4 +179,20 @@ double t200_pulse_us(double thrust_n, double supply_v) noexcept {
   return p0 + dir * Table::kStepUs * frac;
 }
 
+namespace {
+double clamp_command(double u) noexcept {
+  return std::isfinite(u) ? std::clamp(u, -1.0, 1.0) : 0.0;
+}
+}  // namespace
+
+double command_pulse_us(double u, double max_thrust_n, double supply_v) noexcept {
+  return t200_pulse_us(clamp_command(u) * max_thrust_n, supply_v);
+}
+
+double command_thrust_n(ThrusterType type, double u, double max_thrust_n, double supply_v) noexcept {
+  if (type == ThrusterType::kT200)
+    return t200_thrust_n(command_pulse_us(u, max_thrust_n, supply_v), supply_v);
+  return clamp_command(u) * max_thrust_n;
+}
+
 }  // namespace thrusters

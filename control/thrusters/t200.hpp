@@ -59,6 +59,16 @@ struct T200Table {
 /// (both are the same piecewise-linear curve).
 [[nodiscard]] double t200_pulse_us(double thrust_n, double supply_v) noexcept;
 
+/// The thruster model of a normalised command u (clamped to ±1; non-finite → 0), in the thruster's own frame
+/// (the wire's sign not applied), at `supply_v`, as the plant applies it and identification reads it back:
+///   linear: u · max_thrust_n;
+///   T200:   the ideal output stage's pulse for the thrust u · max_thrust_n (command_pulse_us: the table's
+///           inverse at supply_v) through the table at supply_v: u · max_thrust_n within the capacity at that
+///           voltage, the table's end beyond it.
+[[nodiscard]] double command_pulse_us(double u, double max_thrust_n, double supply_v) noexcept;
+[[nodiscard]] double command_thrust_n(ThrusterType type, double u, double max_thrust_n,
+                                      double supply_v) noexcept;
+
 /// DroneCAN: a RawCommand value (−8191…8191) stands for the pulse the same fraction of the way from neutral
 /// to the end of the range (1500 ± 400 µs), as ArduPilot scales its servo outputs into RawCommand.
 inline constexpr double kRawCommandFullScale = 8191.0;

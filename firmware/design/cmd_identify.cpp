@@ -4,6 +4,7 @@
 // excite a parameter, naming it; otherwise prints every estimate with its 95 % interval and writes a vehicle
 // file the design tools take as it is.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -70,7 +71,9 @@ void run_identify(const IdentifyArgs& a) {
       throw config::ConfigError("identify: --log = " + l + ": " + e.what());
     }
     if (!f.warning.empty()) std::cerr << "rov-design: identify: warning: " << f.warning << "\n";
-    std::vector<control::ident::Sample> s = identification_samples(f, prior);
+    std::string no_voltage;
+    std::vector<control::ident::Sample> s = identification_samples(f, prior, &no_voltage);
+    if (!no_voltage.empty()) std::cerr << "rov-design: identify: warning: " << no_voltage << "\n";
     if (!s.empty() && !samples.empty()) s.front().usable = false;
     samples.insert(samples.end(), s.begin(), s.end());
   }
@@ -83,6 +86,19 @@ void run_identify(const IdentifyArgs& a) {
 
   std::printf("rov-design identify: %zu steps from %zu log(s); vehicle file %s\n", r.samples, a.logs.size(),
               a.vehicle.c_str());
+  if (prior.thruster_type == thrusters::ThrusterType::kT200) {
+    double v_lo = 1e300, v_hi = -1e300;
+    for (const auto& x : samples)
+      if (x.usable) {
+        v_lo = std::min(v_lo, x.supply_v);
+        v_hi = std::max(v_hi, x.supply_v);
+      }
+    if (v_lo <= v_hi)
+      std::printf("thrust: the T200 table at the logged battery voltage, %s ... %s V over the steps used\n",
+                  g(v_lo, 4).c_str(), g(v_hi, 4).c_str());
+  } else {
+    std::printf("thrust: linear, u * max_thrust_n\n");
+  }
   std::printf("%-44s %12s %12s %12s  %s\n", "parameter", "file", "identified", "95 % ±", "unit");
   for (const auto& e : r.estimates) {
     if (!e.fitted) {

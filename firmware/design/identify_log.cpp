@@ -7,6 +7,8 @@
 
 #include "control/allocation/allocator.hpp"
 #include "control/model/model.hpp"
+#include "control/power/battery.hpp"
+#include "control/thrusters/t200.hpp"
 #include "firmware/configio/toml_doc.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 
@@ -31,7 +33,8 @@ std::string vec(const double* v, int n) {
 }  // namespace
 
 std::vector<control::ident::Sample> identification_samples(const flightlog::LogFile& f,
-                                                           const control::VehicleParams& vehicle) {
+                                                           const control::VehicleParams& vehicle,
+                                                           std::string* warning) {
   const std::string name = f.paths.empty() ? "log" : f.paths.front();
   const int k = f.kind_index("state");
   if (k < 0 || f.count(k) == 0)
@@ -51,6 +54,27 @@ std::vector<control::ident::Sample> identification_samples(const flightlog::LogF
   const int t = field("t_s"), armed = field("thrusters_armed"), failed = field("failed_mask");
   const control::ThrusterScale scale = control::thruster_scale(vehicle);
   const control::Mat68 tm = control::thruster_matrix(vehicle);
+  // The supply voltage the step's commands were made for: the battery monitor's latest valid sample at or
+  // before the step (the loop hands each one to the output stage and the allocator in the step it arrives);
+  // before the first, or with no monitor, the nominal pack voltage the loop starts with.
+  std::vector<std::pair<double, double>> volts;  // (t_s, voltage_v), valid samples in time order
+  if (const int kb = f.kind_index("battery"); kb >= 0) {
+    const flightlog::LogRecordKind& bk = f.kinds[static_cast<std::size_t>(kb)];
+    const int bt = bk.field("t_s"), bv = bk.field("voltage_v"), bok = bk.field("valid");
+    if (bt < 0 || bv < 0 || bok < 0)
+      throw config::ConfigError(name + ": battery record has no t_s, voltage_v or valid field");
+    for (std::size_t r = 0; r < f.count(kb); ++r) {
+      const double tb = f.get(kb, r, bt), v = f.get(kb, r, bv);
+      if (f.get(kb, r, bok) != 0.0 && std::isfinite(tb) && std::isfinite(v) && v > 0.0)
+        volts.emplace_back(tb, v);
+    }
+  }
+  const double nominal_v = power::nominal_pack_v(vehicle.battery);
+  if (warning != nullptr && volts.empty() && vehicle.thruster_type == thrusters::ThrusterType::kT200)
+    *warning =
+        name + ": no valid battery record: the T200 thrust is taken at the nominal " + num(nominal_v) + " V";
+  std::size_t vi = 0;  // the next voltage sample not yet applied
+  double supply_v = nominal_v;
   // The sensors-mode estimators (rov-fw's always) integrate each step's gyro sample over the step that ends
   // at it (InsFilter::propagate, Estimator::update): their attitude leads their rate by half a step. Truth
   // mode logs the plant's state at one instant.
@@ -65,11 +89,15 @@ std::vector<control::ident::Sample> identification_samples(const flightlog::LogF
       s.eta(i) = f.get(k, r, eta[i]);
       s.nu(i) = f.get(k, r, nu[i]);
     }
+    for (; vi < volts.size() && volts[vi].first <= s.t_s; ++vi) supply_v = volts[vi].second;
+    s.supply_v = supply_v;
     for (int i = 0; i < 8; ++i) {
       const double u = f.get(k, r, cmd[i]);
       finite = finite && std::isfinite(u);
-      // What the output stage and the plant do with a command: clamp to ±1, then sign · u · max thrust.
-      thrust(i) = scale.sign(i) * std::clamp(std::isfinite(u) ? u : 0.0, -1.0, 1.0) * scale.max_thrust_n(i);
+      // The thruster model the plant applies (thrusters::command_thrust_n): linear, or the T200 table at the
+      // supply voltage; then the wiring's sign.
+      thrust(i) = scale.sign(i) *
+                  thrusters::command_thrust_n(vehicle.thruster_type, u, scale.max_thrust_n(i), supply_v);
     }
     s.tau_cmd = tm * thrust;
     finite = finite && s.eta.allFinite() && s.nu.allFinite();

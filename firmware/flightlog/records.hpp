@@ -21,7 +21,7 @@ enum class RecordType : uint8_t {
   kDvl,        ///< each new DVL sample
   kMag,        ///< each new magnetometer sample
   kNav,        ///< each new navigation-source sample (truth-feedback mode)
-  kBattery,    ///< 1 Hz; reserved: valid = 0 and zeros until the vehicle has a battery monitor
+  kBattery,    ///< each new power sample the battery monitor used, else 1 Hz (valid = 0)
   kEvent,      ///< each loop event (failsafes, arming, sensors lost/back, …)
   kMode,       ///< each change of the supervisor state or the flight mode
   kLogStats,   ///< written by the writer thread at each flush: pushed, dropped, bytes, files
@@ -96,13 +96,14 @@ struct NavRecord {
   float nu[6];
   uint8_t valid;
 };
+/// The loop's battery monitor (firmware::BatteryState) as the step that used a new power sample left it.
 struct BatteryRecord {
   double t_s;
-  float voltage_v;
+  float voltage_v;  ///< measured pack voltage: what the output stage and the allocator use
   float current_a;
-  float consumed_mah;
-  float remaining_pct;
-  uint8_t valid;  ///< 0: no battery monitor (the fields are zero)
+  float consumed_mah;   ///< charge drawn since start
+  float remaining_pct;  ///< of the configured capacity; −1 unknown (no capacity)
+  uint8_t valid;        ///< 1: a valid sample within the sensor timeout; 0: none (no monitor: every field 0)
 };
 struct EventRecord {
   double t_s;

@@ -275,6 +275,37 @@ void esc_summary(const LogFile& f, std::ostream& out) {
   }
 }
 
+/// The battery monitor's records: how many are valid, the voltage's range, the largest current, the charge
+/// drawn and left at the last valid one; or that the vehicle had no monitor.
+void battery_summary(const LogFile& f, std::ostream& out) {
+  const int k = f.kind_index("battery");
+  if (k < 0 || f.count(k) == 0) return;
+  const int volt = need_field(f, k, "voltage_v"), amp = need_field(f, k, "current_a"),
+            mah = need_field(f, k, "consumed_mah"), pct = need_field(f, k, "remaining_pct"),
+            ok = need_field(f, k, "valid");
+  std::size_t valid = 0, last = 0;
+  double v_min = 1e300, v_max = -1e300, v_first = kNaN, a_max = -1e300;
+  for (std::size_t i = 0; i < f.count(k); ++i) {
+    if (f.get(k, i, ok) == 0.0) continue;
+    const double v = f.get(k, i, volt);
+    if (valid++ == 0) v_first = v;
+    last = i;
+    v_min = std::min(v_min, v);
+    v_max = std::max(v_max, v);
+    a_max = std::max(a_max, f.get(k, i, amp));
+  }
+  out << "battery: " << f.count(k) << " records, " << valid << " valid";
+  if (valid == 0) {
+    out << " (no battery monitor, or no sample from it)\n";
+    return;
+  }
+  const double remaining = f.get(k, last, pct);
+  out << "; " << fmt(v_first) << " V first, " << fmt(f.get(k, last, volt)) << " V last (" << fmt(v_min)
+      << " … " << fmt(v_max) << " V), current max " << fmt(a_max) << " A, " << fmt(f.get(k, last, mah))
+      << " mAh drawn, " << (remaining >= 0.0 ? fmt(remaining) + " % left" : std::string("capacity unknown"))
+      << "\n";
+}
+
 void info(const LogFile& f, bool full_schema, std::ostream& out) {
   for (const std::string& p : f.paths) out << "file " << p << "\n";
   out << "format version " << f.version << ", " << f.bytes << " bytes in " << f.blocks << " blocks\n";
@@ -339,6 +370,7 @@ void info(const LogFile& f, bool full_schema, std::ostream& out) {
       out << "\n";
     }
   }
+  battery_summary(f, out);
   esc_summary(f, out);
   out << "schema:\n";
   for (const LogRecordKind& k : f.kinds) {

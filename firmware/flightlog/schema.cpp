@@ -115,7 +115,7 @@ std::vector<RecordDesc> build() {
   }
   {
     Builder b(RecordType::kBattery, "battery",
-              "1 Hz; reserved: valid = 0 and zeros until the vehicle has a battery monitor");
+              "each new power sample of the battery monitor, else 1 Hz; valid = 0 without one");
     b.add("voltage_v", F::kF32, "V").add("current_a", F::kF32, "A").add("consumed_mah", F::kF32, "mAh");
     b.add("remaining_pct", F::kF32, "%").add("valid", F::kU8, "1");
     s.push_back(checked<BatteryRecord>(b));

@@ -120,10 +120,23 @@ void StepLogger::log_step(const Loop& loop, const LogRecord& r, uint8_t flight_m
     m.valid = x.nav.valid ? 1 : 0;
     (void)q_.push(m);
   }
-  if (t >= next_battery_s_) {  // no battery monitor yet: the record says so (valid = 0)
+  // The battery monitor's state after each new power sample it used (the monitor's rate: 10 Hz on the
+  // Power Sense Module), else once a second: valid = 0 and zeros without a monitor, the last values with
+  // valid = 0 while its samples are missing.
+  const BatteryState& bat = loop.battery();
+  const bool new_sample = bat.present && bat.last_ns >= 0 && bat.last_ns != battery_ns_;
+  if (new_sample || t >= next_battery_s_) {
     next_battery_s_ = t + 1.0;
+    battery_ns_ = bat.last_ns;
     flightlog::BatteryRecord b{};
     b.t_s = t;
+    if (bat.present) {
+      b.voltage_v = static_cast<float>(bat.voltage_v);
+      b.current_a = static_cast<float>(bat.current_a);
+      b.consumed_mah = static_cast<float>(bat.consumed_mah);
+      b.remaining_pct = static_cast<float>(bat.remaining_pct);
+      b.valid = bat.valid ? 1 : 0;
+    }
     (void)q_.push(b);
   }
   for (int i = 0; i < hal::kThrusterCount; ++i) {  // each new ESC report (none from PWM ESCs)

@@ -39,6 +39,7 @@ class StepLogger {
   uint8_t mode_ = 0, supervisor_ = 0, flight_mode_ = 0;
   int64_t dvl_ts_ = -1, mag_ts_ = -1, nav_ts_ = -1;
   double next_battery_s_ = 0.0;
+  int64_t battery_ns_ = -1;  ///< the power sample of the last battery record
   struct EscSeen {
     bool logged = false;
     uint32_t reports = 0;

@@ -122,6 +122,30 @@ TEST(T200Table, InverseSaturatesAndRefusesNonsense) {
   EXPECT_STREQ(to_string(ThrusterType::kLinear), "linear");
 }
 
+// The thruster model of a command (the plant's and identification's): the command's thrust within the
+// capacity at the voltage, the table's end beyond it; linear: u · max thrust. Both clamp u to ±1.
+TEST(T200Table, CommandThrustIsTheCommandWithinTheCapacityAndTheTablesEndBeyondIt) {
+  using thrusters::ThrusterType;
+  const double k = thrusters::t200_reference_thrust_n();
+  for (double v : {10.0, 12.6, 14.8, 16.0, 19.3}) {
+    SCOPED_TRACE(v);
+    for (double u : {-0.9, -0.3, -0.01, 0.0, 0.004, 0.2, 0.5}) {
+      if (u * k > thrusters::t200_max_forward_n(v) || -u * k > thrusters::t200_max_reverse_n(v)) continue;
+      EXPECT_NEAR(thrusters::command_thrust_n(ThrusterType::kT200, u, k, v), u * k, 1e-9 * k) << u;
+    }
+    EXPECT_NEAR(thrusters::command_thrust_n(ThrusterType::kT200, 1.0, k, v), thrusters::t200_max_forward_n(v),
+                1e-9);
+    EXPECT_NEAR(thrusters::command_thrust_n(ThrusterType::kT200, -3.0, k, v),
+                -thrusters::t200_max_reverse_n(v), 1e-9);
+  }
+  EXPECT_LT(thrusters::t200_max_forward_n(12.0), 0.7 * k);  // what a linear model would overstate there
+  EXPECT_EQ(thrusters::command_thrust_n(ThrusterType::kLinear, 0.5, 40.0, 12.0), 20.0);
+  EXPECT_EQ(thrusters::command_thrust_n(ThrusterType::kLinear, -2.0, 40.0, 12.0), -40.0);
+  EXPECT_EQ(thrusters::command_thrust_n(ThrusterType::kLinear, std::nan(""), 40.0, 12.0), 0.0);
+  EXPECT_EQ(thrusters::command_thrust_n(ThrusterType::kT200, std::nan(""), k, 12.0), 0.0);
+  EXPECT_EQ(thrusters::command_pulse_us(0.0, k, 12.0), thrusters::kT200NeutralUs);
+}
+
 TEST(T200Table, RawCommandScalingSpansThePulseRange) {
   EXPECT_DOUBLE_EQ(raw_command_from_pulse_us(1900.0), 8191.0);
   EXPECT_DOUBLE_EQ(raw_command_from_pulse_us(1100.0), -8191.0);

@@ -395,8 +395,10 @@ TEST(FlightLog, BadOptionsAreRefusedNamingTheOption) {
 struct LoggedMission {
   std::string dir;
   SimRun run;
-  explicit LoggedMission(const std::string& name, double duration_s) : dir(temp_dir(name)) {
-    const config::Scenario sc = config::load_scenario(kRoot + "/host_sim/scenarios/default_mission.toml");
+  explicit LoggedMission(const std::string& name, double duration_s,
+                         const std::string& scenario = "host_sim/scenarios/default_mission.toml")
+      : dir(temp_dir(name)) {
+    const config::Scenario sc = config::load_scenario(kRoot + "/" + scenario);
     SimOptions opt;
     opt.duration_s = duration_s;
     opt.flight_log.dir = dir;
@@ -419,7 +421,14 @@ TEST(FlightLog, RovSimLogsEveryStepAndRovLogSummaryHasRovSimsMetrics) {
   EXPECT_GT(f.count(f.kind_index("dvl")), 100u);
   EXPECT_GT(f.count(f.kind_index("mag")), 100u);
   EXPECT_EQ(f.count(f.kind_index("event")), m.run.events.size());
-  EXPECT_GE(f.count(f.kind_index("battery")), 19u);
+  // No battery monitor on this vehicle (no [battery]): the battery record once a second, valid = 0, zeros.
+  const int kb = f.kind_index("battery");
+  EXPECT_GE(f.count(kb), 19u);
+  EXPECT_LE(f.count(kb), 21u);
+  for (std::size_t i = 0; i < f.count(kb); ++i) {
+    EXPECT_EQ(f.get(kb, i, f.kinds[static_cast<std::size_t>(kb)].field("valid")), 0.0);
+    EXPECT_EQ(f.get(kb, i, f.kinds[static_cast<std::size_t>(kb)].field("voltage_v")), 0.0);
+  }
 
   // summary: rov-sim's metrics (firmware/app/metrics) on the logged run, float precision aside.
   const LoggedRun lr = logged_run(f);
@@ -464,6 +473,7 @@ TEST(FlightLog, RovSimLogsEveryStepAndRovLogSummaryHasRovSimsMetrics) {
   EXPECT_NE(out.find("    tau_x f32 N\n"), std::string::npos) << out;
   EXPECT_NE(out.find("drops 0 of "), std::string::npos) << out;
   EXPECT_NE(out.find("deadline misses 0"), std::string::npos) << out;
+  EXPECT_NE(out.find(" 0 valid (no battery monitor, or no sample from it)\n"), std::string::npos) << out;
 
   // csv: selected fields; an unknown one is named with the ones there are.
   ASSERT_EQ(run_tool({"csv", m.dir, "--record", "state", "--fields", "t_s,z,mode"}, out, err), 0) << err;
@@ -485,6 +495,46 @@ TEST(FlightLog, RovSimLogsEveryStepAndRovLogSummaryHasRovSimsMetrics) {
   std::size_t rows = 0;
   for (std::string line; std::getline(csv, line);) ++rows;
   EXPECT_EQ(rows, m.run.steps);
+}
+
+// The T200 vehicle with its pack: the battery record holds the loop's battery monitor (the Power Sense
+// Module's samples at 10 Hz): valid, the pack's voltage under load, the charge drawn growing; rov-log info
+// shows it.
+TEST(FlightLog, BatteryRecordHoldsTheBatteryMonitorAtEachPowerSample) {
+  const LoggedMission m("battery", 3.0, "host_sim/scenarios/scoreboard/step_t200.toml");
+  ASSERT_EQ(m.run.status, "complete") << m.run.failure;
+  const LogFile f = read_logs({m.dir});
+  const int kb = f.kind_index("battery");
+  ASSERT_GE(kb, 0);
+  const LogRecordKind& k = f.kinds[static_cast<std::size_t>(kb)];
+  const int t = k.field("t_s"), v = k.field("voltage_v"), a = k.field("current_a"),
+            mah = k.field("consumed_mah"), pct = k.field("remaining_pct"), ok = k.field("valid");
+  EXPECT_GE(f.count(kb), 29u);  // 10 Hz for 3 s
+  EXPECT_LE(f.count(kb), 32u);
+  double last_mah = 0.0, v_min = 1e9, v_max = 0.0;
+  for (std::size_t i = 0; i < f.count(kb); ++i) {
+    SCOPED_TRACE(f.get(kb, i, t));
+    EXPECT_EQ(f.get(kb, i, ok), 1.0);
+    v_min = std::min(v_min, f.get(kb, i, v));
+    v_max = std::max(v_max, f.get(kb, i, v));
+    EXPECT_GT(f.get(kb, i, a), 0.5);  // at least the hotel load (1 A), the sensor's noise aside
+    EXPECT_GE(f.get(kb, i, mah), last_mah);
+    last_mah = f.get(kb, i, mah);
+    EXPECT_GT(f.get(kb, i, pct), 99.0);  // of 18 Ah
+    EXPECT_LE(f.get(kb, i, pct), 100.0);
+  }
+  // The scenario's pack starts at 14.80 V open-circuit and sags under the move's thrust.
+  EXPECT_LT(v_max, 14.85);
+  EXPECT_GT(v_min, 13.5);
+  EXPECT_LT(v_min, v_max - 0.05);
+  EXPECT_GT(last_mah, 0.5);
+  std::string out, err;
+  ASSERT_EQ(run_tool({"info", m.dir}, out, err), 0) << err;
+  EXPECT_NE(out.find("battery: " + std::to_string(f.count(kb)) + " records, " + std::to_string(f.count(kb)) +
+                     " valid; "),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find(" mAh drawn, "), std::string::npos) << out;
 }
 
 TEST(FlightLog, RovFwOnTheSimulatedBoardWritesAFlightLog) {

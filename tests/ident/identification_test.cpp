@@ -6,13 +6,18 @@
 
 #include <unistd.h>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 
+#include "control/thrusters/t200.hpp"
+
 #include "control/ident/identify.hpp"
 #include "control/model/model.hpp"
+#include "control/thrusters/t200.hpp"
 #include "firmware/app/sim_runner.hpp"
 #include "firmware/configio/scenario_config.hpp"
 #include "firmware/configio/toml_doc.hpp"
@@ -37,14 +42,30 @@ std::string temp_dir(const std::string& name) {
 /// One identification run on a mismatched plant, logged, and the fit of its log. `sign` +1: added mass and
 /// quadratic damping +30 % in surge, heave and pitch, −30 % in sway, roll and yaw, linear damping the other
 /// way, 5 N more buoyancy; −1: every factor the other way and 5 N less buoyancy (the vehicle sinks).
+/// `t200`: plant A's mismatch on the T200 vehicle (bluerov2_heavy_t200.toml, lqi_tuned_t200.toml) with its
+/// battery at 35 % charge, sagging under the manoeuvre's load, no thrust lag (as A and B); its log is also
+/// fitted with τ taken linear (u · the reference thrust through T, as if the thrusters were linear) for
+/// comparison.
 struct IdentRun {
   control::VehicleParams file, truth;
   std::vector<control::ident::Sample> samples;
   control::ident::Result result;
+  std::vector<control::ident::Sample> linear_samples;  ///< t200 only: τ taken linear
+  control::ident::Result linear_result;
+  double v_min = 0.0, v_max = 0.0;  ///< t200 only: the logged battery voltage's range over the usable steps
   std::string dir;
 
-  explicit IdentRun(int sign) : dir(temp_dir("run" + std::to_string(sign + 1))) {
+  explicit IdentRun(int sign, bool t200 = false)
+      : dir(temp_dir("run" + std::to_string(sign + 1) + (t200 ? "_t200" : ""))) {
     config::Scenario sc = config::load_scenario(kRoot + "/host_sim/scenarios/identify/identification.toml");
+    if (t200) {
+      sc.vehicle_file = kRoot + "/firmware/config/bluerov2_heavy_t200.toml";
+      sc.controller_files = {kRoot + "/firmware/config/lqi_tuned_t200.toml"};
+      sc.truth.battery_initial_soc = 0.35;
+      // No thrust lag, as plants A and B (the file's 0.05 s lag biases surge's linear damping:
+      // docs/identification.md).
+      sc.truth.thruster_time_constant_s = 0.0;
+    }
     file = config::load_vehicle(sc.vehicle_file);
     const control::Vec6 alt = (control::Vec6() << 0.3, -0.3, 0.3, -0.3, 0.3, -0.3).finished() * sign;
     sc.truth.added_mass_given = sc.truth.linear_damping_given = sc.truth.quadratic_damping_given = true;
@@ -60,6 +81,19 @@ struct IdentRun {
     const flightlog::LogFile log = flightlog::read_logs({dir});
     samples = design::identification_samples(log, file);
     result = control::ident::identify(samples, file, control::ident::Options{});
+    if (!t200) return;
+    control::VehicleParams linear = file;  // the old τ: clamp(u) · the reference thrust, through T
+    linear.thruster_type = thrusters::ThrusterType::kLinear;
+    for (auto& th : linear.thrusters) th.max_thrust_n = thrusters::t200_reference_thrust_n();
+    linear_samples = design::identification_samples(log, linear);
+    linear_result = control::ident::identify(linear_samples, file, control::ident::Options{});
+    v_min = 1e9;
+    v_max = 0.0;
+    for (const auto& x : samples) {
+      if (!x.usable) continue;
+      v_min = std::min(v_min, x.supply_v);
+      v_max = std::max(v_max, x.supply_v);
+    }
   }
   ~IdentRun() { fs::remove_all(dir); }
 };
@@ -69,6 +103,11 @@ const IdentRun& ident_run(int sign = 1) {
   if (sign > 0) return plus;
   static const IdentRun minus(-1);
   return minus;
+}
+
+const IdentRun& ident_run_t200() {
+  static const IdentRun t200(1, true);
+  return t200;
 }
 
 TEST(Identification, ExcitationSegmentsAreSmoothConsistentAndEndWhereTheyStarted) {
@@ -115,26 +154,47 @@ double rel_err(double est, double truth) {
   return std::abs(est - truth) / std::abs(truth);
 }
 
+/// Each DoF's error of the identified value from the plant's: added mass, linear and quadratic damping.
+struct DofErrors {
+  std::array<double, 6> added{}, linear{}, quadratic{};
+  double wb_err_n = 0.0;
+};
+DofErrors errors_of(const control::ident::Result& res, const control::VehicleParams& truth) {
+  DofErrors e;
+  const control::VehicleParams& v = res.vehicle;
+  for (int j = 0; j < 6; ++j) {
+    const auto jj = static_cast<std::size_t>(j);
+    e.added[jj] = rel_err(v.added_mass(j), truth.added_mass(j));
+    e.linear[jj] = rel_err(v.linear_damping(j), truth.linear_damping(j));
+    e.quadratic[jj] = rel_err(v.quadratic_damping(j), truth.quadratic_damping(j));
+  }
+  e.wb_err_n = std::abs((v.weight_n - v.buoyancy_n) - (truth.weight_n - truth.buoyancy_n));
+  return e;
+}
+void print_errors(const char* what, const DofErrors& e) {
+  for (std::size_t j = 0; j < 6; ++j)
+    std::printf(
+        "%s DoF %zu: added mass %.1f %%, linear damping %.1f %%, quadratic damping %.1f %% off the plant\n",
+        what, j, 100 * e.added[j], 100 * e.linear[j], 100 * e.quadratic[j]);
+  std::printf("%s W-B %.3f N off the plant\n", what, e.wb_err_n);
+}
+
 void expect_recovered(const IdentRun& r) {
+  const double plant_time_constant_s = r.truth.thruster_time_constant_s;
   const control::VehicleParams& v = r.result.vehicle;
   for (const auto& e : r.result.estimates)
     std::printf("%-44s %10.4g ± %-8.2g %s\n", e.name.c_str(), e.value, e.ci95,
                 e.excited ? "" : "NOT EXCITED");
-  for (int j = 0; j < 6; ++j)
-    std::printf(
-        "DoF %d: added mass %.1f %%, linear damping %.1f %%, quadratic damping %.1f %% off the plant\n", j,
-        100 * rel_err(v.added_mass(j), r.truth.added_mass(j)),
-        100 * rel_err(v.linear_damping(j), r.truth.linear_damping(j)),
-        100 * rel_err(v.quadratic_damping(j), r.truth.quadratic_damping(j)));
+  const DofErrors err = errors_of(r.result, r.truth);
+  print_errors("fit", err);
   const double wb_truth = r.truth.weight_n - r.truth.buoyancy_n;
-  std::printf("W-B %.3f N (plant %.3f N); thruster time constant %.3f s [%.3f, %.3f] (plant 0)\n",
+  std::printf("W-B %.3f N (plant %.3f N); thruster time constant %.3f s [%.3f, %.3f] (plant %.3f)\n",
               v.weight_n - v.buoyancy_n, wb_truth, r.result.time_constant_s, r.result.time_constant_lo_s,
-              r.result.time_constant_hi_s);
-  for (int j = 0; j < 6; ++j) {
-    EXPECT_LT(rel_err(v.added_mass(j), r.truth.added_mass(j)), 0.05) << "added mass, DoF " << j;
-    EXPECT_LT(rel_err(v.quadratic_damping(j), r.truth.quadratic_damping(j)), 0.10)
-        << "quadratic damping, DoF " << j;
-    EXPECT_LT(rel_err(v.linear_damping(j), r.truth.linear_damping(j)), 0.05) << "linear damping, DoF " << j;
+              r.result.time_constant_hi_s, plant_time_constant_s);
+  for (std::size_t j = 0; j < 6; ++j) {
+    EXPECT_LT(err.added[j], 0.05) << "added mass, DoF " << j;
+    EXPECT_LT(err.quadratic[j], 0.10) << "quadratic damping, DoF " << j;
+    EXPECT_LT(err.linear[j], 0.05) << "linear damping, DoF " << j;
   }
   // Each linear damping's 95 % interval holds the plant's value (the added mass's are optimistic:
   // docs/identification.md).
@@ -150,9 +210,11 @@ void expect_recovered(const IdentRun& r) {
     const std::string d = std::string(" ") + kDofName[j] + " (";
     expect_within("linear damping" + d, r.truth.linear_damping(j));
   }
-  EXPECT_LT(std::abs((v.weight_n - v.buoyancy_n) - wb_truth), 0.5);
+  EXPECT_LT(err.wb_err_n, 0.5);
   EXPECT_NEAR(v.cg_m(2), r.truth.cg_m(2), 1e-3);
-  EXPECT_LE(r.result.time_constant_hi_s, 0.02);
+  EXPECT_LE(r.result.time_constant_lo_s, plant_time_constant_s + 1e-9);
+  EXPECT_GE(r.result.time_constant_hi_s, plant_time_constant_s - 1e-9);
+  EXPECT_LE(r.result.time_constant_hi_s - r.result.time_constant_lo_s, 0.02);
   // The fit refuses nothing of this flight.
   for (const std::string& n : r.result.not_excited) ADD_FAILURE() << "not excited: " << n;
 }
@@ -227,6 +289,38 @@ TEST(Identification, RecoversAddedMassDampingAndBuoyancyOfAMismatchedPlantFromOn
 
 TEST(Identification, RecoversThePlantMismatchedTheOtherWay) {
   expect_recovered(ident_run(-1));
+}
+
+// The T200 vehicle on a sagging pack: each thruster's force is the T200 table's at the logged battery voltage
+// (the plant's own model, thrusters::command_thrust_n), and the fit recovers plant A's mismatch as on the
+// linear vehicle. The same log fitted with τ taken linear is printed beside it.
+TEST(Identification, RecoversTheMismatchedT200VehicleOnASaggingPackWithTauFromTheT200Table) {
+  const IdentRun& r = ident_run_t200();
+  ASSERT_EQ(r.file.thruster_type, thrusters::ThrusterType::kT200);
+  std::printf("battery voltage over the usable steps (the log's battery records): %.3f ... %.3f V\n", r.v_min,
+              r.v_max);
+  EXPECT_LT(r.v_max, 14.8);  // the pack is below its nominal voltage, and sags under load
+  EXPECT_GT(r.v_max - r.v_min, 0.2);
+  // How far τ taken linear is from the T200 table's at the logged voltage over the usable steps.
+  ASSERT_EQ(r.linear_samples.size(), r.samples.size());
+  control::Vec6 worst = control::Vec6::Zero();
+  std::size_t differ = 0, usable = 0;
+  for (std::size_t i = 0; i < r.samples.size(); ++i) {
+    if (!r.samples[i].usable) continue;
+    ++usable;
+    const control::Vec6 d = (r.samples[i].tau_cmd - r.linear_samples[i].tau_cmd).cwiseAbs();
+    worst = worst.cwiseMax(d);
+    if (d.maxCoeff() > 1e-3) ++differ;
+  }
+  std::printf(
+      "tau linear vs T200 table: %zu of %zu usable steps differ by > 1e-3; worst |diff| X %.3g Y %.3g "
+      "Z %.3g N, K %.3g M %.3g N %.3g N*m\n",
+      differ, usable, worst(0), worst(1), worst(2), worst(3), worst(4), worst(5));
+  expect_recovered(r);
+  const DofErrors lin = errors_of(r.linear_result, r.truth);
+  print_errors("tau linear:", lin);
+  std::printf("tau linear: thruster time constant %.3f s; not excited: %zu\n",
+              r.linear_result.time_constant_s, r.linear_result.not_excited.size());
 }
 
 TEST(Identification, RefusesALogThatDoesNotExciteAParameterNamingIt) {
