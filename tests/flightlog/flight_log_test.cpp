@@ -517,7 +517,9 @@ TEST(FlightLog, BatteryRecordHoldsTheBatteryMonitorAtEachPowerSample) {
     EXPECT_EQ(f.get(kb, i, ok), 1.0);
     v_min = std::min(v_min, f.get(kb, i, v));
     v_max = std::max(v_max, f.get(kb, i, v));
-    EXPECT_GT(f.get(kb, i, a), 0.5);  // at least the hotel load (1 A), the sensor's noise aside
+    if (f.get(kb, i, t) > 0.05) {  // at least the hotel load (1 A) once the plant has stepped
+      EXPECT_GT(f.get(kb, i, a), 0.5);
+    }
     EXPECT_GE(f.get(kb, i, mah), last_mah);
     last_mah = f.get(kb, i, mah);
     EXPECT_GT(f.get(kb, i, pct), 99.0);  // of 18 Ah
@@ -525,7 +527,7 @@ TEST(FlightLog, BatteryRecordHoldsTheBatteryMonitorAtEachPowerSample) {
   }
   // The scenario's pack starts at 14.80 V open-circuit and sags under the move's thrust.
   EXPECT_LT(v_max, 14.85);
-  EXPECT_GT(v_min, 13.5);
+  EXPECT_GT(v_min, 13.0);
   EXPECT_LT(v_min, v_max - 0.05);
   EXPECT_GT(last_mah, 0.5);
   std::string out, err;

@@ -1,7 +1,8 @@
 // Issue 22's identification: the manoeuvre (host_sim/scenarios/identify/identification.toml) flown once on a
 // plant whose added mass and damping are off by ±30 % from the vehicle file and whose buoyancy is off by 5 N,
 // in sensors mode with the simulated sensors' noise; rov-design identify's fit (control/ident) of its flight
-// log recovers them. The same log cut short (surge only) is refused, naming what it does not excite.
+// log recovers them, also on the T200 vehicle with a sagging pack (τ through the T200 table at the logged
+// battery voltage). The same log cut short (surge only) is refused, naming what it does not excite.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
