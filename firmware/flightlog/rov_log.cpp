@@ -434,8 +434,8 @@ int rov_log(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   std::vector<std::string> logs;
   bool full_schema = false, json = false, csv_only = false;
   std::string record = "state", fields, out_file, out_dir;
-  CLI::App* c_info =
-      app.add_subcommand("info", "files, duration, record counts, drops, modes, events, schema");
+  CLI::App* c_info = app.add_subcommand(
+      "info", "files, duration, record counts, drops, modes, events, battery, ESCs, schema");
   c_info->add_option("logs", logs, "log files, or a folder (its newest session)")->required();
   c_info->add_flag("--schema", full_schema, "list every field with its type and unit");
   CLI::App* c_csv = app.add_subcommand("csv", "one record type's fields as CSV");
