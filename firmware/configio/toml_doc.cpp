@@ -196,7 +196,10 @@ std::string TomlDoc::value_text(std::string_view key) const {
   std::string s = os.str();
   for (char& c : s)
     if (c == '\n') c = ' ';
-  if (s.size() > 120) s = s.substr(0, 117) + "...";
+  if (s.size() > 120) {  // in place: GCC 12 misreports substr(…) + "…" under -Warray-bounds (bug 105651)
+    s.resize(117);
+    s += "...";
+  }
   return s;
 }
 
