@@ -6,6 +6,7 @@
 #                      links rov_host_sim.
 #   rov_design_config — LQR design from a controller file at start (the CARE): rov-sim and the tools only.
 #   rov_tools_app    — rov-design's commands and rov-can, with the design library.
+#   rov_cli          — the command-line parser (firmware/util/cli.hpp): the only unit that compiles CLI11.
 add_library(rov_vehicle_core STATIC
   app/controller_factory.cpp
   app/mag_recorder.cpp
@@ -71,6 +72,11 @@ rov_use_pch(rov_sim_app lib)
 add_library(rov_flightlog_reader STATIC flightlog/log_reader.cpp)
 target_link_libraries(rov_flightlog_reader PUBLIC rov_root)
 
+# CLI11 is header-only and costs each unit that includes it 6-15 s of CPU (docs/ci.md): cli.cpp holds all of it,
+# the executables and rov-design's commands include only its facade.
+add_library(rov_cli STATIC util/cli.cpp)
+target_link_libraries(rov_cli PUBLIC rov_root)
+
 add_library(rov_tools_app STATIC
   app/scoreboard_identified.cpp
   flightlog/rov_log.cpp
@@ -83,34 +89,34 @@ add_library(rov_tools_app STATIC
   design/cmd_model.cpp
   design/cmd_zn.cpp
   design/identify_log.cpp)
-target_link_libraries(rov_tools_app PUBLIC rov_vehicle_core rov_design_config rov_sim_app rov_flightlog_reader)
+target_link_libraries(rov_tools_app PUBLIC rov_vehicle_core rov_design_config rov_sim_app rov_flightlog_reader
+                                            rov_cli)
 set_source_files_properties(flightlog/rov_log.cpp PROPERTIES COMPILE_DEFINITIONS ROV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-rov_executable(rov-fw SOURCES apps/rov_fw_main.cpp LINK rov_vehicle)
-rov_executable(rov-sim SOURCES apps/rov_sim_main.cpp LINK rov_sim_app)
+rov_executable(rov-fw SOURCES apps/rov_fw_main.cpp LINK rov_vehicle rov_cli)
+rov_executable(rov-sim SOURCES apps/rov_sim_main.cpp LINK rov_sim_app rov_cli)
 target_compile_definitions(rov-sim PRIVATE ROV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # The scoreboard's "identified vehicle" section identifies and designs (rov_tools_app: the flight-log reader and
 # rov-design's identify and lqr code).
 rov_executable(rov-scoreboard SOURCES apps/rov_scoreboard_main.cpp LINK rov_tools_app)
 target_compile_definitions(rov-scoreboard PRIVATE ROV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-rov_executable(rov-plant-demo SOURCES apps/rov_plant_demo_main.cpp LINK rov_sim_app)
+rov_executable(rov-plant-demo SOURCES apps/rov_plant_demo_main.cpp LINK rov_sim_app rov_cli)
 rov_executable(rov-design SOURCES design/rov_design_main.cpp LINK rov_tools_app)
 rov_executable(rov-can SOURCES apps/rov_can_main.cpp LINK rov_tools_app)
 rov_executable(rov-log SOURCES apps/rov_log_main.cpp LINK rov_tools_app)
 
-# The command-line front ends: CLI11 is header-only and is most of their compile time. They parse options and call
-# the libraries, nothing of theirs is on a hot path, so optimised builds compile them at -O0 (the last -O on the
-# command line wins): rov_fw_main.cpp takes 4.9 s of CPU against 10.8 s at -O1 under clang with ASan+UBSan; under
-# GCC cmd_lqr.cpp 6.2 s against 7.3 s at -O1 and 8.8-11.0 s at -O2. -O1 for two of them: rov_log.cpp holds the
-# loops over a log's records (an hour is 2 million), and rov_fw_main.cpp is the flight program's, where -O0 emits
-# the standard library's inline placement operator new out of line and cli.flight_symbols (rightly) refuses a
-# flight program that defines an operator new.
+# The command-line front ends parse options and call the libraries; nothing of theirs is on a hot path, so
+# optimised builds compile them at -O0 (the last -O on the command line wins). -O1 for three: rov_log.cpp holds the
+# loops over a log's records (an hour is 2 million); rov_fw_main.cpp and util/cli.cpp (CLI11) are in the flight
+# program, where -O0 emits the standard library's inline placement operator new out of line and cli.flight_symbols
+# (rightly) refuses a flight program that defines an operator new.
 set_source_files_properties(
   apps/rov_can_main.cpp apps/rov_plant_demo_main.cpp apps/rov_scoreboard_main.cpp
   apps/rov_sim_main.cpp design/rov_design_main.cpp design/cmd_allocation.cpp design/cmd_bound.cpp design/cmd_identify.cpp
   design/cmd_lqr.cpp design/cmd_magcal.cpp design/cmd_model.cpp design/cmd_zn.cpp
   PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:RelWithDebInfo,Release>:-O0>")
-set_source_files_properties(flightlog/rov_log.cpp apps/rov_fw_main.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:RelWithDebInfo,Release>:-O1>")
+set_source_files_properties(flightlog/rov_log.cpp apps/rov_fw_main.cpp util/cli.cpp
+                            PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:RelWithDebInfo,Release>:-O1>")
 
 # Everything, for the test binaries.
 add_library(rov_firmware INTERFACE)

@@ -6,7 +6,6 @@
 //   rov-can nodes --iface can0 [--duration S] [--node N]   node table: listens, asks each node for
 //   GetNodeInfo rov-can nodes --log FILE                              node table from a candump log ('-' =
 //   stdin)
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <fstream>
@@ -18,12 +17,14 @@
 #include <vector>
 
 #include "firmware/can_tool/can_tool.hpp"
+#include "firmware/util/cli.hpp"
 #include "platform/linux/socketcan.hpp"
 
+namespace cli = firmware::cli;
 namespace ct = firmware::can_tool;
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  cli::App app{
       "rov-can: DroneCAN ESC bench tool (RawCommand frames in cansend syntax, candump decoding, sending)"};
   app.require_subcommand(1);
   int node = 10, priority = 8, transfer_id = 0, repeat = 1;
@@ -184,7 +185,7 @@ int main(int argc, char** argv) {
                 << " dropped on a full queue)\n";
       return 0;
     }
-  } catch (const CLI::ParseError& e) {
+  } catch (const cli::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
   } catch (const std::invalid_argument& e) {

@@ -1,6 +1,5 @@
 // rov-fw: the on-vehicle firmware executable (devices from a [hardware] file, Loop + Scheduler on the Linux
 // clock).
-#include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
 #include <string>
@@ -8,10 +7,13 @@
 
 #include "firmware/link/mavlink_cli.hpp"
 #include "firmware/link/params.hpp"
+#include "firmware/util/cli.hpp"
 #include "firmware/vehicle/fw_app.hpp"
 
+namespace cli = firmware::cli;
+
 int main(int argc, char** argv) {
-  CLI::App app{
+  cli::App app{
       "rov-fw: run the rovctl firmware on the vehicle's hardware (thrusters neutral on every exit path)"};
   firmware::vehicle::FwOptions opt;
   app.add_option("--config", opt.hardware_file,
@@ -41,7 +43,7 @@ int main(int argc, char** argv) {
                  "flight log: delete the oldest logs in the folder beyond this total (MiB, default 1024)");
   app.add_flag("--arm", opt.arm, "bench use: arm once the estimator is calibrated (disarms on exit)");
   app.add_option("--duration", opt.duration_s, "stop after this many seconds (default: until SIGINT/SIGTERM)")
-      ->check(CLI::Range(0.001, 1e9));
+      ->check(cli::range(0.001, 1e9));
   app.add_option("--rate-hz", opt.rate_hz, "control rate (default 100 Hz)");
   app.add_option("--command-port", opt.command_port,
                  "serve the topside UDP command channel on this port (heartbeat/arm/disarm/setpoint/mode, "
@@ -53,7 +55,7 @@ int main(int argc, char** argv) {
       "MAVLink v2 ground-station link on this UDP port (pilot modes, arming, telemetry; docs/pilot.md; default off)");
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const cli::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
   }

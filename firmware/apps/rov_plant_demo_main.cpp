@@ -1,29 +1,31 @@
 // rov-plant-demo: apply a constant thrust vector to the nonlinear plant and print the state (checks the plant).
-#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
 
 #include "firmware/configio/vehicle_config.hpp"
+#include "firmware/util/cli.hpp"
 #include "firmware/util/json.hpp"
 #include "host_sim/plant.hpp"
 
+namespace cli = firmware::cli;
+
 int main(int argc, char** argv) {
-  CLI::App app{"rov-plant-demo: constant thruster commands into the nonlinear 6-DoF plant"};
+  cli::App app{"rov-plant-demo: constant thruster commands into the nonlinear 6-DoF plant"};
   std::string vehicle = "firmware/config/bluerov2_heavy.toml";
   std::vector<double> u(8, 0.0), eta0(6, 0.0);
   double duration_s = 20.0, dt_s = 0.001, print_s = 1.0;
   bool json = false;
-  app.add_option("--vehicle", vehicle, "vehicle TOML")->check(CLI::ExistingFile)->capture_default_str();
+  app.add_option("--vehicle", vehicle, "vehicle TOML")->check(cli::existing_file())->capture_default_str();
   app.add_option("--u", u, "eight normalised thruster commands in [-1, 1]")->expected(8);
   app.add_option("--eta0", eta0, "initial x y z phi theta psi")->expected(6);
-  app.add_option("--duration", duration_s, "simulated seconds")->check(CLI::Range(0.0, 86400.0))->capture_default_str();
-  app.add_option("--dt", dt_s, "RK4 step (s)")->check(CLI::Range(1e-5, 0.1))->capture_default_str();
-  app.add_option("--print-every", print_s, "print period (s)")->check(CLI::Range(1e-3, 86400.0))->capture_default_str();
+  app.add_option("--duration", duration_s, "simulated seconds")->check(cli::range(0.0, 86400.0))->capture_default_str();
+  app.add_option("--dt", dt_s, "RK4 step (s)")->check(cli::range(1e-5, 0.1))->capture_default_str();
+  app.add_option("--print-every", print_s, "print period (s)")->check(cli::range(1e-3, 86400.0))->capture_default_str();
   app.add_flag("--json", json, "print the final state as JSON");
   try {
     app.parse(argc, argv);
     for (double v : u)
-      if (!(v >= -1.0 && v <= 1.0)) throw CLI::ValidationError("--u", "each command must be in [-1, 1], got " + std::to_string(v));
+      if (!(v >= -1.0 && v <= 1.0)) throw cli::ValidationError("--u", "each command must be in [-1, 1], got " + std::to_string(v));
     const auto p = firmware::config::load_vehicle(vehicle);
     host_sim::Plant plant(p, dt_s);
     plant.set_state(Eigen::Map<const control::Vec6>(eta0.data()), control::Vec6::Zero());
@@ -49,7 +51,7 @@ int main(int argc, char** argv) {
                        .str()
                 << "\n";
     }
-  } catch (const CLI::ParseError& e) {
+  } catch (const cli::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
   } catch (const firmware::config::ConfigError& e) {

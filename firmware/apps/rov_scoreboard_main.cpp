@@ -1,6 +1,5 @@
 // rov-scoreboard: every controller (the report's and the tuned ones) over the scoreboard scenarios; writes
 // docs/scoreboard.md, docs/scoreboard.json and docs/scoreboard_steps.png (docs/tuning.md).
-#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -11,11 +10,13 @@
 #include "firmware/app/scoreboard.hpp"
 #include "firmware/app/scoreboard_identified.hpp"
 #include "firmware/configio/toml_doc.hpp"
+#include "firmware/util/cli.hpp"
 
 #ifndef ROV_SOURCE_DIR
 #define ROV_SOURCE_DIR "."
 #endif
 
+namespace cli = firmware::cli;
 namespace fs = std::filesystem;
 
 namespace {
@@ -29,12 +30,12 @@ void write(const fs::path& p, const std::string& text) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  cli::App app{
       "rov-scoreboard: every controller over the same scenarios, scored against the time-optimal bound"};
   std::string root = ROV_SOURCE_DIR, docs, out = "out/scoreboard";
   bool no_plot = false;
   app.add_option("--root", root, "repository root (controllers, scenarios)")
-      ->check(CLI::ExistingDirectory)
+      ->check(cli::existing_directory())
       ->capture_default_str();
   app.add_option("--docs", docs, "where scoreboard.md/.json/_steps.png go (default ROOT/docs)");
   app.add_option("--out", out, "folder for the step-response traces (CSV)")->capture_default_str();
@@ -43,11 +44,11 @@ int main(int argc, char** argv) {
   bool try_steps = false;
   app.add_option("--try", try_controller,
                  "score only this controller file (with trajectories) and print; writes nothing (for tuning)")
-      ->check(CLI::ExistingFile);
+      ->check(cli::existing_file());
   app.add_flag("--try-steps", try_steps, "with --try: raw set-point steps instead of trajectories");
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const cli::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
   }

@@ -1,5 +1,4 @@
 // rov-sim: host-in-the-loop runs of the firmware against the nonlinear plant.
-#include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -12,11 +11,14 @@
 #include "firmware/configio/scenario_config.hpp"
 #include "firmware/configio/toml_doc.hpp"
 #include "firmware/link/mavlink_cli.hpp"
+#include "firmware/util/cli.hpp"
 #include "platform/linux/rt_setup.hpp"
 
 #ifndef ROV_SOURCE_DIR
 #define ROV_SOURCE_DIR "."
 #endif
+
+namespace cli = firmware::cli;
 
 namespace {
 int plot(const std::string& dir) {
@@ -42,7 +44,7 @@ void install_stop_handlers() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"rov-sim: run the rovctl firmware host-in-the-loop against the nonlinear 6-DoF plant"};
+  cli::App app{"rov-sim: run the rovctl firmware host-in-the-loop against the nonlinear 6-DoF plant"};
   std::string scenario_file, vehicle, controller, out_dir;
   bool realtime = false, no_plots = false, json = false, quiet = false;
   double duration = -1.0;
@@ -55,7 +57,7 @@ int main(int argc, char** argv) {
   app.add_option("--controller", controller, "controller TOML (overrides the scenario's)");
   app.add_option("--out", out_dir, "output folder: log.csv, summary.json, PNG plots")->required();
   app.add_option("--duration", duration, "simulated seconds (overrides the scenario's)")
-      ->check(CLI::Range(0.01, 86400.0));
+      ->check(cli::range(0.01, 86400.0));
   app.add_option(
       "--devices", devices,
       "device implementations: ideal (sim devices), chips (real drivers on "
@@ -72,7 +74,7 @@ int main(int argc, char** argv) {
   app.add_option("--command-port", command_port,
                  "serve the topside UDP command channel on this port (0 = ephemeral; needs --realtime): "
                  "heartbeat, arm/disarm, set-points and modes come from it (docs/command-channel.md)")
-      ->check(CLI::Range(0, 65535));
+      ->check(cli::range(0, 65535));
   app.add_option("--command-bind", command_bind, "command channel bind address (default 127.0.0.1)");
   firmware::link::add_mavlink_options(app, mavlink,
                                       "MAVLink v2 ground-station link on this UDP port (0 = ephemeral; needs "
@@ -97,9 +99,9 @@ int main(int argc, char** argv) {
   platform::linux_os::RtRequest rt;
   app.add_option("--rt-priority", rt.fifo_priority,
                  "with --realtime: the loop thread SCHED_FIFO at this priority")
-      ->check(CLI::Range(1, 99));
+      ->check(cli::range(1, 99));
   app.add_option("--rt-cpu", rt.cpu, "with --realtime: pin the loop thread to this CPU")
-      ->check(CLI::Range(0, 1023));
+      ->check(cli::range(0, 1023));
   bool rt_lock_memory = false;
   app.add_flag("--rt-lock-memory", rt_lock_memory,
                "with --realtime: mlockall and prefault 512 KiB of the loop thread's stack");
@@ -108,7 +110,7 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const cli::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
   }

@@ -1,11 +1,11 @@
 // rov-design allocation: the thruster matrix T, the allocation K⁻¹T⁺ and the failure table (which single and
 // double thruster failures leave the vehicle fully actuated).
-#include <CLI/CLI.hpp>
 #include <iostream>
 
 #include "control/allocation/allocator.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/design/commands.hpp"
+#include "firmware/util/cli.hpp"
 #include "firmware/util/json.hpp"
 
 namespace firmware::design {
@@ -76,11 +76,13 @@ void run_allocation(const AllocArgs& a) {
 }
 }  // namespace
 
-void add_allocation_command(CLI::App& app) {
+void add_allocation_command(cli::App& app) {
   auto a = std::make_shared<AllocArgs>();
-  CLI::App* sub =
+  cli::App* sub =
       app.add_subcommand("allocation", "Print T, the allocation K^-1 T^+ and the thruster failure table");
-  sub->add_option("--vehicle", a->vehicle, "vehicle TOML")->check(CLI::ExistingFile)->capture_default_str();
+  sub->add_option("--vehicle", a->vehicle, "vehicle TOML")
+      ->check(cli::existing_file())
+      ->capture_default_str();
   sub->add_flag("--json", a->json,
                 "print JSON (T, K, command_sign, allocation, failures[...], not_controllable)");
   sub->callback([a] { run_allocation(*a); });

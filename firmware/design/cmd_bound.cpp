@@ -1,7 +1,6 @@
 // rov-design bound: a lower bound on the time of a rest-to-rest move under the thrusters' limits (bang-bang
 // per axis with the allocation's force, mass incl. added mass, linear + quadratic drag). Derivation:
 // docs/bound.md.
-#include <CLI/CLI.hpp>
 #include <cmath>
 #include <iostream>
 
@@ -9,6 +8,7 @@
 #include "control/trajectory/time_bound.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/design/commands.hpp"
+#include "firmware/util/cli.hpp"
 #include "firmware/util/json.hpp"
 
 namespace firmware::design {
@@ -25,9 +25,9 @@ const char* kAxis[6] = {"x", "y", "z", "phi", "theta", "psi"};
 
 control::Vec6 to_vec6(const std::vector<double>& v, const char* option) {
   for (double x : v)
-    if (!std::isfinite(x)) throw CLI::ValidationError(option, "every value must be a finite number");
+    if (!std::isfinite(x)) throw cli::ValidationError(option, "every value must be a finite number");
   control::Vec6 r = Eigen::Map<const control::Vec6>(v.data());
-  if (std::abs(r(4)) > 1.4) throw CLI::ValidationError(option, "pitch must be within +-1.4 rad");
+  if (std::abs(r(4)) > 1.4) throw cli::ValidationError(option, "pitch must be within +-1.4 rad");
   return r;
 }
 
@@ -68,11 +68,13 @@ void run_bound(const BoundArgs& a) {
 }
 }  // namespace
 
-void add_bound_command(CLI::App& app) {
+void add_bound_command(cli::App& app) {
   auto a = std::make_shared<BoundArgs>();
-  CLI::App* sub = app.add_subcommand(
+  cli::App* sub = app.add_subcommand(
       "bound", "Lower bound on the time of a rest-to-rest move under the thrusters' limits (docs/bound.md)");
-  sub->add_option("--vehicle", a->vehicle, "vehicle TOML")->check(CLI::ExistingFile)->capture_default_str();
+  sub->add_option("--vehicle", a->vehicle, "vehicle TOML")
+      ->check(cli::existing_file())
+      ->capture_default_str();
   sub->add_option("--from", a->from, "start pose x y z phi theta psi (m, rad); default 0")->expected(6);
   sub->add_option("--to", a->to, "end pose x y z phi theta psi (m, rad)")->expected(6)->required();
   sub->add_flag("--json", a->json,

@@ -3,7 +3,6 @@
 // the thruster time constant by least squares on the Fossen model (control/ident). Refuses logs that do not
 // excite a parameter, naming it; otherwise prints every estimate with its 95 % interval and writes a vehicle
 // file the design tools take as it is.
-#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -20,6 +19,7 @@
 #include "firmware/design/commands.hpp"
 #include "firmware/design/identify_log.hpp"
 #include "firmware/flightlog/log_reader.hpp"
+#include "firmware/util/cli.hpp"
 
 namespace firmware::design {
 
@@ -125,9 +125,9 @@ void run_identify(const IdentifyArgs& a) {
 
 }  // namespace
 
-void add_identify_command(CLI::App& app) {
+void add_identify_command(cli::App& app) {
   auto a = std::make_shared<IdentifyArgs>();
-  CLI::App* sub = app.add_subcommand("identify",
+  cli::App* sub = app.add_subcommand("identify",
                                      "Fit added mass, linear and quadratic damping, W - B, the CG offset and "
                                      "the thruster time constant to flight "
                                      "logs of the identification manoeuvre (docs/identification.md); --write "
@@ -136,8 +136,8 @@ void add_identify_command(CLI::App& app) {
   sub->add_option("--vehicle", a->vehicle,
                   "the vehicle file flown (its mass, inertia, thrusters, W; the prior)")
       ->required()
-      ->check(CLI::ExistingFile);
-  const CLI::Validator file_name(
+      ->check(cli::existing_file());
+  const cli::Validator file_name(
       [](std::string& v) { return v.empty() ? std::string("needs a file name") : std::string(); }, "FILE");
   sub->add_option("--write", a->write, "write the identified vehicle file (TOML) to FILE")->check(file_name);
   sub->add_option("--dof", a->dofs,

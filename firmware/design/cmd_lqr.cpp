@@ -1,7 +1,6 @@
 // rov-design lqr: linearise the vehicle model, solve the CARE for LQR (and LQI) and print the design; with
 // --write FILE also write the gains file the firmware loads (with --header, a header to compile them in).
 // Without either it writes nothing. Nothing of this runs in the loop.
-#include <CLI/CLI.hpp>
 #include <cmath>
 #include <iostream>
 #include <optional>
@@ -11,6 +10,7 @@
 #include "firmware/configio/lqr_design_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/design/commands.hpp"
+#include "firmware/util/cli.hpp"
 #include "firmware/util/json.hpp"
 
 namespace firmware::design {
@@ -160,20 +160,22 @@ void run_lqr(const LqrArgs& a) {
 }
 }  // namespace
 
-void add_lqr_command(CLI::App& app) {
+void add_lqr_command(cli::App& app) {
   auto a = std::make_shared<LqrArgs>();
-  CLI::App* sub = app.add_subcommand("lqr",
+  cli::App* sub = app.add_subcommand("lqr",
                                      "Design LQR/LQI gains: linearise at each [lqr] design point, solve the "
                                      "CARE, print the design; --write FILE: also write the gains file");
-  sub->add_option("--vehicle", a->vehicle, "vehicle TOML")->check(CLI::ExistingFile)->capture_default_str();
+  sub->add_option("--vehicle", a->vehicle, "vehicle TOML")
+      ->check(cli::existing_file())
+      ->capture_default_str();
   sub->add_option("--controller", a->controller, "controller TOML with [lqr] (and optional [lqi])")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(cli::existing_file());
   sub->add_option("--weight-n", a->weight_n, "override the vehicle's weight W (N)");
   sub->add_option("--buoyancy-n", a->buoyancy_n, "override the vehicle's buoyancy B (N)");
   sub->add_flag("--no-added-mass", a->no_added_mass, "design with M_A = 0 (as the report did)");
   // Like `zn --write`: a file appears only when asked for, never in the current folder by default.
-  const CLI::Validator file_name(
+  const cli::Validator file_name(
       [](std::string& v) { return v.empty() ? std::string("needs a file name") : std::string(); }, "FILE");
   sub->add_option("--write", a->write, "write the gains file the firmware loads (TOML) to FILE")
       ->check(file_name);

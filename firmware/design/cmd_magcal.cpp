@@ -2,7 +2,6 @@
 // (rov-sim --record-mag, rov-fw --record-mag), by an ellipsoid least-squares fit
 // (control/estimation/mag_fit.hpp). Refuses recordings that do not cover enough attitudes or do not fit an
 // ellipsoid; otherwise writes the [magnetometer] table of the vehicle file (docs/magnetometer.md).
-#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +15,7 @@
 #include "firmware/configio/mag_config.hpp"
 #include "firmware/configio/toml_doc.hpp"
 #include "firmware/design/commands.hpp"
+#include "firmware/util/cli.hpp"
 #include "firmware/util/json.hpp"
 
 namespace firmware::design {
@@ -156,17 +156,17 @@ void run_magcal(const MagcalArgs& a) {
 
 }  // namespace
 
-void add_magcal_command(CLI::App& app) {
+void add_magcal_command(cli::App& app) {
   auto a = std::make_shared<MagcalArgs>();
-  CLI::App* sub = app.add_subcommand(
+  cli::App* sub = app.add_subcommand(
       "magcal",
       "magnetometer hard/soft-iron calibration: ellipsoid fit of raw samples, written to the vehicle file");
   sub->add_option("--samples", a->samples,
                   "CSV of raw samples: t_s,mx_ut,my_ut,mz_ut (rov-sim/rov-fw --record-mag)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(cli::existing_file());
   sub->add_option("--vehicle", a->vehicle, "vehicle TOML whose [magnetometer] table is replaced")
-      ->check(CLI::ExistingFile);
+      ->check(cli::existing_file());
   sub->add_option("--declination-deg", a->declination_deg,
                   "magnetic declination at the site, east positive (default: the vehicle file's, else 0)");
   sub->add_option("--inclination-deg", a->inclination_deg,

@@ -1,10 +1,10 @@
 // rov-design model: evaluate the vehicle model at one state and print its matrices (for checking the model).
-#include <CLI/CLI.hpp>
 #include <iostream>
 
 #include "control/model/model.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/design/commands.hpp"
+#include "firmware/util/cli.hpp"
 #include "firmware/util/json.hpp"
 
 namespace firmware::design {
@@ -59,10 +59,12 @@ void run_model(const ModelArgs& a) {
 }
 }  // namespace
 
-void add_model_command(CLI::App& app) {
+void add_model_command(cli::App& app) {
   auto a = std::make_shared<ModelArgs>();
-  CLI::App* sub = app.add_subcommand("model", "Evaluate M, C_RB, C_A, D, g, J, T and nu_dot at one state");
-  sub->add_option("--vehicle", a->vehicle, "vehicle TOML")->check(CLI::ExistingFile)->capture_default_str();
+  cli::App* sub = app.add_subcommand("model", "Evaluate M, C_RB, C_A, D, g, J, T and nu_dot at one state");
+  sub->add_option("--vehicle", a->vehicle, "vehicle TOML")
+      ->check(cli::existing_file())
+      ->capture_default_str();
   sub->add_option("--eta", a->eta, "x y z phi theta psi (m, rad)")->expected(6);
   sub->add_option("--nu", a->nu, "u v w p q r (m/s, rad/s)")->expected(6);
   sub->add_option("--tau", a->tau, "X Y Z K M N (N, N m)")->expected(6);

@@ -2,7 +2,6 @@
 // neither grows nor decays (K_U, T_U), then the seven rules of the report's table. Plants: a SISO transfer
 // function (simulated exactly) or one DoF of the ROV in the host plant (loop sample time and thruster lag
 // included).
-#include <CLI/CLI.hpp>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -15,6 +14,7 @@
 #include "firmware/configio/pid_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/design/commands.hpp"
+#include "firmware/util/cli.hpp"
 #include "firmware/util/json.hpp"
 #include "host_sim/plant.hpp"
 
@@ -197,9 +197,9 @@ void run_zn(const ZnArgs& a) {
 
 }  // namespace
 
-void add_zn_command(CLI::App& app) {
+void add_zn_command(cli::App& app) {
   auto a = std::make_shared<ZnArgs>();
-  CLI::App* sub = app.add_subcommand(
+  cli::App* sub = app.add_subcommand(
       "zn", "Ziegler-Nichols tuning: find K_U, T_U of a P-only loop by bisection, print the seven rules");
   sub->add_option("--tf-num", a->tf_num, "transfer-function numerator, descending powers of s (e.g. 1)")
       ->delimiter(',');
@@ -208,7 +208,7 @@ void add_zn_command(CLI::App& app) {
   sub->add_option("--tf-dt", a->tf_dt_s, "sample spacing of the recorded TF response (s)")
       ->capture_default_str();
   sub->add_option("--vehicle", a->vehicle, "vehicle TOML: tune one DoF of the ROV in the host plant")
-      ->check(CLI::ExistingFile);
+      ->check(cli::existing_file());
   sub->add_option("--dof", a->dof,
                   "surge|sway|heave|roll|pitch|yaw (with --vehicle; with a TF: entry to --write)");
   sub->add_option("--loop-dt", a->loop_dt_s, "controller sample time (s)")->capture_default_str();
@@ -222,7 +222,7 @@ void add_zn_command(CLI::App& app) {
   sub->add_option("--kp-max", a->kp_max, "largest gain tried")->capture_default_str();
   sub->add_option("--tol", a->rel_tol, "relative bracket width of K_U (TF default 1e-4, vehicle 1e-3)");
   sub->add_option("--base", a->base, "PID controller file: gains of the other DoFs and the --write template")
-      ->check(CLI::ExistingFile)
+      ->check(cli::existing_file())
       ->capture_default_str();
   sub->add_option("--rule", a->rule, "rule for --write")->capture_default_str();
   sub->add_option("--write", a->write, "write a controller config with the chosen rule's gains");

@@ -7,19 +7,19 @@
 #include "control/vehicle_params.hpp"
 #include "firmware/configio/lqr_config.hpp"
 
-namespace CLI {
+namespace firmware::cli {
 class App;
 }
 
 namespace firmware::design {
 
-void add_model_command(CLI::App& app);
-void add_allocation_command(CLI::App& app);
-void add_lqr_command(CLI::App& app);
-void add_zn_command(CLI::App& app);
-void add_magcal_command(CLI::App& app);
-void add_bound_command(CLI::App& app);
-void add_identify_command(CLI::App& app);
+void add_model_command(cli::App& app);
+void add_allocation_command(cli::App& app);
+void add_lqr_command(cli::App& app);
+void add_zn_command(cli::App& app);
+void add_magcal_command(cli::App& app);
+void add_bound_command(cli::App& app);
+void add_identify_command(cli::App& app);
 
 /// `rov-design lqr`'s design: every design point of the controller file for vehicle `p` (loaded from
 /// `vehicle_path`, W/B possibly overridden) and the gains file for it (hashes of both files). Throws

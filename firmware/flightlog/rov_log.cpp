@@ -1,7 +1,5 @@
 #include "firmware/flightlog/rov_log.hpp"
 
-#include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +14,7 @@
 #include "firmware/app/run_program.hpp"
 #include "firmware/loop/events.hpp"
 #include "firmware/loop/timing_stats.hpp"
+#include "firmware/util/cli.hpp"
 
 #ifndef ROV_SOURCE_DIR
 #define ROV_SOURCE_DIR "."
@@ -397,33 +396,32 @@ void csv(const LogFile& f, const std::string& record, const std::string& fields,
 }  // namespace
 
 int rov_log(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  CLI::App app{"rov-log: read the flight logs of rov-fw and rov-sim (--log DIR; docs/flight-log.md)"};
+  cli::App app{"rov-log: read the flight logs of rov-fw and rov-sim (--log DIR; docs/flight-log.md)"};
   app.require_subcommand(1);
   std::vector<std::string> logs;
   bool full_schema = false, json = false, csv_only = false;
   std::string record = "state", fields, out_file, out_dir;
-  CLI::App* c_info =
+  cli::App* c_info =
       app.add_subcommand("info", "files, duration, record counts, drops, modes, events, schema");
   c_info->add_option("logs", logs, "log files, or a folder (its newest session)")->required();
   c_info->add_flag("--schema", full_schema, "list every field with its type and unit");
-  CLI::App* c_csv = app.add_subcommand("csv", "one record type's fields as CSV");
+  cli::App* c_csv = app.add_subcommand("csv", "one record type's fields as CSV");
   c_csv->add_option("logs", logs, "log files, or a folder (its newest session)")->required();
   c_csv->add_option("--record", record, "record type (default state; rov-log info lists them)");
   c_csv->add_option("--fields", fields, "comma-separated field names (default: all)");
   c_csv->add_option("--out", out_file, "write here instead of stdout");
-  CLI::App* c_plot =
+  cli::App* c_plot =
       app.add_subcommand("plot", "rov-sim's figures (positions, orientations, thrusters) of the log");
   c_plot->add_option("logs", logs, "log files, or a folder (its newest session)")->required();
   c_plot->add_option("--out", out_dir, "folder for log.csv (rov-sim's layout) and the PNG figures")
       ->required();
   c_plot->add_flag("--csv-only", csv_only, "write log.csv only (no matplotlib needed)");
-  CLI::App* c_sum = app.add_subcommand("summary", "rov-sim's summary metrics of the logged run");
+  cli::App* c_sum = app.add_subcommand("summary", "rov-sim's summary metrics of the logged run");
   c_sum->add_option("logs", logs, "log files, or a folder (its newest session)")->required();
   c_sum->add_flag("--json", json, "print summary.json's layout");
   try {
-    std::vector<std::string> rev(args.rbegin(), args.rend());
-    app.parse(rev);
-  } catch (const CLI::ParseError& e) {
+    app.parse(args);
+  } catch (const cli::ParseError& e) {
     const int rc = app.exit(e, out, err);
     return rc == 0 ? 0 : 2;
   }

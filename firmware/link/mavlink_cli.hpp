@@ -1,12 +1,12 @@
 #pragma once
 /// The MAVLink command-line options of rov-fw and rov-sim, defined once: --mavlink-port, --mavlink-bind,
 /// --mavlink-gcs, --mavlink-rate, --params (docs/pilot.md). Start-up only (the executables' main()).
-#include <CLI/CLI.hpp>
 #include <string>
 #include <vector>
 
 #include "firmware/configio/ipv4.hpp"
 #include "firmware/link/mavlink_link.hpp"
+#include "firmware/util/cli.hpp"
 
 namespace firmware::link {
 
@@ -19,8 +19,8 @@ struct MavlinkCli {
 };
 
 /// `port_help` says what the port does for this program (e.g. that rov-sim needs --realtime).
-inline void add_mavlink_options(CLI::App& app, MavlinkCli& m, const std::string& port_help) {
-  app.add_option("--mavlink-port", m.port, port_help)->check(CLI::Range(0, 65535));
+inline void add_mavlink_options(cli::App& app, MavlinkCli& m, const std::string& port_help) {
+  app.add_option("--mavlink-port", m.port, port_help)->check(cli::range(0, 65535));
   app.add_option("--mavlink-bind", m.config.bind_address, "MAVLink bind address (default 127.0.0.1)");
   app.add_option("--mavlink-gcs", m.gcs,
                  "send telemetry to this ground station (IPv4:PORT, e.g. 127.0.0.1:14550 for QGroundControl) "

@@ -57,6 +57,16 @@ if(ROV_TESTS_REST)
   rov_cli_test(lqr_not_a_controller RC 2 CMD ${design} lqr --controller firmware/config/bluerov2_heavy.toml
                ERR "lqr")
 
+  # CLI11 is compiled in one unit, firmware/util/cli.cpp (docs/ci.md, "Compile time"): another source that includes
+  # it fails here.
+  add_test(NAME cli.cli11_in_one_unit
+           COMMAND bash -c [=[cd "$1" && found=$(grep -rlE '^[[:space:]]*#[[:space:]]*include[[:space:]]*[<"]CLI/' \
+                                 --include='*.cpp' --include='*.hpp' --include='*.h' \
+                                 control drivers firmware hal host_sim platform tests | sort) &&
+                               printf '%s\n' "$found" && [ "$found" = firmware/util/cli.cpp ]]=]
+                   cli11_in_one_unit ${CMAKE_SOURCE_DIR})
+  set_tests_properties(cli.cli11_in_one_unit PROPERTIES LABELS cli)
+
   # rov-fw's command line refuses what it cannot honour before touching any device (exit 2).
   if(NOT CMAKE_CROSSCOMPILING)
     rov_cli_test(fw_negative_duration RC 2

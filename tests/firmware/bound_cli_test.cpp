@@ -1,7 +1,6 @@
 // rov-design bound, in-process: JSON keys and values, and refusals of bad input (main() exits 2 on these).
 #include <gtest/gtest.h>
 
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -11,6 +10,7 @@
 #include <vector>
 
 #include "firmware/design/commands.hpp"
+#include "firmware/util/cli.hpp"
 #include "tests/firmware/design_cli_support.hpp"
 
 namespace firmware::design {
@@ -45,14 +45,14 @@ TEST(BoundCli, TextNamesTheLimitingAxis) {
 }
 
 TEST(BoundCli, RefusesBadInput) {
-  EXPECT_THROW(run_bound({"bound", "--vehicle", kVehicle, "--to", "1", "2"}), CLI::ParseError);
+  EXPECT_THROW(run_bound({"bound", "--vehicle", kVehicle, "--to", "1", "2"}), cli::ParseError);
   EXPECT_THROW(run_bound({"bound", "--vehicle", kVehicle, "--to", "nan", "0", "0", "0", "0", "0"}),
-               CLI::ParseError);
+               cli::ParseError);
   EXPECT_THROW(run_bound({"bound", "--vehicle", kVehicle, "--to", "0", "0", "0", "0", "1.5", "0"}),
-               CLI::ParseError);
+               cli::ParseError);
   EXPECT_THROW(run_bound({"bound", "--vehicle", "/nonexistent.toml", "--to", "1", "0", "0", "0", "0", "0"}),
-               CLI::ParseError);
-  EXPECT_THROW(run_bound({"bound", "--vehicle", kVehicle}), CLI::ParseError);  // --to is required
+               cli::ParseError);
+  EXPECT_THROW(run_bound({"bound", "--vehicle", kVehicle}), cli::ParseError);  // --to is required
 }
 
 }  // namespace

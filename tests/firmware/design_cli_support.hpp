@@ -1,8 +1,6 @@
 #pragma once
-// Runs rov-design subcommands in-process (they are library code, firmware/design/cmd_*.cpp) with stdout captured,
-// for the CLI tests of tests/firmware/.
-#include <CLI/CLI.hpp>
-#include <algorithm>
+// Runs rov-design subcommands in-process (they are library code, firmware/design/cmd_*.cpp) with stdout
+// captured, for the CLI tests of tests/firmware/.
 #include <initializer_list>
 #include <iostream>
 #include <sstream>
@@ -10,16 +8,17 @@
 #include <vector>
 
 #include "firmware/design/commands.hpp"
+#include "firmware/util/cli.hpp"
 
 namespace firmware::design {
 
-/// `rov-design <args>` with only `commands` registered. Throws what the command throws (main() turns ConfigError
-/// into exit status 2).
-inline std::string run_design(std::initializer_list<void (*)(CLI::App&)> commands, std::vector<std::string> args) {
-  CLI::App app{"rov-design"};
+/// `rov-design <args>` with only `commands` registered. Throws what the command throws (main() turns
+/// ConfigError into exit status 2, cli::ParseError into cli::App::exit's message and status 2).
+inline std::string run_design(std::initializer_list<void (*)(cli::App&)> commands,
+                              const std::vector<std::string>& args) {
+  cli::App app{"rov-design"};
   app.require_subcommand(1);
   for (auto add : commands) add(app);
-  std::reverse(args.begin(), args.end());  // CLI11 takes a reversed vector
   std::ostringstream out;
   std::streambuf* old = std::cout.rdbuf(out.rdbuf());
   try {

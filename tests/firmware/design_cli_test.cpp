@@ -2,7 +2,6 @@
 // so the tests parse real argument lists and read what they print.
 #include <gtest/gtest.h>
 
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <iostream>
 #include <sstream>
@@ -12,6 +11,7 @@
 
 #include "firmware/configio/toml_doc.hpp"
 #include "firmware/design/commands.hpp"
+#include "firmware/util/cli.hpp"
 #include "tests/firmware/design_cli_support.hpp"
 
 namespace firmware::design {
@@ -65,7 +65,7 @@ TEST(DesignCli, BadInputIsAConfigErrorNamingTheOption) {
   } catch (const config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find(": lqr = <missing>"), std::string::npos) << e.what();
   }
-  EXPECT_THROW((void)run({"lqr"}), CLI::ParseError);  // --controller is required
+  EXPECT_THROW((void)run({"lqr"}), cli::ParseError);  // --controller is required
 }
 
 }  // namespace
