@@ -72,8 +72,8 @@ rov_use_pch(rov_sim_app lib)
 add_library(rov_flightlog_reader STATIC flightlog/log_reader.cpp)
 target_link_libraries(rov_flightlog_reader PUBLIC rov_root)
 
-# CLI11 is header-only and costs each unit that includes it 6-15 s of CPU (docs/ci.md): cli.cpp holds all of it,
-# the executables and rov-design's commands include only its facade.
+# CLI11 is header-only and adds 4-19 s of CPU to each unit that includes it (docs/ci.md): cli.cpp holds all of
+# it, the executables and rov-design's commands include only its facade.
 add_library(rov_cli STATIC util/cli.cpp)
 target_link_libraries(rov_cli PUBLIC rov_root)
 

@@ -1,9 +1,9 @@
 #pragma once
 /// The command-line parser of the executables and rov-design's commands: a thin facade over CLI11
-/// (header-only, and 6-15 s of CPU per translation unit that includes it, docs/ci.md). firmware/util/cli.cpp
-/// is the only unit that includes <CLI/CLI.hpp>; this header declares one non-template overload per value
-/// type in use, so the parsing code of every type is compiled once. Help text, error messages and exit codes
-/// are CLI11's own. Start-up only.
+/// (header-only: 4-19 s of CPU more in each translation unit that includes it, docs/ci.md).
+/// firmware/util/cli.cpp is the only unit that includes <CLI/CLI.hpp>; this header declares one non-template
+/// overload per value type in use, so the parsing code of every type is compiled once. Help text, error
+/// messages and exit codes are CLI11's own. Start-up only.
 #include <cstddef>
 #include <exception>
 #include <functional>
