@@ -50,7 +50,6 @@ RtReport apply_rt(const RtRequest& req) {
 }
 
 bool run_as_background_thread(const char* name) noexcept {
-  (void)pthread_setname_np(pthread_self(), name);  // ERANGE past 15 characters: the name is cosmetic
   bool ok = true;
   sched_param sp{};
   sp.sched_priority = 0;
@@ -68,6 +67,8 @@ bool run_as_background_thread(const char* name) noexcept {
   for (long c = 0; c < n && c < CPU_SETSIZE; ++c)
     if (!(pinned && n > 1 && CPU_ISSET(static_cast<int>(c), &inherited))) CPU_SET(static_cast<int>(c), &set);
   if (n > 0 && pthread_setaffinity_np(pthread_self(), sizeof set, &set) != 0) ok = false;
+  // Last: a thread seen by this name has its settings (ERANGE past 15 characters; the name is cosmetic).
+  (void)pthread_setname_np(pthread_self(), name);
   return ok;
 }
 

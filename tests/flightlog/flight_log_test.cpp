@@ -219,7 +219,8 @@ TEST(FlightLog, DropsOfAFullQueueAreCountedInTheLogItself) {
   EXPECT_NE(out.find("drops " + std::to_string(st.records_dropped) + " of "), std::string::npos) << out;
 }
 
-/// The thread of this process named `name` (a helper names itself when it starts): its id, or −1 after 2 s.
+/// The thread of this process named `name` (a helper names itself once its scheduling is set): its id, or −1
+/// after 2 s.
 pid_t task_named(const std::string& name) {
   for (int tries = 0; tries < 200; ++tries) {
     for (const auto& e : fs::directory_iterator("/proc/self/task")) {
