@@ -134,7 +134,8 @@ int main(int argc, char** argv) {
       rt.lock_memory = true;
       rt.prefault_stack_bytes = 512 * 1024;
     }
-    if (!realtime && (rt.fifo_priority > 0 || rt.cpu >= 0 || rt.lock_memory))
+    const bool rt_requested = rt.fifo_priority > 0 || rt.cpu >= 0 || rt.lock_memory;
+    if (!realtime && rt_requested)
       throw firmware::config::ConfigError(
           std::string(rt.fifo_priority > 0 ? "--rt-priority " + std::to_string(rt.fifo_priority)
                       : rt.cpu >= 0        ? "--rt-cpu " + std::to_string(rt.cpu)
@@ -171,10 +172,10 @@ int main(int argc, char** argv) {
     };
     // Every output folder is checked before anything flies.
     for (const auto& cf : sc.controller_files) firmware::prepare_output_dir(dir_of(cf), "--out");
-    // On this (the loop's) thread, before any helper thread starts; the helpers drop back to SCHED_OTHER on
-    // every CPU themselves. As on the vehicle, a refused request is reported and the run goes on with more
-    // jitter.
-    if (rt.fifo_priority > 0 || rt.cpu >= 0 || rt.lock_memory) {
+    // On this (the loop's) thread, before any helper thread starts; the helpers go back to SCHED_OTHER, off a
+    // pinned loop's CPU, themselves. As on the vehicle, a refused request is reported and the run goes on with
+    // more jitter.
+    if (rt_requested) {
       const std::string report = platform::linux_os::apply_rt(rt).to_string();
       if (!quiet) std::cerr << report;
     }
