@@ -68,6 +68,12 @@ const StreamInfo* stream_of_msgid(uint32_t msgid) noexcept {
   return nullptr;
 }
 
+/// The loop's time since start, µs, for every time_boot/time_usec field: never negative (a double out of an
+/// unsigned range is undefined); the 32-bit fields take it modulo 2^32 as ArduPilot's do.
+uint64_t boot_us(const Telemetry& t) noexcept {
+  return t.t_s > 0.0 ? static_cast<uint64_t>(std::min(t.t_s, 1e12) * 1e6) : 0;  // NaN → 0
+}
+
 uint16_t to_us(double u) noexcept {
   // Normalised command → the PWM convention of the ESCs (1500 µs neutral, ±400 µs full scale).
   return static_cast<uint16_t>(std::lround(1500.0 + 400.0 * std::clamp(u, -1.0, 1.0)));
@@ -642,14 +648,14 @@ void MavlinkLink::send_home() noexcept {
   // No global position under water: the local origin (the start pose), latitude/longitude/altitude 0.
   mav::HomePosition h;
   Telemetry t;
-  h.time_usec = out_.telemetry.read(t) ? static_cast<uint64_t>(std::max(0.0, t.t_s) * 1e6) : 0;
+  h.time_usec = out_.telemetry.read(t) ? boot_us(t) : 0;
   send(h);
 }
 
 void MavlinkLink::send_telemetry(int64_t now_ns) noexcept {
   Telemetry t;
   if (!out_.telemetry.read(t)) return;
-  const auto ms = static_cast<uint32_t>(std::max(0.0, t.t_s * 1000.0));
+  const auto ms = static_cast<uint32_t>(boot_us(t) / 1000);
   for (const StreamInfo& info : kStreams) {
     const std::size_t s = info.stream;
     const double hz = cfg_.rates.*info.rate_hz;
@@ -744,7 +750,7 @@ void MavlinkLink::send_telemetry(int64_t now_ns) noexcept {
       }
       case kServo: {
         mav::ServoOutputRaw so;
-        so.time_usec = static_cast<uint32_t>(static_cast<uint64_t>(t.t_s * 1e6));
+        so.time_usec = static_cast<uint32_t>(boot_us(t));
         for (std::size_t i = 0; i < 8; ++i) so.servo_us[i] = to_us(t.u[i]);
         for (std::size_t i = 0; i < t.aux_us.size(); ++i) so.servo_us[8 + i] = t.aux_us[i];  // lights, tilt
         send(so);

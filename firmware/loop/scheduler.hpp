@@ -1,11 +1,11 @@
 #pragma once
-/// Fixed-rate scheduler on hal::Clock (Crazyflie/ArduPilot style): absolute deadlines t_k = t_0 + k·T, so there is no
-/// drift; the step's execution time and the release jitter are recorded without allocation.
+/// Fixed-rate scheduler on hal::Clock (Crazyflie/ArduPilot style): absolute deadlines t_k = t_0 + k·T, so
+/// there is no drift; the step's execution time and the release jitter are recorded without allocation.
 ///
-/// Overrun policy ("skip, do not burst"): when a step ends after the next deadline, the deadlines it overran are
-/// skipped — the next step is released at the first future deadline of the original grid, never several steps
-/// back to back to catch up. Each skipped period counts as one deadline miss. `consecutive_misses()` feeds the
-/// loop supervisor (N consecutive misses → thrusters neutral).
+/// Overrun policy ("skip, do not burst"): when a step ends after the next deadline, the deadlines it overran
+/// are skipped — the next step is released at the first future deadline of the original grid, never several
+/// steps back to back to catch up. Each skipped period counts as one deadline miss. `consecutive_misses()`
+/// feeds the loop supervisor (N consecutive misses → thrusters neutral).
 #include <cstdint>
 
 #include "firmware/loop/timing_stats.hpp"
@@ -15,15 +15,19 @@ namespace firmware {
 
 class Scheduler {
  public:
-  /// `timebase` sets the deadlines (and sleeps); `stopwatch` measures execution (the same clock on the vehicle; on
-  /// the host the simulated timebase does not advance during a step, so a real monotonic stopwatch is passed).
+  /// `timebase` sets the deadlines (and sleeps); `stopwatch` measures execution (the same clock on the
+  /// vehicle; on the host the simulated timebase does not advance during a step, so a real monotonic
+  /// stopwatch is passed).
   Scheduler(hal::Clock& timebase, hal::Clock& stopwatch, int64_t period_ns) noexcept
       : clock_(timebase), stopwatch_(stopwatch), period_ns_(period_ns) {}
 
-  /// Start the grid now; the first step is released immediately.
-  void start() noexcept {
+  /// Start the grid now; the first step is released immediately. Returns the grid's origin (the first
+  /// release): the vehicle's time zero, so no step's time is before it (a clock read after start() may
+  /// already be later).
+  int64_t start() noexcept {
     next_ns_ = clock_.now_ns();
     started_ = true;
+    return next_ns_;
   }
 
   /// Sleep until the next release time; returns the release (deadline) time of the step about to run.

@@ -228,8 +228,7 @@ VehicleRun run_vehicle(Board& board, VehicleSetup setup, VehicleHooks& hooks, st
   Mode last_mode = loop->mode();
   std::size_t events_printed = 0;
   hooks.starting();
-  sched.start();
-  const int64_t t0 = clock.now_ns();
+  const int64_t t0 = sched.start();
   link_clock.set_origin_ns(t0);
   // A link that cannot start (port taken, ...) ends the run as any exit does: loop shut down, thrusters
   // neutral.

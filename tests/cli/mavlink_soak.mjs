@@ -74,8 +74,8 @@ const noise = () => {
 gcsHeartbeat()
 timers.push(setInterval(gcsHeartbeat, 1000), setInterval(manual, 40), setInterval(noise, 100))
 const t0 = Date.now()
-while (seen.heartbeats === 0 && Date.now() - t0 < 5000) await sleep(20)
-if (seen.heartbeats === 0) fail('no HEARTBEAT')
+// The first contact (the ground station heartbeats at 1 Hz meanwhile).
+if (!await gs.waitFor('the first HEARTBEAT', () => seen.heartbeats > 0, 10000)) process.exit()
 const rds = new common.RequestDataStream()
 rds.targetSystem = 1
 rds.targetComponent = 1

@@ -41,6 +41,28 @@ TEST(Scheduler, DeadlinesAreAbsoluteSoStepTimeDoesNotDrift) {
   EXPECT_NEAR(s.step_time().min_us(), 3000.0, 1e-6);
 }
 
+// The vehicle's time zero is what start() returns, the first release: a clock read after start() is already
+// later on a loaded machine, and the first step's time would be before zero (rov-sim's MAVLink link then
+// converted a negative time to an unsigned field: undefined, the UBSan build stopped).
+TEST(Scheduler, StartReturnsTheFirstReleaseSoNoStepIsBeforeTimeZero) {
+  struct MovingClock final : hal::Clock {
+    int64_t now_ns() noexcept override { return t_ += 13'000; }  // every read 13 µs later
+    void sleep_until_ns(int64_t d) noexcept override {
+      if (d > t_) t_ = d;
+    }
+    int64_t t_ = 1'000'000;
+  } c;
+  Scheduler s(c, c, kPeriod);
+  const int64_t t0 = s.start();
+  EXPECT_LT(t0, c.now_ns());
+  for (int k = 0; k < 3; ++k) {
+    const int64_t release = s.wait_next();
+    EXPECT_EQ(release - t0, k * kPeriod);
+    s.begin_step();
+    s.end_step();
+  }
+}
+
 TEST(Scheduler, OverrunSkipsMissedReleasesInsteadOfBursting) {
   FakeClock c;
   Scheduler s(c, c, kPeriod);
