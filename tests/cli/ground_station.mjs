@@ -31,8 +31,8 @@ export function groundStation(ctx, mavlink) {
   g.commandInt = commandAs(common.CommandInt)
   // What the diagnosis of a timeout needs: datagrams from the vehicle and the longest stall of this process's
   // event loop (a process without the CPU sees every deadline pass at once).
-  g.rx = { count: 0, lastMs: 0 }
-  ctx.sock.on('message', () => { g.rx.count++; g.rx.lastMs = Date.now() })
+  const rx = { count: 0, lastMs: 0 }
+  ctx.sock.on('message', () => { rx.count++; rx.lastMs = Date.now() })
   let tick = Date.now()
   let worstStallMs = 0
   const stallTimer = setInterval(() => {
@@ -45,7 +45,7 @@ export function groundStation(ctx, mavlink) {
   // (setImmediate runs after the poll phase), so a stall of this process is not taken for a silent vehicle.
   g.waitFor = async (what, pred, ms, pollMs = 10) => {
     const t0 = Date.now()
-    const rx0 = g.rx.count
+    const rx0 = rx.count
     while (Date.now() - t0 < ms) {
       if (pred()) return true
       await new Promise((r) => setTimeout(r, pollMs))
@@ -56,8 +56,8 @@ export function groundStation(ctx, mavlink) {
     return false
   }
   const timedOut = (what, t0, rx0) => {
-    const since = g.rx.lastMs ? Date.now() - g.rx.lastMs + ' ms ago' : 'never'
-    ctx.fail('waiting for ' + what + ' (' + (Date.now() - t0) + ' ms: ' + (g.rx.count - rx0) + ' datagrams from ' +
+    const since = rx.lastMs ? Date.now() - rx.lastMs + ' ms ago' : 'never'
+    ctx.fail('waiting for ' + what + ' (' + (Date.now() - t0) + ' ms: ' + (rx.count - rx0) + ' datagrams from ' +
       'the vehicle meanwhile, the last ' + since + '; worst stall of this process ' + worstStallMs + ' ms)')
   }
   return g
