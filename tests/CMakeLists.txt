@@ -24,7 +24,8 @@ include(GoogleTest)
 # Which tests this build folder gets. `all` (the default) is every test. CI runs each x86-64 test once
 # (docs/ci.md): `optimised` is what needs the optimised, uninstrumented build (measured time and the full malloc
 # hook in tests/timing, the benchmarks, the statically linked VM, valgrind's instruction budgets, the symbol
-# checks of the loop's objects and of rov-fw, the packages); `rest` is every other test (the ASan+UBSan build's).
+# checks of the loop's objects and of rov-fw, the packages) and the long simulations (identification, tests/longsim);
+# `rest` is every other test (the ASan+UBSan build's).
 set(ROV_TEST_SET all CACHE STRING "Tests to build: all, optimised or rest (tests/CMakeLists.txt)")
 set_property(CACHE ROV_TEST_SET PROPERTY STRINGS all optimised rest)
 if(NOT ROV_TEST_SET MATCHES "^(all|optimised|rest)$")
@@ -101,6 +102,11 @@ if(ROV_TESTS_OPTIMISED)
   # The identification flights (docs/ci.md, "Each x86-64 test once"): long simulations whose cost is their
   # simulated time, 84 s of CPU under ASan+UBSan in one process against a few seconds optimised.
   rov_test_folder(ident ONE_PROCESS LINK rov_firmware)
+  # Long closed-loop flights whose cost is simulated time (ten minutes of magnetometer heading hold, the report's
+  # PID experiments and Ziegler-Nichols runs, a twenty-minute dive on a sagging pack): about 120 s of CPU under
+  # ASan+UBSan against 10 s optimised. The code they fly (loop, plant, drivers on the fake chips, estimator) runs
+  # under the sanitizers in the shorter flights of tests/sim and tests/drivers.
+  rov_test_folder(longsim LINK rov_firmware)
 endif()
 
 # Further test folders with their own CMakeLists (benchmarks, VM, fuzz, tools) join here when present.
