@@ -42,10 +42,9 @@ option(ROV_WERROR "Treat warnings in project code as errors (on in every preset)
 add_library(rov_warnings INTERFACE)
 target_compile_options(rov_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${ROV_WERROR}>:-Werror>)
 
-# GCC collects the garbage of its own heap whenever that heap has grown by a fraction since the last collection;
-# on the Eigen-heavy units that is a tenth of the compile time. With it on, GCC collects only past 2 GB (a
-# compiler process then peaks about 150 MB higher: 990 against 830 MB on control/estimation/ins.cpp), for
-# about 10 % less compile CPU (docs/ci.md). On in .ci/test's GCC builds; off by default, for a small board
+# GCC collects the garbage of its own heap whenever that heap has grown by a fraction since the last collection.
+# With this on it collects only past 2 GB: on control/estimation/ins.cpp 10 % less compile CPU, the process
+# peaking at 987 MB against 834 MB (docs/ci.md). On in .ci/test's GCC builds; off by default, for a small board
 # compiling with -j4.
 option(ROV_GCC_LESS_GC "GCC: collect garbage only past 2 GB of compiler heap (faster, more memory)" OFF)
 if(ROV_GCC_LESS_GC)

@@ -103,8 +103,8 @@ if(ROV_TESTS_OPTIMISED)
   # simulated time, 84 s of CPU under ASan+UBSan in one process against a few seconds optimised.
   rov_test_folder(ident ONE_PROCESS LINK rov_firmware)
   # Long closed-loop flights whose cost is simulated time (ten minutes of magnetometer heading hold, the report's
-  # PID experiments and Ziegler-Nichols runs, a twenty-minute dive on a sagging pack): about 120 s of CPU under
-  # ASan+UBSan against 10 s optimised. The code they fly (loop, plant, drivers on the fake chips, estimator) runs
+  # PID experiments and Ziegler-Nichols runs, a twenty-minute dive on a sagging pack): 119 s of CPU under
+  # ASan+UBSan against 3.9 s optimised. The code they fly (loop, plant, drivers on the fake chips, estimator) runs
   # under the sanitizers in the shorter flights of tests/sim and tests/drivers.
   rov_test_folder(longsim LINK rov_firmware)
 endif()

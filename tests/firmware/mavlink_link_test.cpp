@@ -1,19 +1,16 @@
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <string>
 
 #include "firmware/link/mavlink_link.hpp"
 #include "firmware/link/mavlink_messages.hpp"
 #include "platform/linux/linux_clock.hpp"
+#include "tests/support/udp_topside.hpp"
 
 namespace firmware::link {
 namespace {
@@ -21,15 +18,7 @@ namespace {
 /// A ground station on loopback: heartbeats to the link, reads what it sends.
 class Gcs {
  public:
-  explicit Gcs(uint16_t port) {
-    fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
-    to_.sin_family = AF_INET;
-    to_.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    to_.sin_port = htons(port);
-  }
-  ~Gcs() { ::close(fd_); }
-  Gcs(const Gcs&) = delete;
-  Gcs& operator=(const Gcs&) = delete;
+  explicit Gcs(uint16_t port) : udp_(port) {}
   void heartbeat() {
     mav::Heartbeat hb;
     hb.type = mav::kMavTypeGcs;
@@ -39,21 +28,18 @@ class Gcs {
     h.compid = 190;
     std::array<uint8_t, mav::kMaxFrame> b{};
     const std::size_t n = mav::pack(h, hb, b.data());
-    ASSERT_EQ(::sendto(fd_, b.data(), n, 0, reinterpret_cast<const sockaddr*>(&to_), sizeof to_),
-              static_cast<ssize_t>(n));
+    ASSERT_TRUE(udp_.send(b.data(), n));
   }
   /// The first frame of message M within 3 s.
   template <class M>
   std::optional<M> next() {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(3);
-    std::array<uint8_t, 2048> b{};
     while (std::chrono::steady_clock::now() < deadline) {
-      pollfd p{fd_, POLLIN, 0};
-      if (::poll(&p, 1, 50) <= 0) continue;
-      const ssize_t n = ::recv(fd_, b.data(), b.size(), 0);
-      if (n <= 0) continue;
+      const std::string d = udp_.recv(50);
+      if (d.empty()) continue;
       std::optional<M> got;
-      parser_.feed_datagram(b.data(), static_cast<std::size_t>(n), [&](const mav::Frame& f) {
+      const auto* bytes = reinterpret_cast<const uint8_t*>(d.data());
+      parser_.feed_datagram(bytes, d.size(), [&](const mav::Frame& f) {
         if (f.msgid != M::kId || got) return;
         M m;
         mav::decode(f, m);
@@ -65,8 +51,7 @@ class Gcs {
   }
 
  private:
-  int fd_ = -1;
-  sockaddr_in to_{};
+  rov_test::UdpTopside udp_;
   mav::Parser parser_;
 };
 

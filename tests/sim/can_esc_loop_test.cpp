@@ -2,11 +2,7 @@
 // arm refusal by the ESC driver reaches the ground station over MAVLink (COMMAND_ACK and STATUSTEXT on UDP
 // loopback) with its reason. The ESCs are frames on an in-memory CAN segment, built as a peer node sends them
 // (esc.Status from its own node ID, with its own transfer IDs).
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <array>
@@ -34,6 +30,7 @@
 #include "firmware/loop/step_log.hpp"
 #include "host_sim/sim_devices.hpp"
 #include "platform/linux/linux_clock.hpp"
+#include "tests/support/udp_topside.hpp"
 
 namespace firmware {
 namespace {
@@ -193,13 +190,7 @@ TEST(CanEscLoop, FlightLogHoldsEveryEscReportAsSent) {
 /// A ground station on UDP loopback: HEARTBEAT, COMMAND_LONG, and the COMMAND_ACKs and STATUSTEXTs back.
 class GroundStation {
  public:
-  explicit GroundStation(uint16_t port) {
-    fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
-    to_.sin_family = AF_INET;
-    to_.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    to_.sin_port = htons(port);
-  }
-  ~GroundStation() { ::close(fd_); }
+  explicit GroundStation(uint16_t port) : udp_(port) {}
   template <class M>
   void send(const M& m) {
     link::mav::FrameHeader h;
@@ -209,8 +200,7 @@ class GroundStation {
     std::array<uint8_t, link::mav::kMaxFrame> b{};
     const std::size_t n = link::mav::pack(h, m, b.data());
     ASSERT_GT(n, 0u);
-    ASSERT_EQ(::sendto(fd_, b.data(), n, 0, reinterpret_cast<const sockaddr*>(&to_), sizeof to_),
-              static_cast<ssize_t>(n));
+    ASSERT_TRUE(udp_.send(b.data(), n));
   }
   void heartbeat() {
     link::mav::Heartbeat hb;
@@ -228,13 +218,9 @@ class GroundStation {
   }
   /// Reads what has arrived (no waiting).
   void drain() {
-    std::array<uint8_t, 2048> b{};
-    while (true) {
-      pollfd p{fd_, POLLIN, 0};
-      if (::poll(&p, 1, 0) <= 0) return;
-      const ssize_t n = ::recv(fd_, b.data(), b.size(), 0);
-      if (n <= 0) return;
-      parser_.feed_datagram(b.data(), static_cast<std::size_t>(n), [&](const link::mav::Frame& f) {
+    for (std::string d = udp_.recv(0); !d.empty(); d = udp_.recv(0)) {
+      const auto* bytes = reinterpret_cast<const uint8_t*>(d.data());
+      parser_.feed_datagram(bytes, d.size(), [&](const link::mav::Frame& f) {
         if (f.msgid == link::mav::CommandAck::kId) {
           link::mav::CommandAck a;
           link::mav::decode(f, a);
@@ -251,8 +237,7 @@ class GroundStation {
   std::vector<std::string> texts;
 
  private:
-  int fd_ = -1;
-  sockaddr_in to_{};
+  rov_test::UdpTopside udp_;
   uint8_t seq_ = 0;
   link::mav::Parser parser_;
 };

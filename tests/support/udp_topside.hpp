@@ -6,6 +6,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -23,10 +24,11 @@ class UdpTopside {
   UdpTopside(const UdpTopside&) = delete;
   UdpTopside& operator=(const UdpTopside&) = delete;
   /// True when the whole datagram went out.
-  bool send(const std::string& d) const {
-    return ::sendto(fd_, d.data(), d.size(), 0, reinterpret_cast<const sockaddr*>(&to_), sizeof to_) ==
-           static_cast<ssize_t>(d.size());
+  bool send(const uint8_t* data, std::size_t n) const {
+    return ::sendto(fd_, data, n, 0, reinterpret_cast<const sockaddr*>(&to_), sizeof to_) ==
+           static_cast<ssize_t>(n);
   }
+  bool send(const std::string& d) const { return send(reinterpret_cast<const uint8_t*>(d.data()), d.size()); }
   /// Next datagram, or "" after timeout_ms.
   [[nodiscard]] std::string recv(int timeout_ms = 2000) const {
     pollfd pfd{fd_, POLLIN, 0};
