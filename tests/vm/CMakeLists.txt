@@ -54,4 +54,6 @@ add_test(NAME vm.socketcan
                  --cases "${CMAKE_CURRENT_SOURCE_DIR}/cases" --modules "${CMAKE_CURRENT_SOURCE_DIR}/modules.txt"
                  --timeout 150 ${vm_bin_args})
 # 77: qemu not installed (run_vm.sh says so). The kernel download is cached under build/<preset>/vm.
-set_tests_properties(vm.socketcan PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 210 LABELS vm)
+# COST: started first (a fresh build folder has no cost data): the VM's boot and run (33 s) is the longest test of
+# the optimised set, and started after the others it was the phase's last 30 s, one core idle.
+set_tests_properties(vm.socketcan PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 210 LABELS vm COST 10000)
