@@ -30,6 +30,8 @@ std::size_t TopsideStatus::format(char* buf, std::size_t cap) const noexcept {
 
 Topside::Topside(const TopsideConfig& cfg, hal::Clock& clock, FlightModes& modes)
     : channel_(cfg.channel, clock, mailbox_), setpoints_(mailbox_), modes_(modes) {
+  // A state line asked for before the loop's first step names the vehicle's mode, not FlightMode's first.
+  status_.flight_mode.store(static_cast<uint8_t>(modes_.mode()), std::memory_order_relaxed);
   channel_.set_state_hook([this](char* buf, std::size_t cap) { return status_.format(buf, cap); });
   channel_.set_setpoint_check([this, env = cfg.envelope](const Command& c, char* why, std::size_t cap) {
     control::Setpoint sp;

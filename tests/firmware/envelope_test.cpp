@@ -1,6 +1,6 @@
 // The set-point envelope (firmware/loop/envelope.hpp): each limit swept inside and outside, the order of the
 // checks, the reason text, the vehicle file's [envelope] keys, and the command channel's reply through
-// Topside.
+// Topside (and its state line before the loop's first step).
 #include "firmware/loop/envelope.hpp"
 
 #include <gtest/gtest.h>
@@ -135,6 +135,29 @@ TEST(Envelope, TheCommandChannelRefusesASetpointOutsideWithTheReason) {
   EXPECT_EQ(sp.eta_d(2), 3.0);
   EXPECT_EQ(topside.channel().rejected(link::RejectReason::kEnvelope), 2u);
   topside.stop();
+}
+
+// Before the loop's first step the state line is the vehicle's: disarmed, not ready, in its initial mode.
+TEST(Envelope, TheStateLineBeforeTheFirstStepNamesTheInitialMode) {
+  WallClock clock;
+  for (const FlightMode initial : {FlightMode::kGuided, FlightMode::kStabilize}) {
+    ModeRules rules;
+    rules.sticks = true;
+    FlightModes modes(rules, initial);
+    link::TopsideConfig cfg;
+    cfg.channel.port = 0;
+    link::Topside topside(cfg, clock, modes);
+    topside.start();
+    rov_test::UdpTopside top(topside.port());
+    EXPECT_TRUE(top.send(R"({"type":"heartbeat"})"));
+    EXPECT_EQ(top.recv(), "{\"ok\":true,\"type\":\"heartbeat\"}\n");
+    const std::string state = top.recv();
+    EXPECT_NE(state.find(std::string("\"state\":\"disarmed\",\"failsafe\":\"none\",\"mode\":\"") +
+                         flight_mode_name(initial) + "\",\"ready\":false"),
+              std::string::npos)
+        << state;
+    topside.stop();
+  }
 }
 
 }  // namespace
