@@ -143,6 +143,27 @@ double InsFilter::xy_std_m(const InsState& s) noexcept {
   return std::sqrt(std::max(lmax, 0.0));
 }
 
+void propagate_covariance(InsMat& cov, const InsTransition& f) noexcept {
+  // F P by row strips, then (F P) Fᵀ by column strips; each strip is formed from strips not yet changed
+  // (position reads velocity, velocity attitude, before those change). 990 multiplications against 6750.
+  using Rows = Eigen::Matrix<double, 3, kInsStates>;
+  using Cols = Eigen::Matrix<double, kInsStates, 3>;
+  const double dt = f.dt_s;
+  cov.middleRows<3>(ins::kPos) += dt * cov.middleRows<3>(ins::kVel);
+  const Rows att_rows = cov.middleRows<3>(ins::kAtt);
+  cov.middleRows<3>(ins::kVel).noalias() +=
+      f.vel_att.lazyProduct(att_rows) + f.vel_accel_bias.lazyProduct(cov.middleRows<3>(ins::kAccelBias));
+  cov.middleRows<3>(ins::kAtt).noalias() =
+      f.att_att.lazyProduct(att_rows) - dt * cov.middleRows<3>(ins::kGyroBias);
+  cov.middleCols<3>(ins::kPos) += dt * cov.middleCols<3>(ins::kVel);
+  const Cols att_cols = cov.middleCols<3>(ins::kAtt);
+  cov.middleCols<3>(ins::kVel).noalias() +=
+      att_cols.lazyProduct(f.vel_att.transpose()) +
+      cov.middleCols<3>(ins::kAccelBias).lazyProduct(f.vel_accel_bias.transpose());
+  cov.middleCols<3>(ins::kAtt).noalias() =
+      att_cols.lazyProduct(f.att_att.transpose()) - dt * cov.middleCols<3>(ins::kGyroBias);
+}
+
 void InsFilter::propagate(const Vec3& gyro, const Vec3& accel, double dt_s, InsState& s) const noexcept {
   const Vec3 w = gyro - s.gyro_bias;
   const Vec3 f = accel - s.accel_bias;
@@ -162,15 +183,12 @@ void InsFilter::propagate(const Vec3& gyro, const Vec3& accel, double dt_s, InsS
   s.history_head = (s.history_head + 1) % InsState::kHistory;
   s.history_count = std::min(s.history_count + 1, InsState::kHistory);
 
-  // F = I + A·dt with A's blocks (Solà, "Quaternion kinematics for the error-state Kalman filter", 2017,
-  // §6.2, local angular error). Only the non-identity blocks are formed; P ← F P Fᵀ + Q.
-  InsMat fm = InsMat::Identity();
-  fm.block<3, 3>(ins::kPos, ins::kVel) = Mat3::Identity() * dt_s;
-  fm.block<3, 3>(ins::kVel, ins::kAtt) = -r * skew(f) * dt_s;
-  fm.block<3, 3>(ins::kVel, ins::kAccelBias) = -r * dt_s;
-  fm.block<3, 3>(ins::kAtt, ins::kAtt) = dq.toRotationMatrix().transpose();
-  fm.block<3, 3>(ins::kAtt, ins::kGyroBias) = -Mat3::Identity() * dt_s;
-  s.cov = fm * s.cov * fm.transpose();
+  InsTransition tr;
+  tr.dt_s = dt_s;
+  tr.vel_att = -r * skew(f) * dt_s;
+  tr.vel_accel_bias = -r * dt_s;
+  tr.att_att = dq.toRotationMatrix().transpose();
+  propagate_covariance(s.cov, tr);
   const double qv = p_.accel_noise_mps2 * dt_s, qa = p_.gyro_noise_radps * dt_s;
   for (int i = 0; i < 3; ++i) {
     s.cov(ins::kVel + i, ins::kVel + i) += qv * qv;

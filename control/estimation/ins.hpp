@@ -111,6 +111,18 @@ struct InsState {
   double mag_heading_error_rad = 0.0, mag_norm_ut = 0.0, mag_inclination_rad = 0.0;
 };
 
+/// The error state's transition over one IMU step, F = I + A·dt (Solà, "Quaternion kinematics for the
+/// error-state Kalman filter", 2017, §6.2, local angular error): the identity but for five 3×3 blocks.
+struct InsTransition {
+  double dt_s = 0.0;                   ///< F_pv = I·dt and F_θbg = −I·dt
+  Mat3 vel_att = Mat3::Zero();         ///< F_vθ = −R [f]× dt
+  Mat3 vel_accel_bias = Mat3::Zero();  ///< F_vba = −R dt
+  Mat3 att_att = Mat3::Identity();     ///< F_θθ = R(ω dt)ᵀ
+};
+
+/// P ← F P Fᵀ for that F, formed from its blocks (about a seventh of the dense products' multiplications).
+void propagate_covariance(InsMat& cov, const InsTransition& f) noexcept;
+
 class InsFilter {
  public:
   explicit InsFilter(const InsParams& p = {}) noexcept : p_(p) {}

@@ -177,6 +177,40 @@ InsState start(const InsFilter& f, const Truth& truth) {
   return s;
 }
 
+// The covariance propagation from F's blocks is the dense F P Fᵀ (F built here as the 15×15 matrix) to
+// rounding, for random blocks, a random covariance and a step long enough that every block matters.
+TEST(Ins, BlockwiseCovariancePropagationIsTheDenseProduct) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const auto random3 = [&] {
+    Mat3 m;
+    for (int i = 0; i < 9; ++i) m(i) = n(rng);
+    return m;
+  };
+  for (int trial = 0; trial < 20; ++trial) {
+    InsTransition tr;
+    tr.dt_s = 0.01 + 0.05 * trial;
+    tr.vel_att = random3();
+    tr.vel_accel_bias = random3();
+    tr.att_att = Eigen::AngleAxisd(n(rng), Vec3(n(rng), n(rng), n(rng)).normalized()).toRotationMatrix();
+    InsMat a;
+    for (int i = 0; i < kInsStates * kInsStates; ++i) a(i) = n(rng);
+    const InsMat p = a * a.transpose() + InsMat::Identity();
+    InsMat f = InsMat::Identity();
+    f.block<3, 3>(ins::kPos, ins::kVel) = Mat3::Identity() * tr.dt_s;
+    f.block<3, 3>(ins::kVel, ins::kAtt) = tr.vel_att;
+    f.block<3, 3>(ins::kVel, ins::kAccelBias) = tr.vel_accel_bias;
+    f.block<3, 3>(ins::kAtt, ins::kAtt) = tr.att_att;
+    f.block<3, 3>(ins::kAtt, ins::kGyroBias) = -Mat3::Identity() * tr.dt_s;
+    const InsMat dense = f * p * f.transpose();
+    InsMat blocks = p;
+    propagate_covariance(blocks, tr);
+    EXPECT_LT((blocks - dense).cwiseAbs().maxCoeff(), 1e-12 * dense.cwiseAbs().maxCoeff())
+        << "trial " << trial;
+    EXPECT_GT((dense - p).cwiseAbs().maxCoeff(), 0.01) << "trial " << trial << ": F changed nothing";
+  }
+}
+
 TEST(Ins, NormalisedEstimationErrorSquaredWithinChiSquareBounds) {
   const TruthConfig c;
   const InsParams p = matched(c);
