@@ -1,6 +1,6 @@
-// The inertial navigation filter (control/estimation/ins.hpp): one update at the loop rate, and its covariance
-// propagation P ← F P Fᵀ from F's five non-identity blocks against the dense fixed-size products of the same F
-// in the same run (the ratio is the figure).
+// The inertial navigation filter (control/estimation/ins.hpp): one update at the loop rate, and its
+// covariance propagation P ← F P Fᵀ from F's five non-identity blocks against the dense fixed-size products
+// of the same F in the same run (the ratio is the figure).
 #include <benchmark/benchmark.h>
 
 #include <array>
