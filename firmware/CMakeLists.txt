@@ -48,6 +48,9 @@ add_library(rov_vehicle_core STATIC
   vehicle/run_vehicle.cpp)
 target_link_libraries(rov_vehicle_core PUBLIC rov_root rov_control rov_hal rov_drivers rov_platform Threads::Threads)
 rov_use_pch(rov_vehicle_core lib)
+# toml++'s implementation unit defines TOML_IMPLEMENTATION before its header: in a unity batch after a loader
+# the header is already in and the parser would not be compiled.
+set_source_files_properties(configio/tomlpp.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # LQR design from a controller file at start (the CARE): the simulator's and the tools' LqrDesigner.
 add_library(rov_design_config STATIC configio/lqr_design_config.cpp)

@@ -4,7 +4,9 @@ if(CMAKE_CROSSCOMPILING)
   # Cross builds compile GoogleTest for the target from Debian's sources.
   set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
   set(BUILD_GMOCK ON CACHE BOOL "" FORCE)
+  set(CMAKE_UNITY_BUILD OFF)  # third-party sources as their project builds them
   add_subdirectory(/usr/src/googletest "${CMAKE_BINARY_DIR}/googletest" EXCLUDE_FROM_ALL)
+  set(CMAKE_UNITY_BUILD ${ROV_UNITY})
   # Third-party source: at -O3 GCC 12 reports its -Wrestrict false positive (GCC PR 105329/105651) inside
   # gtest.cc's StreamingListener::UrlEncode; not our code to restructure.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

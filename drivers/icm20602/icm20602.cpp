@@ -9,7 +9,7 @@ namespace drivers {
 using hal::Status;
 
 namespace {
-constexpr uint8_t kReadBit = 0x80;
+constexpr uint8_t kIcmReadBit = 0x80;
 constexpr uint8_t kDeviceReset = 0x80;   // PWR_MGMT_1 bit 7
 constexpr uint8_t kClkSelAuto = 0x01;    // PWR_MGMT_1 CLKSEL = 1: PLL when ready
 constexpr uint8_t kIcmI2cIfDis = 0x40;   // ICM-20602 I2C_IF bit 6
@@ -47,7 +47,7 @@ Status Icm20602::write_reg(Icm20602Register reg, uint8_t value) noexcept {
 }
 
 Status Icm20602::read_reg(Icm20602Register reg, uint8_t& value) noexcept {
-  const uint8_t tx[2] = {static_cast<uint8_t>(static_cast<uint8_t>(reg) | kReadBit), 0};
+  const uint8_t tx[2] = {static_cast<uint8_t>(static_cast<uint8_t>(reg) | kIcmReadBit), 0};
   uint8_t rx[2] = {};
   const Status s = spi_.transfer(tx, rx);
   if (s != Status::kOk) ++bus_errors_;
@@ -134,7 +134,7 @@ Status Icm20602::read(hal::ImuSample& out) noexcept {
   if (!ready_) return Status::kNotReady;
   std::array<uint8_t, 16> tx{};
   std::array<uint8_t, 16> rx{};
-  tx[0] = static_cast<uint8_t>(static_cast<uint8_t>(Icm20602Register::kIntStatus) | kReadBit);
+  tx[0] = static_cast<uint8_t>(static_cast<uint8_t>(Icm20602Register::kIntStatus) | kIcmReadBit);
   Status s = spi_.transfer(tx, rx);
   if (s != Status::kOk) {
     ++bus_errors_;

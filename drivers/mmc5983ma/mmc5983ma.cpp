@@ -9,15 +9,15 @@ namespace drivers {
 using hal::Status;
 
 namespace {
-constexpr uint8_t kReadBit = 0x80;    // SPI: bit 7 of the first byte set = read
-constexpr uint8_t kMeasMDone = 0x01;  // Status bit 0
-constexpr uint8_t kMeasTDone = 0x02;  // Status bit 1
-constexpr uint8_t kTmM = 0x01;        // Control0 bit 0: start a field measurement
-constexpr uint8_t kTmT = 0x02;        // Control0 bit 1: start a temperature measurement
-constexpr uint8_t kSet = 0x08;        // Control0 bit 3: SET coil pulse
-constexpr uint8_t kReset = 0x10;      // Control0 bit 4: RESET coil pulse
-constexpr uint8_t kSwRst = 0x80;      // Control1 bit 7: software reset (≈10 ms power-on time)
-constexpr uint8_t kCmmEn = 0x08;      // Control2 bit 3: continuous measurement
+constexpr uint8_t kMmcReadBit = 0x80;  // SPI: bit 7 of the first byte set = read
+constexpr uint8_t kMeasMDone = 0x01;   // Status bit 0
+constexpr uint8_t kMeasTDone = 0x02;   // Status bit 1
+constexpr uint8_t kTmM = 0x01;         // Control0 bit 0: start a field measurement
+constexpr uint8_t kTmT = 0x02;         // Control0 bit 1: start a temperature measurement
+constexpr uint8_t kSet = 0x08;         // Control0 bit 3: SET coil pulse
+constexpr uint8_t kReset = 0x10;       // Control0 bit 4: RESET coil pulse
+constexpr uint8_t kSwRst = 0x80;       // Control1 bit 7: software reset (≈10 ms power-on time)
+constexpr uint8_t kCmmEn = 0x08;       // Control2 bit 3: continuous measurement
 constexpr int64_t kResetWaitNs = 15'000'000;
 constexpr int64_t kPulseWaitNs = 1'000'000;  // SET/RESET pulse settles well within 1 ms (500 ns pulse)
 }  // namespace
@@ -62,7 +62,7 @@ Status Mmc5983ma::write_reg(Mmc5983maRegister reg, uint8_t value) noexcept {
 Status Mmc5983ma::read_regs(Mmc5983maRegister first, uint8_t* out, std::size_t n) noexcept {
   std::array<uint8_t, 9> tx{}, rx{};
   if (n + 1 > tx.size()) return Status::kInvalidArgument;
-  tx[0] = static_cast<uint8_t>(static_cast<uint8_t>(first) | kReadBit);
+  tx[0] = static_cast<uint8_t>(static_cast<uint8_t>(first) | kMmcReadBit);
   const Status s =
       spi_.transfer(std::span<const uint8_t>(tx.data(), n + 1), std::span<uint8_t>(rx.data(), n + 1));
   if (s != Status::kOk) {

@@ -8,15 +8,14 @@
 #include <cerrno>
 #include <cstring>
 
+#include "platform/linux/system_ioctl.hpp"
+
 namespace platform {
 
 using hal::Status;
 
 namespace {
-int system_ioctl(int fd, unsigned long request, void* arg) {
-  return ::ioctl(fd, request, arg);
-}
-Status errno_status(int e) noexcept {
+Status gpio_errno_status(int e) noexcept {
   if (e == ENODEV || e == ENOENT || e == ENXIO || e == ENOTTY) return Status::kNoDevice;
   if (e == EINVAL) return Status::kInvalidArgument;
   if (e == EBUSY) return Status::kNotReady;  // line held by another consumer
@@ -34,7 +33,7 @@ GpioChardev::~GpioChardev() {
 Status GpioChardev::open() noexcept {
   if (line_fd_ >= 0) return Status::kOk;
   const int chip = ::open(config_.chip_path.c_str(), O_RDWR | O_CLOEXEC);
-  if (chip < 0) return errno_status(errno);
+  if (chip < 0) return gpio_errno_status(errno);
   gpio_v2_line_request req;
   std::memset(&req, 0, sizeof req);
   req.offsets[0] = config_.line;
@@ -64,7 +63,7 @@ Status GpioChardev::open() noexcept {
   const int r = ioctl_(chip, GPIO_V2_GET_LINE_IOCTL, &req);
   const int e = errno;
   ::close(chip);
-  if (r < 0) return errno_status(e);
+  if (r < 0) return gpio_errno_status(e);
   line_fd_ = req.fd;
   return Status::kOk;
 }
@@ -72,7 +71,7 @@ Status GpioChardev::open() noexcept {
 Status GpioChardev::read(bool& level) noexcept {
   if (line_fd_ < 0) return Status::kNotReady;
   gpio_v2_line_values v{0, 1};
-  if (ioctl_(line_fd_, GPIO_V2_LINE_GET_VALUES_IOCTL, &v) < 0) return errno_status(errno);
+  if (ioctl_(line_fd_, GPIO_V2_LINE_GET_VALUES_IOCTL, &v) < 0) return gpio_errno_status(errno);
   level = (v.bits & 1) != 0;
   return Status::kOk;
 }
@@ -81,7 +80,7 @@ Status GpioChardev::write(bool level) noexcept {
   if (line_fd_ < 0) return Status::kNotReady;
   if (!config_.output) return Status::kNotSupported;
   gpio_v2_line_values v{level ? 1ull : 0ull, 1};
-  if (ioctl_(line_fd_, GPIO_V2_LINE_SET_VALUES_IOCTL, &v) < 0) return errno_status(errno);
+  if (ioctl_(line_fd_, GPIO_V2_LINE_SET_VALUES_IOCTL, &v) < 0) return gpio_errno_status(errno);
   return Status::kOk;
 }
 

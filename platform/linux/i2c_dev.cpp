@@ -9,15 +9,11 @@
 #include <cerrno>
 #include <cstring>
 
+#include "platform/linux/system_ioctl.hpp"
+
 namespace platform {
 
 using hal::Status;
-
-namespace {
-int system_ioctl(int fd, unsigned long request, void* arg) {
-  return ::ioctl(fd, request, arg);
-}
-}  // namespace
 
 Status i2c_errno_status(int err) noexcept {
   switch (err) {

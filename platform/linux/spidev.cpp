@@ -8,15 +8,14 @@
 #include <cerrno>
 #include <cstring>
 
+#include "platform/linux/system_ioctl.hpp"
+
 namespace platform {
 
 using hal::Status;
 
 namespace {
-int system_ioctl(int fd, unsigned long request, void* arg) {
-  return ::ioctl(fd, request, arg);
-}
-Status errno_status(int e) noexcept {
+Status spi_errno_status(int e) noexcept {
   if (e == ENODEV || e == ENOENT || e == ENXIO) return Status::kNoDevice;
   if (e == ETIMEDOUT) return Status::kTimeout;
   if (e == EINVAL) return Status::kInvalidArgument;
@@ -34,19 +33,19 @@ SpiDev::~SpiDev() {
 Status SpiDev::open() noexcept {
   if (fd_ >= 0) return Status::kOk;
   fd_ = ::open(config_.path.c_str(), O_RDWR | O_CLOEXEC);
-  if (fd_ < 0) return errno_status(errno);
+  if (fd_ < 0) return spi_errno_status(errno);
   uint8_t mode = config_.mode, bits = config_.bits_per_word;
   uint32_t speed = config_.speed_hz;
   Status s = Status::kOk;
   if (ioctl_(fd_, SPI_IOC_WR_MODE, &mode) < 0 || ioctl_(fd_, SPI_IOC_WR_BITS_PER_WORD, &bits) < 0 ||
       ioctl_(fd_, SPI_IOC_WR_MAX_SPEED_HZ, &speed) < 0) {
-    s = errno == ENOTTY ? Status::kNoDevice : errno_status(errno);
+    s = errno == ENOTTY ? Status::kNoDevice : spi_errno_status(errno);
   } else {
     uint8_t mode_rb = 0, bits_rb = 0;
     uint32_t speed_rb = 0;
     if (ioctl_(fd_, SPI_IOC_RD_MODE, &mode_rb) < 0 || ioctl_(fd_, SPI_IOC_RD_BITS_PER_WORD, &bits_rb) < 0 ||
         ioctl_(fd_, SPI_IOC_RD_MAX_SPEED_HZ, &speed_rb) < 0) {
-      s = errno_status(errno);
+      s = spi_errno_status(errno);
     } else if (mode_rb != config_.mode || bits_rb != config_.bits_per_word || speed_rb != config_.speed_hz) {
       s = Status::kBadData;
     }
@@ -69,7 +68,7 @@ Status SpiDev::transfer(std::span<const uint8_t> tx, std::span<uint8_t> rx) noex
   t.speed_hz = config_.speed_hz;
   t.bits_per_word = config_.bits_per_word;
   const int r = ioctl_(fd_, SPI_IOC_MESSAGE(1), &t);
-  if (r < 0) return errno_status(errno);
+  if (r < 0) return spi_errno_status(errno);
   return static_cast<std::size_t>(r) == tx.size() ? Status::kOk : Status::kBusError;
 }
 

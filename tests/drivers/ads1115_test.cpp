@@ -17,12 +17,12 @@ using host_sim::chips::FakeAds1115;
 using host_sim::chips::FakeI2cBus;
 using host_sim::chips::ManualClock;
 
-struct Rig {
+struct Ads1115Rig {
   ManualClock clock;
   FakeI2cBus bus;
   FakeAds1115 chip{clock};
   PowerSenseConfig cfg;
-  Rig() { bus.attach(0x48, &chip); }
+  Ads1115Rig() { bus.attach(0x48, &chip); }
   /// The PSM's outputs for a pack at `volts` delivering `amps`.
   void feed(double volts, double amps) {
     chip.set_input_v(cfg.voltage_channel, volts / cfg.volts_per_volt);
@@ -47,7 +47,7 @@ TEST(Ads1115, StartWordFollowsTheConfigRegisterLayout) {
 }
 
 TEST(Ads1115, InitWritesAndReadsBackTheConfiguration) {
-  Rig r;
+  Ads1115Rig r;
   r.bus.set_recording(true);
   Ads1115PowerSense d(r.bus, r.clock, r.cfg);
   ASSERT_EQ(d.init(), Status::kOk);
@@ -60,7 +60,7 @@ TEST(Ads1115, InitWritesAndReadsBackTheConfiguration) {
 }
 
 TEST(Ads1115, ScalesThePowerSenseModuleOutputs) {
-  Rig r;
+  Ads1115Rig r;
   Ads1115PowerSense d(r.bus, r.clock, r.cfg);
   ASSERT_EQ(d.init(), Status::kOk);
   r.feed(15.2, 12.5);
@@ -79,7 +79,7 @@ TEST(Ads1115, ScalesThePowerSenseModuleOutputs) {
 }
 
 TEST(Ads1115, NeverReadsBeforeTheConversionTime) {
-  Rig r;
+  Ads1115Rig r;
   Ads1115PowerSense d(r.bus, r.clock, r.cfg);
   ASSERT_EQ(d.init(), Status::kOk);
   r.feed(15.0, 5.0);
@@ -98,7 +98,7 @@ TEST(Ads1115, NeverReadsBeforeTheConversionTime) {
 }
 
 TEST(Ads1115, BusErrorsAreReportedAndTheDriverRecovers) {
-  Rig r;
+  Ads1115Rig r;
   Ads1115PowerSense d(r.bus, r.clock, r.cfg);
   ASSERT_EQ(d.init(), Status::kOk);
   r.feed(14.0, 3.0);

@@ -20,14 +20,14 @@ namespace {
 constexpr std::array<uint8_t, 16> kUid{0x11, 0x22, 0x33, 0x44, 0x55, 0x66, 0x77, 0x88,
                                        0x99, 0xAA, 0xBB, 0xCC, 0xDD, 0xEE, 0xF0, 0x0F};
 
-struct Rig {
+struct AllocatorRig {
   dc::MemoryCanSegment seg;
   host_sim::chips::ManualClock clock;
   dc::MemoryCanEndpoint& peer = seg.endpoint(1);
   dc::Reassembler rx;  // the client's view: Allocation messages from the server
   dc::DroneCanEsc esc;
   uint8_t tid = 0;
-  explicit Rig(bool enabled = true) : esc(seg.endpoint(0), clock, config(enabled)) {
+  explicit AllocatorRig(bool enabled = true) : esc(seg.endpoint(0), clock, config(enabled)) {
     (void)rx.subscribe(dc::kAllocationId, dc::kAllocationSignature);
   }
   static dc::EscConfig config(bool enabled) {
@@ -98,7 +98,7 @@ bool echoes(const dc::Allocation& a, int n) {
 }  // namespace
 
 TEST(DroneCanAllocator, ThreeStageExchangeAllocatesFromTheTopOfTheRange) {
-  Rig r;
+  AllocatorRig r;
   std::vector<uint8_t> src;
   r.request(0, true, 0, 6);
   auto a = r.answers(&src);
@@ -127,25 +127,25 @@ TEST(DroneCanAllocator, ThreeStageExchangeAllocatesFromTheTopOfTheRange) {
 }
 
 TEST(DroneCanAllocator, PreferredIdUnlessTakenByANodeInTheTable) {
-  Rig r;
+  AllocatorRig r;
   r.node_status_from(105);  // a node with a static ID 105 is on the bus
   const dc::Allocation a = r.allocate(105);
   EXPECT_TRUE(echoes(a, 16));
   EXPECT_EQ(a.node_id, 106) << "105 is taken: the nearest free one above";
-  Rig q;
+  AllocatorRig q;
   for (uint8_t id = 100; id <= 110; ++id)
     if (id != 102) q.node_status_from(id);
   EXPECT_EQ(q.allocate(107).node_id, 102) << "nothing free above 107: below";
-  Rig full;
+  AllocatorRig full;
   for (uint8_t id = 100; id <= 110; ++id) full.node_status_from(id);
   EXPECT_EQ(full.allocate(0).node_id, 0) << "no free ID in the range: no answer";
   EXPECT_EQ(full.esc.allocator().counters().no_free_node_id, 1u);
-  Rig out;
+  AllocatorRig out;
   EXPECT_EQ(out.allocate(42).node_id, 110) << "a preference outside the range is not honoured";
 }
 
 TEST(DroneCanAllocator, LateOrOrphanFollowUpsAreIgnored) {
-  Rig r;
+  AllocatorRig r;
   r.request(0, false, 6, 12);  // a follow-up with no first stage
   EXPECT_TRUE(r.answers().empty());
   r.request(0, true, 0, 6);
@@ -163,11 +163,11 @@ TEST(DroneCanAllocator, LateOrOrphanFollowUpsAreIgnored) {
 }
 
 TEST(DroneCanAllocator, OffByDefaultAnAllocationRequestChangesNothing) {
-  Rig r(/*enabled=*/false);
+  AllocatorRig r(/*enabled=*/false);
   EXPECT_EQ(r.allocate(0).node_id, 0);
   EXPECT_EQ(r.esc.counters().allocation_sent, 0u);
   EXPECT_EQ(r.esc.nodes().known_count(), 0u);
-  dc::EscConfig bad = Rig::config(true);
+  dc::EscConfig bad = AllocatorRig::config(true);
   bad.allocator.first_node_id = 120;
   bad.allocator.last_node_id = 110;
   EXPECT_STREQ(dc::validate(bad), "node ID range: first must not be above last");

@@ -96,15 +96,16 @@ TEST(Ms5837Math, Crc4AcceptsAndRejects) {
   }
 }
 
-struct Rig {
+struct Ms5837Rig {
   ManualClock clock;
   FakeI2cBus bus;
   FakeMs5837 chip{clock};
-  Rig() { bus.attach(0x76, &chip); }
+  Ms5837Rig() { bus.attach(0x76, &chip); }
 };
 
 /// Steps the driver every `step_ns` until a sample arrives (bounded).
-Status run_until_sample(Rig& r, Ms5837& d, hal::DepthSample& out, int64_t step_ns, int* calls = nullptr) {
+Status run_until_sample(Ms5837Rig& r, Ms5837& d, hal::DepthSample& out, int64_t step_ns,
+                        int* calls = nullptr) {
   for (int i = 0; i < 1000; ++i) {
     const Status s = d.read(out);
     if (calls) ++*calls;
@@ -115,29 +116,29 @@ Status run_until_sample(Rig& r, Ms5837& d, hal::DepthSample& out, int64_t step_n
 }
 
 TEST(Ms5837Driver, InitReadsPromAndChecksCrc) {
-  Rig r;
+  Ms5837Rig r;
   Ms5837 d(r.bus, r.clock, {});
   ASSERT_EQ(d.init(), Status::kOk);
   EXPECT_EQ(d.prom()[1], 34982);
   EXPECT_EQ(d.prom()[6], 26146);
-  Rig bad;
+  Ms5837Rig bad;
   bad.chip.corrupt_prom_bit(3, 5);
   Ms5837 refused(bad.bus, bad.clock, {});
   EXPECT_EQ(refused.init(), Status::kBadData);
   hal::DepthSample s;
   EXPECT_EQ(refused.read(s), Status::kNotReady);  // refuses to run
-  Rig zeros;
+  Ms5837Rig zeros;
   zeros.chip.set_prom({0, 0, 0, 0, 0, 0, 0}, false);
   Ms5837 z(zeros.bus, zeros.clock, {});
   EXPECT_EQ(z.init(), Status::kBadData);
-  Rig nack;
+  Ms5837Rig nack;
   nack.bus.fail_next(3, Status::kNack);
   Ms5837 n(nack.bus, nack.clock, {});
   EXPECT_EQ(n.init(), Status::kNack);
 }
 
 TEST(Ms5837Driver, NonBlockingConversionGivesDatasheetExample) {
-  Rig r;
+  Ms5837Rig r;
   r.bus.set_recording(true);
   Ms5837 d(r.bus, r.clock, {});
   ASSERT_EQ(d.init(), Status::kOk);
@@ -160,7 +161,7 @@ TEST(Ms5837Driver, NonBlockingConversionGivesDatasheetExample) {
 }
 
 TEST(Ms5837Driver, ZeroReadIsCountedAndNeverUsed) {
-  Rig r;
+  Ms5837Rig r;
   Ms5837 d(r.bus, r.clock, {});
   ASSERT_EQ(d.init(), Status::kOk);
   r.chip.force_zero_reads(1);
@@ -172,7 +173,7 @@ TEST(Ms5837Driver, ZeroReadIsCountedAndNeverUsed) {
 }
 
 TEST(Ms5837Driver, FollowsEnvironmentAndSurfaceCalibration) {
-  Rig r;
+  Ms5837Rig r;
   drivers::Ms5837Config cfg;
   cfg.osr = drivers::Ms5837Osr::k1024;
   cfg.fluid_density_kgpm3 = 1029.0;
@@ -192,7 +193,7 @@ TEST(Ms5837Driver, FollowsEnvironmentAndSurfaceCalibration) {
 }
 
 TEST(Ms5837Driver, BusErrorMidConversionRestarts) {
-  Rig r;
+  Ms5837Rig r;
   Ms5837 d(r.bus, r.clock, {});
   ASSERT_EQ(d.init(), Status::kOk);
   hal::DepthSample s;
@@ -218,7 +219,7 @@ TEST(Ms5837Fuzz, RandomAdcAndPromNeverNonFinite) {
     (void)drivers::ms5837_crc4(p);
   }
   // Driver end to end with random raw ADC values: either a finite valid sample or kBadData, never a NaN.
-  Rig r;
+  Ms5837Rig r;
   Ms5837 d(r.bus, r.clock, {});
   ASSERT_EQ(d.init(), Status::kOk);
   for (int i = 0; i < 300; ++i) {

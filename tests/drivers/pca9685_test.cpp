@@ -34,11 +34,11 @@ TEST(Pca9685Prescale, DatasheetFormulaBothOscillators) {
   EXPECT_EQ(drivers::pca9685_prescale(25.0e6, 10.0), 255);
 }
 
-struct Rig {
+struct Pca9685Rig {
   ManualClock clock;
   FakeI2cBus bus;
   FakePca9685 chip;
-  Rig() { bus.attach(0x40, &chip); }
+  Pca9685Rig() { bus.attach(0x40, &chip); }
 };
 
 struct Case {
@@ -53,7 +53,7 @@ class Pca9685Init : public ::testing::TestWithParam<Case> {};
 
 TEST_P(Pca9685Init, RegisterWritesAndTicks) {
   const Case c = GetParam();
-  Rig r;
+  Pca9685Rig r;
   r.bus.set_recording(true);
   Pca9685Config cfg;
   cfg.oscillator_hz = c.osc_hz;
@@ -95,7 +95,7 @@ INSTANTIATE_TEST_SUITE_P(BothOscillators, Pca9685Init,
                                            Case{25.0e6, false, 400.0, 14, 1833, 2500, 3167}));
 
 TEST(Pca9685, ExactFrequencyWithNavigatorClock) {
-  Rig r;
+  Pca9685Rig r;
   Pca9685 pca(r.bus, r.clock, {0x40, 24.576e6, true, 400.0, true});
   ASSERT_EQ(pca.init(0), Status::kOk);
   EXPECT_DOUBLE_EQ(pca.actual_pwm_hz(), 400.0);
@@ -103,7 +103,7 @@ TEST(Pca9685, ExactFrequencyWithNavigatorClock) {
 }
 
 TEST(Pca9685, NackAtInitIsReported) {
-  Rig r;
+  Pca9685Rig r;
   Pca9685 pca(r.bus, r.clock, {});
   r.bus.fail_next(1, Status::kNack);
   EXPECT_EQ(pca.init(300), Status::kNack);
@@ -113,7 +113,7 @@ TEST(Pca9685, NackAtInitIsReported) {
 }
 
 TEST(Pca9685, AllOffSetsFullOffEverywhere) {
-  Rig r;
+  Pca9685Rig r;
   Pca9685 pca(r.bus, r.clock, {});
   ASSERT_EQ(pca.init(300), Status::kOk);
   ASSERT_EQ(pca.all_off(), Status::kOk);
@@ -121,7 +121,7 @@ TEST(Pca9685, AllOffSetsFullOffEverywhere) {
 }
 
 TEST(Pca9685, BlockWriteUsesAutoIncrement) {
-  Rig r;
+  Pca9685Rig r;
   Pca9685 pca(r.bus, r.clock, {});
   ASSERT_EQ(pca.init(300), Status::kOk);
   const uint16_t t[3] = {100, 200, 4096};
@@ -135,7 +135,7 @@ TEST(Pca9685, BlockWriteUsesAutoIncrement) {
 // ---------------------------------------------------------------------------------------------- ESC mapping
 
 struct EscRig {
-  Rig r;
+  Pca9685Rig r;
   host_sim::chips::FakeGpioLine oe;
   Pca9685 pca{r.bus, r.clock, {0x40, 24.576e6, true, 400.0, true}};
 };

@@ -13,19 +13,22 @@
 #include "firmware/design/commands.hpp"
 #include "firmware/util/cli.hpp"
 #include "tests/firmware/design_cli_support.hpp"
+#include "tests/support/source_tree.hpp"
 
 namespace firmware::design {
 namespace {
 
 // Run `rov-design <args>` with stdout captured. Throws what the command throws (main() turns ConfigError into
 // 2).
-std::string run(std::vector<std::string> args) { return run_design({add_allocation_command, add_lqr_command}, std::move(args)); }
+std::string run(std::vector<std::string> args) {
+  return run_design({add_allocation_command, add_lqr_command}, std::move(args));
+}
 
 bool has_key(const std::string& json, const std::string& key) {
   return json.find("\"" + key + "\":") != std::string::npos;
 }
 
-const std::string kRoot = ROV_SOURCE_DIR;
+using rov_test::kRoot;
 
 TEST(DesignCli, LqrJsonHasTheDesign) {
   const std::string out = run({"lqr", "--vehicle", kRoot + "/firmware/config/bluerov2_heavy.toml",

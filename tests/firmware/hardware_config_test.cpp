@@ -5,13 +5,12 @@
 #include <string>
 
 #include "firmware/configio/hardware_config.hpp"
+#include "tests/support/source_tree.hpp"
 
 namespace firmware::config {
 namespace {
 
-std::string src(const std::string& rel) {
-  return std::string(ROV_SOURCE_DIR) + "/" + rel;
-}
+using rov_test::src;
 
 TEST(HardwareConfig, NavigatorExampleLoads) {
   const HardwareConfig c = load_hardware_config(src("firmware/config/hardware_navigator.toml"));

@@ -16,12 +16,13 @@
 #include "firmware/design/commands.hpp"
 #include "firmware/gains/lqi_default_gains.hpp"
 #include "tests/firmware/design_cli_support.hpp"
+#include "tests/support/source_tree.hpp"
 #include "tests/support/text_regex.hpp"
 
 namespace firmware::config {
 namespace {
 
-const std::string kRoot = ROV_SOURCE_DIR;
+using rov_test::kRoot;
 const std::string kVehicle = kRoot + "/firmware/config/bluerov2_heavy.toml";
 
 // Parse (and design, for the default vehicle) `text`; expect a refusal naming `key` and the file.
@@ -172,16 +173,15 @@ TEST(LqrGainsFile, StaleOrForeignFilesAreRefused) {
       EXPECT_NE(std::string(e.what()).find("gains.toml: " + key), std::string::npos) << e.what();
     }
   };
-  refused(rov_test::regex_replace(text, "vehicle_hash = \"[0-9a-f]+\"",
-                             "vehicle_hash = \"0123456789abcdef\""),
-          "gains.vehicle_hash");
+  refused(
+      rov_test::regex_replace(text, "vehicle_hash = \"[0-9a-f]+\"", "vehicle_hash = \"0123456789abcdef\""),
+      "gains.vehicle_hash");
   refused(rov_test::regex_replace(text, "controller_hash = \"[0-9a-f]+\"",
-                             "controller_hash = \"0123456789abcdef\""),
+                                  "controller_hash = \"0123456789abcdef\""),
           "gains.controller_hash");
   refused(rov_test::regex_replace(text, "version = 2", "version = 3"), "gains.version");
   refused(rov_test::regex_replace(text, "rovctl-lqr-gains", "something-else"), "gains.format");
-  refused(rov_test::regex_replace(text, "k = \\[\n  \\[[^\\]]*\\],\n", "k = [\n", true),
-          "design[0].k");
+  refused(rov_test::regex_replace(text, "k = \\[\n  \\[[^\\]]*\\],\n", "k = [\n", true), "design[0].k");
 }
 
 TEST(LqrGainsFile, DesignVehicleAppliesTheDesignOverrides) {
@@ -442,8 +442,8 @@ TEST(LqrFlightGains, Version1IsRefusedWithTheCommandToRerun) {
 }
 
 TEST(LqrFlightGains, DesignAtStartIsRefusedWhenNotAllowed) {
-  const std::string text =
-      rov_test::regex_replace(read_text(kRoot + "/firmware/config/lqr_report.toml"), "gains_file = [^\n]*\n", "");
+  const std::string text = rov_test::regex_replace(read_text(kRoot + "/firmware/config/lqr_report.toml"),
+                                                   "gains_file = [^\n]*\n", "");
   const std::string ctl = write_temp("no_gains_file.toml", text);
   const control::VehicleParams vehicle = load_vehicle(kVehicle);
   try {
@@ -460,7 +460,8 @@ TEST(LqrFlightGains, DesignAtStartIsRefusedWhenNotAllowed) {
         << msg;
   }
   // The simulator's default: designed at start, and it says so.
-  const firmware::BuiltController b = firmware::make_controller(ctl, vehicle, kVehicle, firmware::kDesignAtStartAllowed);
+  const firmware::BuiltController b =
+      firmware::make_controller(ctl, vehicle, kVehicle, firmware::kDesignAtStartAllowed);
   EXPECT_TRUE(b.designed_at_start);
   EXPECT_TRUE(b.gains_file.empty());
   // PID controllers have nothing to design or load.

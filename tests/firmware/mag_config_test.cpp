@@ -18,13 +18,13 @@ std::string scenario_text(const std::string& sensors, const std::string& faults 
          faults;
 }
 
-Scenario parse(const std::string& text) {
+Scenario parse_mag_scenario(const std::string& text) {
   return parse_scenario(TomlDoc::parse(text, "mag.toml"));
 }
 
 std::string error_of(const std::string& text) {
   try {
-    (void)parse(text);
+    (void)parse_mag_scenario(text);
   } catch (const ConfigError& e) {
     return e.what();
   }
@@ -32,7 +32,7 @@ std::string error_of(const std::string& text) {
 }
 
 TEST(MagScenarioConfig, KeysReachTheScenario) {
-  const Scenario s = parse(scenario_text(
+  const Scenario s = parse_mag_scenario(scenario_text(
       "magnetometer = true\nmag_chip = \"ak09915\"\nmag_field_ut = 48\nmag_inclination_deg = -30\n"
       "mag_declination_deg = 12\nmag_hard_iron_ut = [10, -20, 5]\n"
       "mag_soft_iron = [[1.05, 0.02, 0], [0.02, 0.97, 0], [0, 0, 1.0]]\nmag_noise_std_ut = 0.5\nmag_rate_hz "
@@ -50,7 +50,8 @@ TEST(MagScenarioConfig, KeysReachTheScenario) {
   EXPECT_DOUBLE_EQ(s.mag_field.rate_hz, 20.0);
   ASSERT_EQ(s.faults.size(), 3u);
   EXPECT_EQ(s.faults[0].value.size(), 3u);
-  EXPECT_FALSE(parse(scenario_text("")).magnetometer);  // off by default: existing scenarios unchanged
+  EXPECT_FALSE(
+      parse_mag_scenario(scenario_text("")).magnetometer);  // off by default: existing scenarios unchanged
 }
 
 TEST(MagScenarioConfig, BadValuesNameFileKeyAndRule) {

@@ -9,12 +9,13 @@
 #include "firmware/configio/failsafe_config.hpp"
 #include "firmware/configio/hardware_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
+#include "tests/support/source_tree.hpp"
 #include "tests/support/text_regex.hpp"
 
 namespace firmware::config {
 namespace {
 
-const std::string kRoot = ROV_SOURCE_DIR;
+using rov_test::kRoot;
 
 std::string read_text(const std::string& path) {
   std::ifstream f(path);

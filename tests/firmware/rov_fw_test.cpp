@@ -8,13 +8,12 @@
 #include <string>
 
 #include "firmware/vehicle/fw_app.hpp"
+#include "tests/support/source_tree.hpp"
 
 namespace firmware::vehicle {
 namespace {
 
-std::string src(const std::string& rel) {
-  return std::string(ROV_SOURCE_DIR) + "/" + rel;
-}
+using rov_test::src;
 
 std::string write_hw(const std::string& name, const std::string& text) {
   const std::string path = (std::filesystem::temp_directory_path() / name).string();

@@ -112,21 +112,22 @@ TEST(TrajectorySetpoints, LimitsFollowTheCapacityFromTheNextMove) {
   EXPECT_DOUBLE_EQ(fixed.generator().limits().max_acc(2), l16.max_acc(2));
 }
 
-config::Scenario parse(const std::string& extra) {
+config::Scenario parse_trajectory_scenario(const std::string& extra) {
   const std::string text = "[scenario]\nname = \"t\"\nvehicle = \"" + std::string(ROV_SOURCE_DIR) +
                            "/firmware/config/bluerov2_heavy.toml\"\n" + extra;
   return config::parse_scenario(config::TomlDoc::parse(text, "t.toml"));
 }
 
 TEST(TrajectorySetpoints, ScenarioKeys) {
-  EXPECT_FALSE(parse("").trajectory);
-  const config::Scenario s = parse("[setpoints]\ntrajectory = true\nmargin = 0.6\njerk_time_s = 0.2\n");
+  EXPECT_FALSE(parse_trajectory_scenario("").trajectory);
+  const config::Scenario s =
+      parse_trajectory_scenario("[setpoints]\ntrajectory = true\nmargin = 0.6\njerk_time_s = 0.2\n");
   EXPECT_TRUE(s.trajectory);
   EXPECT_DOUBLE_EQ(s.trajectory_margin, 0.6);
   EXPECT_DOUBLE_EQ(s.trajectory_jerk_time_s, 0.2);
   auto error_of = [&](const std::string& extra) {
     try {
-      (void)parse(extra);
+      (void)parse_trajectory_scenario(extra);
     } catch (const config::ConfigError& e) {
       return std::string(e.what());
     }

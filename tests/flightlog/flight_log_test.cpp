@@ -33,13 +33,14 @@
 #include "firmware/flightlog/rov_log.hpp"
 #include "firmware/vehicle/fw_app.hpp"
 #include "tests/support/alloc_counter.hpp"
+#include "tests/support/source_tree.hpp"
 #include "tests/support/udp_topside.hpp"
 
 namespace firmware::flightlog {
 namespace {
 
 namespace fs = std::filesystem;
-const std::string kRoot = ROV_SOURCE_DIR;
+using rov_test::kRoot;
 
 /// A fresh folder per test.
 std::string temp_dir(const std::string& name) {

@@ -26,11 +26,12 @@
 #include "firmware/design/identify_log.hpp"
 #include "firmware/flightlog/log_reader.hpp"
 #include "firmware/loop/identification_setpoints.hpp"
+#include "tests/support/source_tree.hpp"
 
 namespace firmware {
 namespace {
 
-const std::string kRoot = ROV_SOURCE_DIR;
+using rov_test::kRoot;
 namespace fs = std::filesystem;
 
 std::string temp_dir(const std::string& name) {

@@ -11,11 +11,12 @@
 #include "firmware/app/scoreboard_identified.hpp"
 #include "firmware/configio/lqr_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
+#include "tests/support/source_tree.hpp"
 
 namespace firmware::scoreboard {
 namespace {
 
-const std::string kRoot = ROV_SOURCE_DIR;
+using rov_test::kRoot;
 namespace fs = std::filesystem;
 
 struct Board {

@@ -13,11 +13,12 @@
 #include "control/trajectory/trajectory.hpp"
 #include "firmware/app/scoreboard.hpp"
 #include "firmware/configio/vehicle_config.hpp"
+#include "tests/support/source_tree.hpp"
 
 namespace firmware::scoreboard {
 namespace {
 
-const std::string kRoot = ROV_SOURCE_DIR;
+using rov_test::kRoot;
 
 Entry tuned_t200() {
   for (auto& e : standard_entries(kRoot))

@@ -30,6 +30,7 @@
 #include "firmware/loop/step_log.hpp"
 #include "host_sim/sim_devices.hpp"
 #include "platform/linux/linux_clock.hpp"
+#include "tests/support/source_tree.hpp"
 #include "tests/support/udp_topside.hpp"
 
 namespace firmware {
@@ -37,9 +38,7 @@ namespace {
 
 namespace dc = drivers::dronecan;
 
-std::string src(const std::string& rel) {
-  return std::string(ROV_SOURCE_DIR) + "/" + rel;
-}
+using rov_test::src;
 
 /// The ESC driver as the loop's thruster output, serviced every step while disarmed too (telemetry and
 /// NodeStatus keep flowing), as the vehicle's CAN backends do.
@@ -94,8 +93,8 @@ dc::EscStatus report(int i, int k) {
   return s;
 }
 
-struct Rig {
-  explicit Rig(dc::EscConfig ec = {})
+struct CanEscRig {
+  explicit CanEscRig(dc::EscConfig ec = {})
       : vehicle(config::load_vehicle(src("firmware/config/bluerov2_heavy.toml"))),
         world(vehicle, host_sim::EnvironmentParams{}, 0.001),
         nav(world),
@@ -142,7 +141,7 @@ TEST(CanEscLoop, FlightLogHoldsEveryEscReportAsSent) {
   o.dir = dir.string();
   flightlog::FlightLog log(o, {{"program", "test"}});
   StepLogger logger(log.queue());
-  Rig rig;
+  CanEscRig rig;
   std::array<std::vector<dc::EscStatus>, 8> sent;
   for (int k = 0; k < 200; ++k) {  // 2 s; each ESC reports every 50 ms (ESC 7 only from 1 s on)
     if (k % 5 == 0)
@@ -248,7 +247,7 @@ link::MavlinkConfig link_config() {
   return c;
 }
 
-struct PilotRig : Rig {
+struct PilotRig : CanEscRig {
   PilotRig()
       : modes(ModeRules{true, false, false}, FlightMode::kManual),
         pilot(link::PilotConfig{}, in, outbox, alloc, 100.0, modes, params),

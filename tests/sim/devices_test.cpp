@@ -16,22 +16,22 @@
 #include "firmware/configio/scenario_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "host_sim/sim_devices.hpp"
+#include "tests/support/source_tree.hpp"
 
 namespace firmware {
 namespace {
 
-std::string src(const std::string& rel) {
-  return std::string(ROV_SOURCE_DIR) + "/" + rel;
-}
+using rov_test::src;
 
 config::Scenario scenario(const std::string& controller, const std::string& eta_d,
                           const std::string& extra = "") {
-  const std::string text = "[scenario]\nduration_s = 60.0\nvehicle = \"" +
-                           src("firmware/config/bluerov2_heavy.toml") + "\"\ncontroller = \"" +
-                           src("firmware/config/" + controller) + "\"\nestimator = \"sensors\"\nseed = 3\n" +
-                           (extra.find("[sensors]") == std::string::npos ? extra + "\n[sensors]\nmagnetometer = true\n"
-                                                                         : extra + "magnetometer = true\n") +
-                           "[[setpoint]]\nt_s = 0.0\neta_d = " + eta_d + "\n";
+  const std::string text =
+      "[scenario]\nduration_s = 60.0\nvehicle = \"" + src("firmware/config/bluerov2_heavy.toml") +
+      "\"\ncontroller = \"" + src("firmware/config/" + controller) +
+      "\"\nestimator = \"sensors\"\nseed = 3\n" +
+      (extra.find("[sensors]") == std::string::npos ? extra + "\n[sensors]\nmagnetometer = true\n"
+                                                    : extra + "magnetometer = true\n") +
+      "[[setpoint]]\nt_s = 0.0\neta_d = " + eta_d + "\n";
   const std::string path = (std::filesystem::temp_directory_path() / ("devices_test_" + controller)).string();
   std::ofstream(path) << text;
   return config::load_scenario(path);
@@ -118,7 +118,7 @@ TEST(SimDevices, ModelBasedPidHoldsDepthAndAttitudeWithIdealChipsAndCanDevices) 
       control::Vec6(1.0, 1.0, 2.0, 0.0, 0.0, 0.0), 2, "pid_model_based sensors, no dvl");
 }
 
-struct Rig {
+struct DevicesRig {
   control::VehicleParams v = config::load_vehicle(src("firmware/config/bluerov2_heavy.toml"));
   config::Scenario sc = lqr_report_scenario();
   host_sim::World world{v, host_sim::EnvironmentParams{}, 0.001};
@@ -126,7 +126,7 @@ struct Rig {
 };
 
 TEST(SimDevices, ChipsBackendCarriesCommandsThroughThePca9685) {
-  Rig rig;
+  DevicesRig rig;
   DeviceBackend b(SimDevices::kChips, rig.sc, rig.world, rig.clock, rig.v);
   ASSERT_NE(b.chips(), nullptr);
   EXPECT_EQ(b.can_esc(), nullptr);
@@ -158,7 +158,7 @@ TEST(SimDevices, ChipsBackendCarriesCommandsThroughThePca9685) {
 }
 
 TEST(SimDevices, CanBackendCarriesCommandsOverDroneCan) {
-  Rig rig;
+  DevicesRig rig;
   DeviceBackend b(SimDevices::kCan, rig.sc, rig.world, rig.clock, rig.v);
   ASSERT_NE(b.can_esc(), nullptr);
   LoopDevices dev;

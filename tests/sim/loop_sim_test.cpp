@@ -10,11 +10,12 @@
 #include "firmware/app/metrics.hpp"
 #include "firmware/app/sim_runner.hpp"
 #include "firmware/configio/scenario_config.hpp"
+#include "tests/support/source_tree.hpp"
 
 namespace firmware {
 namespace {
 
-std::string src(const std::string& rel) { return std::string(ROV_SOURCE_DIR) + "/" + rel; }
+using rov_test::src;
 
 config::Scenario scenario_from(const std::string& text, const std::string& name) {
   const std::string path = (std::filesystem::temp_directory_path() / (name + ".toml")).string();
@@ -22,15 +23,16 @@ config::Scenario scenario_from(const std::string& text, const std::string& name)
   return config::load_scenario(path);
 }
 
-std::string scenario_text(const std::string& controller, const std::string& estimator, const std::string& eta_d,
-                          double duration_s, const std::string& extra = "") {
+std::string scenario_text(const std::string& controller, const std::string& estimator,
+                          const std::string& eta_d, double duration_s, const std::string& extra = "") {
   return "[scenario]\nduration_s = " + std::to_string(duration_s) + "\nvehicle = \"" +
-         src("firmware/config/bluerov2_heavy.toml") + "\"\ncontroller = \"" + src("firmware/config/" + controller) +
-         "\"\nestimator = \"" + estimator + "\"\nseed = 3\n" + extra +
+         src("firmware/config/bluerov2_heavy.toml") + "\"\ncontroller = \"" +
+         src("firmware/config/" + controller) + "\"\nestimator = \"" + estimator + "\"\nseed = 3\n" + extra +
          // Sensors mode as on the vehicle: with its magnetometer, the inertial navigation filter drives.
-         (estimator == "sensors" && extra.find("[sensors]") == std::string::npos ? "\n[sensors]\nmagnetometer = true\n"
-                                                                                : "") + "\n[[setpoint]]\nt_s = 0.0\neta_d = " +
-         eta_d + "\n";
+         (estimator == "sensors" && extra.find("[sensors]") == std::string::npos
+              ? "\n[sensors]\nmagnetometer = true\n"
+              : "") +
+         "\n[[setpoint]]\nt_s = 0.0\neta_d = " + eta_d + "\n";
 }
 
 const std::string kCrashWarn = "[failsafe]\ncrash = \"warn\"\n";
@@ -40,10 +42,11 @@ struct Final {
   SimRun run;
 };
 
-Final run(const std::string& controller, const std::string& estimator, const std::string& eta_d, double duration_s,
-          const std::string& extra = "") {
-  const auto sc = scenario_from(scenario_text(controller, estimator, eta_d, duration_s, extra),
-                                "loop_sim_" + estimator + "_" + std::to_string(std::hash<std::string>{}(controller + eta_d + extra)));
+Final run(const std::string& controller, const std::string& estimator, const std::string& eta_d,
+          double duration_s, const std::string& extra = "") {
+  const auto sc = scenario_from(
+      scenario_text(controller, estimator, eta_d, duration_s, extra),
+      "loop_sim_" + estimator + "_" + std::to_string(std::hash<std::string>{}(controller + eta_d + extra)));
   Final f{{}, run_scenario(sc, sc.controller_files[0], SimOptions{})};
   f.m = dof_metrics(f.run.records);
   return f;
@@ -67,8 +70,8 @@ double mean_abs_error(const SimRun& r, int dof, double window_s) {
 void expect_reached(const Final& f, double pos_tol_m, double ang_tol_rad, const std::string& what) {
   for (int d = 0; d < 6; ++d) {
     const double tol = d < 3 ? pos_tol_m : ang_tol_rad;
-    EXPECT_LT(mean_abs_error(f.run, d, 2.0), tol) << what << " dof " << d << " final " << f.m[d].final << " target "
-                                                  << f.m[d].target;
+    EXPECT_LT(mean_abs_error(f.run, d, 2.0), tol)
+        << what << " dof " << d << " final " << f.m[d].final << " target " << f.m[d].target;
   }
   EXPECT_EQ(f.run.heap_allocations_after_start, 0u) << what;
   EXPECT_EQ(f.run.deadline_misses, 0u) << what;
@@ -81,17 +84,20 @@ TEST(LoopSim, PidLinearReachesTheReportSetpointTruth) {
 }
 
 TEST(LoopSim, PidModelBasedReachesTheReportSetpointTruth) {
-  // The report's law tips the vehicle 48° for > 2 s on this step (see report_pid_model_based.toml): crash → warn.
-  expect_reached(run("pid_model_based.toml", "truth", "[1.0, 1.0, 2.0, 0.0, 0.0, 0.0]", 60.0, kCrashWarn), 0.02, 0.02,
-                 "pid_model_based truth");
+  // The report's law tips the vehicle 48° for > 2 s on this step (see report_pid_model_based.toml): crash →
+  // warn.
+  expect_reached(run("pid_model_based.toml", "truth", "[1.0, 1.0, 2.0, 0.0, 0.0, 0.0]", 60.0, kCrashWarn),
+                 0.02, 0.02, "pid_model_based truth");
 }
 
 TEST(LoopSim, LqrReachesTheReportSetpointTruth) {
-  expect_reached(run("lqr_report.toml", "truth", "[1.0, 2.0, 1.0, 0.0, 0.0, 0.0]", 60.0), 0.02, 0.02, "lqr truth");
+  expect_reached(run("lqr_report.toml", "truth", "[1.0, 2.0, 1.0, 0.0, 0.0, 0.0]", 60.0), 0.02, 0.02,
+                 "lqr truth");
 }
 
 TEST(LoopSim, LqiReachesTheReportSetpointTruth) {
-  expect_reached(run("lqi_default.toml", "truth", "[1.0, 2.0, 1.0, 0.0, 0.0, 0.0]", 40.0), 0.02, 0.02, "lqi truth");
+  expect_reached(run("lqi_default.toml", "truth", "[1.0, 2.0, 1.0, 0.0, 0.0, 0.0]", 40.0), 0.02, 0.02,
+                 "lqi truth");
 }
 
 TEST(LoopSim, EveryControllerReachesTheSetpointInSensorsModeWithNoise) {
@@ -111,24 +117,26 @@ TEST(LoopSim, EveryControllerReachesTheSetpointInSensorsModeWithNoise) {
   }
 }
 
-// The report's linear-PID set-point rolls the vehicle 90°: a DVL then has no bottom lock (its beams point sideways),
-// so in sensors mode x/y cannot be dead-reckoned. Depth and attitude are still reached; x/y hold is disabled and
-// logged (physics wins over the report, which assumes full state feedback).
+// The report's linear-PID set-point rolls the vehicle 90°: a DVL then has no bottom lock (its beams point
+// sideways), so in sensors mode x/y cannot be dead-reckoned. Depth and attitude are still reached; x/y hold
+// is disabled and logged (physics wins over the report, which assumes full state feedback).
 TEST(LoopSim, ReportRollSetpointInSensorsModeHoldsDepthAndAttitudeButNotXy) {
-  // No magnetometer (its heading is refused beyond 69° of tilt): yaw is the gyro's throughout, and the simulated
-  // gyro's bias walks (2e-5 rad/s/√s): measured 0.057 rad of heading after the 120 s, the rest within 0.02.
-  const Final f = run("pid_linear.toml", "sensors", "[3.0, 4.0, 1.0, 1.57, 0.0, 0.0]", 120.0, "[sensors]\ndvl = true\n");
-  for (int d = 2; d < 6; ++d)
-    EXPECT_LT(mean_abs_error(f.run, d, 2.0), d < 5 ? 0.02 : 0.1) << "dof " << d;
+  // No magnetometer (its heading is refused beyond 69° of tilt): yaw is the gyro's throughout, and the
+  // simulated gyro's bias walks (2e-5 rad/s/√s): measured 0.057 rad of heading after the 120 s, the rest
+  // within 0.02.
+  const Final f =
+      run("pid_linear.toml", "sensors", "[3.0, 4.0, 1.0, 1.57, 0.0, 0.0]", 120.0, "[sensors]\ndvl = true\n");
+  for (int d = 2; d < 6; ++d) EXPECT_LT(mean_abs_error(f.run, d, 2.0), d < 5 ? 0.02 : 0.1) << "dof " << d;
   bool logged = false;
   for (const auto& e : f.run.events) logged = logged || e.code == EventCode::kNoXyPositionSource;
   EXPECT_TRUE(logged);
   EXPECT_EQ(f.run.heap_allocations_after_start, 0u);
 }
 
-// The model-based PID with the report's gains answers the report's 2 m step with a 48° pitch transient (measured:
-// θ = −0.83 rad at t = 0.78 s, truth mode). A DVL loses bottom lock at that tilt, so in sensors mode dead
-// reckoning pauses and x/y end off; depth and attitude are still reached. Recorded as a finding, not hidden.
+// The model-based PID with the report's gains answers the report's 2 m step with a 48° pitch transient
+// (measured: θ = −0.83 rad at t = 0.78 s, truth mode). A DVL loses bottom lock at that tilt, so in sensors
+// mode dead reckoning pauses and x/y end off; depth and attitude are still reached. Recorded as a finding,
+// not hidden.
 TEST(LoopSim, ModelBasedPidReportStepInSensorsModeLosesDvlLockButHoldsDepthAndAttitude) {
   const Final f = run("pid_model_based.toml", "sensors", "[1.0, 1.0, 2.0, 0.0, 0.0, 0.0]", 60.0, kCrashWarn);
   for (int d = 2; d < 6; ++d) EXPECT_LT(mean_abs_error(f.run, d, 2.0), 0.02) << "dof " << d;
@@ -155,15 +163,16 @@ TEST(LoopSim, TruthBuoyancyErrorIsRemovedByLqiOnly) {
 }
 
 TEST(LoopSim, RealtimeRunIsPacedToTheWallClockAndReportsJitter) {
-  const auto sc = scenario_from(scenario_text("lqr_report.toml", "truth", "[1.0, 2.0, 1.0, 0.0, 0.0, 0.0]", 3.0),
-                                "loop_sim_realtime");
+  const auto sc = scenario_from(
+      scenario_text("lqr_report.toml", "truth", "[1.0, 2.0, 1.0, 0.0, 0.0, 0.0]", 3.0), "loop_sim_realtime");
   SimOptions opt;
   opt.realtime = true;
   const SimRun r = run_scenario(sc, sc.controller_files[0], opt);
-  std::printf("[ figure ] --realtime 3 s: wall %.3f s, release jitter median %.1f us, p99 %.1f us, max %.1f us, "
-              "deadline misses %llu\n",
-              r.wall_time_s, r.jitter.quantile_us(0.5), r.jitter.quantile_us(0.99), r.jitter.max_us(),
-              static_cast<unsigned long long>(r.deadline_misses));
+  std::printf(
+      "[ figure ] --realtime 3 s: wall %.3f s, release jitter median %.1f us, p99 %.1f us, max %.1f us, "
+      "deadline misses %llu\n",
+      r.wall_time_s, r.jitter.quantile_us(0.5), r.jitter.quantile_us(0.99), r.jitter.max_us(),
+      static_cast<unsigned long long>(r.deadline_misses));
   EXPECT_GT(r.wall_time_s, 2.95);  // paced: cannot finish early
   EXPECT_LT(r.wall_time_s, 4.0);
   EXPECT_EQ(r.jitter.count(), 300u);
@@ -174,7 +183,8 @@ TEST(LoopSim, RealtimeRunIsPacedToTheWallClockAndReportsJitter) {
 }
 
 TEST(LoopSim, NoXyControlWithoutAPositionSourceAndItIsLogged) {
-  const Final f = run("lqi_default.toml", "sensors", "[2.0, 2.0, 1.0, 0.0, 0.0, 0.0]", 20.0, "[sensors]\ndvl = false\nmagnetometer = true\n");
+  const Final f = run("lqi_default.toml", "sensors", "[2.0, 2.0, 1.0, 0.0, 0.0, 0.0]", 20.0,
+                      "[sensors]\ndvl = false\nmagnetometer = true\n");
   bool logged = false;
   for (const auto& e : f.run.events) logged = logged || e.code == EventCode::kNoXyPositionSource;
   EXPECT_TRUE(logged);
@@ -192,7 +202,8 @@ TEST(LoopSim, BadScenarioIsRefusedNamingTheKey) {
     EXPECT_NE(std::string(e.what()).find("setpoint[0].eta_d"), std::string::npos) << e.what();
   }
   try {
-    (void)scenario_from(scenario_text("lqr_report.toml", "kalman", "[1, 2, 1, 0, 0, 0]", 10.0), "bad_scenario_est");
+    (void)scenario_from(scenario_text("lqr_report.toml", "kalman", "[1, 2, 1, 0, 0, 0]", 10.0),
+                        "bad_scenario_est");
     FAIL();
   } catch (const config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("scenario.estimator"), std::string::npos) << e.what();

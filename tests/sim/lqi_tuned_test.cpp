@@ -4,11 +4,12 @@
 #include <gtest/gtest.h>
 
 #include "firmware/app/scoreboard.hpp"
+#include "tests/support/source_tree.hpp"
 
 namespace firmware::scoreboard {
 namespace {
 
-const std::string kRoot = ROV_SOURCE_DIR;
+using rov_test::kRoot;
 
 Entry tuned() {
   return {"LQI tuned + trajectory", kRoot + "/firmware/config/lqi_tuned.toml", true, true};

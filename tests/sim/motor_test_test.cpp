@@ -70,7 +70,7 @@ double z_at(const SimRun& r, double t) {
   return r.records.back().eta_true(2);
 }
 
-bool has(const SimRun& r, const std::string& text) {
+bool printed_by(const SimRun& r, const std::string& text) {
   for (const auto& m : r.pilot_messages)
     if (m == text) return true;
   return false;
@@ -80,7 +80,7 @@ bool has(const SimRun& r, const std::string& text) {
 // thruster is driven, and only for the test's time; the vehicle stays disarmed.
 TEST(MotorTest, OneThrusterDrivesWhileDisarmedForTheTestsTimeOnly) {
   const SimRun r = fly({{1.0, motor_test(4, 0.3f, 2.0f)}});
-  ASSERT_TRUE(has(r, "ack 209 0")) << "accepted";
+  ASSERT_TRUE(printed_by(r, "ack 209 0")) << "accepted";
   double first = -1, last = -1;
   for (const auto& rec : r.records) {
     for (int i = 0; i < 8; ++i)
@@ -132,10 +132,10 @@ TEST(MotorTest, RefusalsAndAnArmRequestEndsATest) {
                         {1.0, motor_test(2, 0.2f, 5.0f)},
                         {2.0, plain(PilotRequest::Kind::kArm)},
                         {3.0, motor_test(2, 0.2f, 1.0f)}});
-  EXPECT_TRUE(has(r, "motor test refused: command above 50%"));
-  EXPECT_TRUE(has(r, "motor test refused: time not in (0, 10] s"));
-  EXPECT_TRUE(has(r, "motor test refused: no such thruster"));
-  EXPECT_TRUE(has(r, "motor test refused: armed or in failsafe")) << "the test at 3 s, armed by then";
+  EXPECT_TRUE(printed_by(r, "motor test refused: command above 50%"));
+  EXPECT_TRUE(printed_by(r, "motor test refused: time not in (0, 10] s"));
+  EXPECT_TRUE(printed_by(r, "motor test refused: no such thruster"));
+  EXPECT_TRUE(printed_by(r, "motor test refused: armed or in failsafe")) << "the test at 3 s, armed by then";
   int denied = 0;
   for (const auto& m : r.pilot_messages) denied += m == "ack 209 2";
   EXPECT_EQ(denied, 4);

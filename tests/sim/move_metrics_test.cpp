@@ -15,11 +15,12 @@
 #include "firmware/app/sim_runner.hpp"
 #include "firmware/configio/scenario_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
+#include "tests/support/source_tree.hpp"
 
 namespace firmware {
 namespace {
 
-const std::string kRoot = ROV_SOURCE_DIR;
+using rov_test::kRoot;
 
 // 20 s at 100 Hz, armed from 1 s. z ramps 0 -> 2 m over 1..3 s; x ramps 0 -> 1 m over 10..12 s and then stays
 // 5 cm beyond the target (outside its 2 cm band: never settles).

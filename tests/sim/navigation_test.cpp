@@ -9,11 +9,12 @@
 #include "firmware/app/scoreboard.hpp"
 #include "firmware/app/sim_runner.hpp"
 #include "firmware/configio/scenario_config.hpp"
+#include "tests/support/source_tree.hpp"
 
 namespace firmware {
 namespace {
 
-const std::string kRoot = ROV_SOURCE_DIR;
+using rov_test::kRoot;
 
 double xy_error(const LogRecord& r) {
   return std::hypot(r.eta(0) - r.eta_true(0), r.eta(1) - r.eta_true(1));

@@ -20,7 +20,7 @@ namespace {
 using link::PilotInbox;
 using link::PilotRequest;
 
-config::Scenario scenario(const std::string& name, const std::string& body) {
+config::Scenario pilot_scenario(const std::string& name, const std::string& body) {
   const std::string text = "[scenario]\nname = \"" + name + "\"\nvehicle = \"" + std::string(ROV_SOURCE_DIR) +
                            "/firmware/config/bluerov2_heavy.toml\"\ncontroller = \"" +
                            std::string(ROV_SOURCE_DIR) + "/firmware/config/lqi_default.toml\"\n" + body;
@@ -80,7 +80,7 @@ SimOptions with_script(const Script& s) {
   return opt;
 }
 
-bool has(const SimRun& r, const std::string& text) {
+bool printed(const SimRun& r, const std::string& text) {
   return std::find(r.pilot_messages.begin(), r.pilot_messages.end(), text) != r.pilot_messages.end();
 }
 
@@ -91,12 +91,13 @@ double max_tilt_after(const SimRun& r, double t0) {
   return m;
 }
 
-// Making way against a 0.5 m/s current (full surge stick), drag and thrust act at different heights and tilt the
-// vehicle; stabilize must keep roll and pitch level. Manual (no feedback) in the same run shows the moment is there.
+// Making way against a 0.5 m/s current (full surge stick), drag and thrust act at different heights and tilt
+// the vehicle; stabilize must keep roll and pitch level. Manual (no feedback) in the same run shows the
+// moment is there.
 TEST(PilotModes, StabilizeHoldsLevelAgainstACurrentInducedMoment) {
-  const auto sc = scenario("stabilize",
-                           "duration_s = 30.0\nestimator = \"truth\"\n[initial]\neta = [0.0, 0.0, "
-                           "3.0, 0.0, 0.0, 0.0]\n[environment]\ncurrent_ned_mps = [0.4, 0.3, 0.0]\n");
+  const auto sc = pilot_scenario("stabilize",
+                                 "duration_s = 30.0\nestimator = \"truth\"\n[initial]\neta = [0.0, 0.0, "
+                                 "3.0, 0.0, 0.0, 0.0]\n[environment]\ncurrent_ned_mps = [0.4, 0.3, 0.0]\n");
   Script s;
   s.x_from_s = 1.0;  // full stick forward into the current
   s.x_to_s = 30.0;
@@ -105,8 +106,8 @@ TEST(PilotModes, StabilizeHoldsLevelAgainstACurrentInducedMoment) {
   Script m = s;
   m.custom_mode = 19;  // manual
   const SimRun man = run_scenario(sc, sc.controller_files.at(0), with_script(m));
-  ASSERT_TRUE(has(stab, "ack 400 0")) << "armed";
-  ASSERT_TRUE(has(man, "ack 176 0")) << "manual accepted";
+  ASSERT_TRUE(printed(stab, "ack 400 0")) << "armed";
+  ASSERT_TRUE(printed(man, "ack 176 0")) << "manual accepted";
   EXPECT_EQ(stab.final_flight_mode, "stabilize");
   const double tilt_stab = max_tilt_after(stab, 5.0);
   const double tilt_man = max_tilt_after(man, 5.0);
@@ -122,17 +123,17 @@ TEST(PilotModes, StabilizeHoldsLevelAgainstACurrentInducedMoment) {
 }
 
 TEST(PilotModes, DepthHoldDivesWithTheStickAndHoldsWithin5cmWhenCentred) {
-  const auto sc = scenario("depth_hold",
-                           "duration_s = 30.0\nestimator = \"truth\"\n[initial]\neta = [0.0, 0.0, "
-                           "1.0, 0.0, 0.0, 0.0]\n[environment]\ncurrent_ned_mps = [0.2, 0.0, 0.0]\n");
+  const auto sc = pilot_scenario("depth_hold",
+                                 "duration_s = 30.0\nestimator = \"truth\"\n[initial]\neta = [0.0, 0.0, "
+                                 "1.0, 0.0, 0.0, 0.0]\n[environment]\ncurrent_ned_mps = [0.2, 0.0, 0.0]\n");
   Script s;
   s.custom_mode = 2;  // depth_hold
   s.z_from_s = 2.0;
   s.z_to_s = 6.0;
   s.z_value = 100;  // below centre: descend
   const SimRun r = run_scenario(sc, sc.controller_files.at(0), with_script(s));
-  ASSERT_TRUE(has(r, "ack 176 0"));
-  ASSERT_TRUE(has(r, "ack 400 0"));
+  ASSERT_TRUE(printed(r, "ack 176 0"));
+  ASSERT_TRUE(printed(r, "ack 400 0"));
   EXPECT_EQ(r.final_flight_mode, "depth_hold");
   double z_centre = 0.0;
   for (const auto& rec : r.records)
@@ -149,28 +150,29 @@ TEST(PilotModes, DepthHoldDivesWithTheStickAndHoldsWithin5cmWhenCentred) {
 
 TEST(PilotModes, PositionHoldIsRefusedWithoutADvl) {
   const auto sc =
-      scenario("poshold_nodvl", "duration_s = 5.0\nestimator = \"sensors\"\n[sensors]\ndvl = false\n");
+      pilot_scenario("poshold_nodvl", "duration_s = 5.0\nestimator = \"sensors\"\n[sensors]\ndvl = false\n");
   Script s;
   s.custom_mode = 16;
   s.arm_at_s = 1e9;
   const SimRun r = run_scenario(sc, sc.controller_files.at(0), with_script(s));
-  EXPECT_TRUE(has(r, "position_hold refused: no DVL"));
-  EXPECT_TRUE(has(r, "ack 176 2")) << "MAV_RESULT_DENIED";
+  EXPECT_TRUE(printed(r, "position_hold refused: no DVL"));
+  EXPECT_TRUE(printed(r, "ack 176 2")) << "MAV_RESULT_DENIED";
   EXPECT_EQ(r.final_flight_mode, "stabilize");
 }
 
 TEST(PilotModes, PositionHoldHoldsWithin10cmWithADvlInACurrent) {
-  const auto sc = scenario("poshold",
-                           "duration_s = 40.0\nestimator = \"sensors\"\nseed = 11\n[initial]\neta = [0.0, "
-                           "0.0, 2.0, 0.0, 0.0, 0.0]\n[environment]\ncurrent_ned_mps = [0.2, 0.1, 0.0]\n"
-                           "current_start_s = 3.0\n");
+  const auto sc =
+      pilot_scenario("poshold",
+                     "duration_s = 40.0\nestimator = \"sensors\"\nseed = 11\n[initial]\neta = [0.0, "
+                     "0.0, 2.0, 0.0, 0.0, 0.0]\n[environment]\ncurrent_ned_mps = [0.2, 0.1, 0.0]\n"
+                     "current_start_s = 3.0\n");
   Script s;
   s.custom_mode = 16;
   s.mode_at_s = 2.6;  // after the 2 s calibration, when the estimate has a position
   s.arm_at_s = 2.7;
   const SimRun r = run_scenario(sc, sc.controller_files.at(0), with_script(s));
-  ASSERT_TRUE(has(r, "ack 176 0")) << (r.pilot_messages.empty() ? "" : r.pilot_messages.front());
-  ASSERT_TRUE(has(r, "ack 400 0"));
+  ASSERT_TRUE(printed(r, "ack 176 0")) << (r.pilot_messages.empty() ? "" : r.pilot_messages.front());
+  ASSERT_TRUE(printed(r, "ack 400 0"));
   EXPECT_EQ(r.final_flight_mode, "position_hold");
   control::Vec3 p0 = control::Vec3::Zero();
   for (const auto& rec : r.records)
@@ -187,16 +189,16 @@ TEST(PilotModes, PositionHoldHoldsWithin10cmWithADvlInACurrent) {
 // guided: a 2 m / 1 m / 90° step from SET_POSITION_TARGET_LOCAL_NED goes through the trajectory generator
 // (limits from the allocation's capacity): reached, and the allocation never saturates on the way.
 TEST(PilotModes, GuidedReachesAPositionTargetThroughTheTrajectoryWithoutSaturating) {
-  const auto sc = scenario("guided",
-                           "duration_s = 40.0\nestimator = \"truth\"\n[initial]\neta = [0.0, 0.0, 1.0, "
-                           "0.0, 0.0, 0.0]\n");
+  const auto sc = pilot_scenario("guided",
+                                 "duration_s = 40.0\nestimator = \"truth\"\n[initial]\neta = [0.0, 0.0, 1.0, "
+                                 "0.0, 0.0, 0.0]\n");
   Script s;
   s.custom_mode = 4;
   s.target_at_s = 1.0;
   s.target = {2.0f, 1.0f, 2.0f, 1.5708f};
   const SimRun r = run_scenario(sc, sc.controller_files.at(0), with_script(s));
-  ASSERT_TRUE(has(r, "ack 176 0"));
-  ASSERT_TRUE(has(r, "ack 400 0"));
+  ASSERT_TRUE(printed(r, "ack 176 0"));
+  ASSERT_TRUE(printed(r, "ack 400 0"));
   EXPECT_EQ(r.final_flight_mode, "guided");
   std::size_t saturated = 0;
   for (const auto& rec : r.records) saturated += rec.saturated ? 1 : 0;
@@ -216,15 +218,16 @@ TEST(PilotModes, GuidedReachesAPositionTargetThroughTheTrajectoryWithoutSaturati
 // MAVLink pilot can also select the modes the command channel has, surface (ArduSub 9) and auto (3: the
 // scenario's timeline), by their ArduSub numbers.
 TEST(PilotModes, SurfaceFromSetModeClimbsToTheSurface) {
-  const auto sc = scenario("surface",
-                           "duration_s = 30.0\nestimator = \"truth\"\n[initial]\neta = [0.5, -0.5, 2.0, "
-                           "0.0, 0.0, 0.3]\n");
+  const auto sc =
+      pilot_scenario("surface",
+                     "duration_s = 30.0\nestimator = \"truth\"\n[initial]\neta = [0.5, -0.5, 2.0, "
+                     "0.0, 0.0, 0.3]\n");
   Script s;
   s.custom_mode = 9;
   const SimRun r = run_scenario(sc, sc.controller_files.at(0), with_script(s));
-  ASSERT_TRUE(has(r, "ack 176 0"));
-  ASSERT_TRUE(has(r, "mode surface"));
-  ASSERT_TRUE(has(r, "ack 400 0"));
+  ASSERT_TRUE(printed(r, "ack 176 0"));
+  ASSERT_TRUE(printed(r, "mode surface"));
+  ASSERT_TRUE(printed(r, "ack 400 0"));
   EXPECT_EQ(r.final_flight_mode, "surface");
   const LogRecord& end = r.records.back();
   std::printf("[ figure ] surface from 2 m: z %.3f m after 30 s, x/y moved %.3f m, heading %.3f rad\n",
@@ -235,14 +238,15 @@ TEST(PilotModes, SurfaceFromSetModeClimbsToTheSurface) {
 }
 
 TEST(PilotModes, AutoFromSetModeFliesTheScenarioTimeline) {
-  const auto sc = scenario("auto",
-                           "duration_s = 40.0\nestimator = \"truth\"\n[initial]\neta = [0.0, 0.0, 1.0, "
-                           "0.0, 0.0, 0.0]\n[[setpoint]]\nt_s = 0.0\neta_d = [0.0, 0.0, 1.5, 0.0, 0.0, 0.0]\n"
-                           "[[setpoint]]\nt_s = 10.0\neta_d = [1.0, 0.0, 1.5, 0.0, 0.0, 0.0]\n");
+  const auto sc =
+      pilot_scenario("auto",
+                     "duration_s = 40.0\nestimator = \"truth\"\n[initial]\neta = [0.0, 0.0, 1.0, "
+                     "0.0, 0.0, 0.0]\n[[setpoint]]\nt_s = 0.0\neta_d = [0.0, 0.0, 1.5, 0.0, 0.0, 0.0]\n"
+                     "[[setpoint]]\nt_s = 10.0\neta_d = [1.0, 0.0, 1.5, 0.0, 0.0, 0.0]\n");
   Script s;
   s.custom_mode = 3;
   const SimRun r = run_scenario(sc, sc.controller_files.at(0), with_script(s));
-  ASSERT_TRUE(has(r, "ack 176 0"));
+  ASSERT_TRUE(printed(r, "ack 176 0"));
   EXPECT_EQ(r.final_flight_mode, "auto");
   const LogRecord& end = r.records.back();
   const double err = (end.eta_true.head<3>() - control::Vec3(1.0, 0.0, 1.5)).norm();
@@ -251,39 +255,39 @@ TEST(PilotModes, AutoFromSetModeFliesTheScenarioTimeline) {
 }
 
 TEST(PilotModes, AnUnknownModeNumberIsDeniedAndTheModeStays) {
-  const auto sc = scenario("mode_unknown", "duration_s = 1.0\nestimator = \"truth\"\n");
+  const auto sc = pilot_scenario("mode_unknown", "duration_s = 1.0\nestimator = \"truth\"\n");
   Script s;
   s.custom_mode = 7;  // ArduSub has no 7 (CIRCLE is a copter mode)
   s.arm_at_s = 1e9;
   const SimRun r = run_scenario(sc, sc.controller_files.at(0), with_script(s));
-  EXPECT_TRUE(has(r, "mode 7 unknown"));
-  EXPECT_TRUE(has(r, "ack 176 2")) << "MAV_RESULT_DENIED";
+  EXPECT_TRUE(printed(r, "mode 7 unknown"));
+  EXPECT_TRUE(printed(r, "ack 176 2")) << "MAV_RESULT_DENIED";
   EXPECT_EQ(r.final_flight_mode, "stabilize");
 }
 
-// A guided target outside the vehicle's envelope (150 m, the Heavy's is 100 m) is refused with the reason, and
-// the vehicle holds where it was.
+// A guided target outside the vehicle's envelope (150 m, the Heavy's is 100 m) is refused with the reason,
+// and the vehicle holds where it was.
 TEST(PilotModes, AGuidedTargetOutsideTheEnvelopeIsRefusedWithTheReason) {
-  const auto sc = scenario("guided_outside",
-                           "duration_s = 10.0\nestimator = \"truth\"\n[initial]\neta = [0.0, 0.0, 1.0, "
-                           "0.0, 0.0, 0.0]\n");
+  const auto sc = pilot_scenario("guided_outside",
+                                 "duration_s = 10.0\nestimator = \"truth\"\n[initial]\neta = [0.0, 0.0, 1.0, "
+                                 "0.0, 0.0, 0.0]\n");
   Script s;
   s.custom_mode = 4;
   s.target_at_s = 1.0;
   s.target = {0.0f, 0.0f, 150.0f, 0.0f};
   const SimRun r = run_scenario(sc, sc.controller_files.at(0), with_script(s));
-  EXPECT_TRUE(has(r, "target refused: below_max_depth 150 m beyond 100"))
+  EXPECT_TRUE(printed(r, "target refused: below_max_depth 150 m beyond 100"))
       << (r.pilot_messages.empty() ? "" : r.pilot_messages.back());
   EXPECT_NEAR(r.records.back().eta_true(2), 1.0, 0.05);
 }
 
 TEST(PilotModes, ArmingIsRefusedWithAReasonWhileCalibrating) {
-  const auto sc = scenario("arm_cal", "duration_s = 3.0\nestimator = \"sensors\"\n");
+  const auto sc = pilot_scenario("arm_cal", "duration_s = 3.0\nestimator = \"sensors\"\n");
   Script s;
   s.arm_at_s = 0.5;  // calibration takes 2 s
   const SimRun r = run_scenario(sc, sc.controller_files.at(0), with_script(s));
-  EXPECT_TRUE(has(r, "Arm refused: sensors calibrating"));
-  EXPECT_TRUE(has(r, "ack 400 1")) << "MAV_RESULT_TEMPORARILY_REJECTED: waiting fixes it";
+  EXPECT_TRUE(printed(r, "Arm refused: sensors calibrating"));
+  EXPECT_TRUE(printed(r, "ack 400 1")) << "MAV_RESULT_TEMPORARILY_REJECTED: waiting fixes it";
   for (const auto& rec : r.records) EXPECT_EQ(rec.mode, static_cast<uint8_t>(Mode::kDisarmed));
 }
 

@@ -19,15 +19,14 @@
 #include "firmware/loop/loop.hpp"
 #include "host_sim/sim_devices.hpp"
 #include "platform/linux/linux_clock.hpp"
+#include "tests/support/source_tree.hpp"
 
 namespace firmware {
 namespace {
 
-std::string src(const std::string& rel) {
-  return std::string(ROV_SOURCE_DIR) + "/" + rel;
-}
+using rov_test::src;
 
-config::Scenario scenario(const std::string& name, const std::string& body) {
+config::Scenario hazard_scenario(const std::string& name, const std::string& body) {
   const std::string text = "[scenario]\nname = \"" + name + "\"\nvehicle = \"" +
                            src("firmware/config/bluerov2_heavy.toml") + "\"\ncontroller = \"" +
                            src("firmware/config/lqi_default.toml") + "\"\n" + body;
@@ -52,12 +51,12 @@ bool neutral_from(const SimRun& r, double t) {
 // roll error keeps passing zero, so no single excursion beyond 30° lasts 2 s. The window count trips the
 // crash check.
 TEST(SupervisorHazards, ATumbleFromAGyroBiasAfterArmingIsCaught) {
-  const auto sc =
-      scenario("tumble",
-               "duration_s = 20.0\nestimator = \"sensors\"\narm_at_s = 2.5\n[initial]\neta = [0.0, 0.0, "
-               "2.0, 0.0, 0.0, 0.0]\n[[setpoint]]\nt_s = 0.0\neta_d = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]\n"
-               "[failsafe]\nmax_rate_dps = 3600\n"  // only the attitude check here
-               "[[fault]]\nt_s = 5.0\nkind = \"gyro_bias_radps\"\nvalue = [1.2, 0.0, 0.0]\n");
+  const auto sc = hazard_scenario(
+      "tumble",
+      "duration_s = 20.0\nestimator = \"sensors\"\narm_at_s = 2.5\n[initial]\neta = [0.0, 0.0, "
+      "2.0, 0.0, 0.0, 0.0]\n[[setpoint]]\nt_s = 0.0\neta_d = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]\n"
+      "[failsafe]\nmax_rate_dps = 3600\n"  // only the attitude check here
+      "[[fault]]\nt_s = 5.0\nkind = \"gyro_bias_radps\"\nvalue = [1.2, 0.0, 0.0]\n");
   const SimRun r = run_scenario(sc, sc.controller_files.at(0), SimOptions{});
   const Event* e = find(r, EventCode::kCrash);
   ASSERT_NE(e, nullptr) << "no crash event";
@@ -71,11 +70,11 @@ TEST(SupervisorHazards, ATumbleFromAGyroBiasAfterArmingIsCaught) {
 // A gyro bias of 8 rad/s about z: the estimate turns faster than full thrust can turn the vehicle (about
 // 4.4 rad/s in yaw) and far beyond max_rate_dps (180°/s): rate runaway.
 TEST(SupervisorHazards, AnAngularRateRunawayDisarmsAfterRunawayTime) {
-  const auto sc =
-      scenario("rate_runaway",
-               "duration_s = 12.0\nestimator = \"sensors\"\narm_at_s = 2.5\n[initial]\neta = [0.0, 0.0, "
-               "2.0, 0.0, 0.0, 0.0]\n[[setpoint]]\nt_s = 0.0\neta_d = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]\n"
-               "[[fault]]\nt_s = 5.0\nkind = \"gyro_bias_radps\"\nvalue = [0.0, 0.0, 8.0]\n");
+  const auto sc = hazard_scenario(
+      "rate_runaway",
+      "duration_s = 12.0\nestimator = \"sensors\"\narm_at_s = 2.5\n[initial]\neta = [0.0, 0.0, "
+      "2.0, 0.0, 0.0, 0.0]\n[[setpoint]]\nt_s = 0.0\neta_d = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]\n"
+      "[[fault]]\nt_s = 5.0\nkind = \"gyro_bias_radps\"\nvalue = [0.0, 0.0, 8.0]\n");
   const SimRun r = run_scenario(sc, sc.controller_files.at(0), SimOptions{});
   const Event* e = find(r, EventCode::kRateRunaway);
   ASSERT_NE(e, nullptr) << "no rate_runaway event";
@@ -87,10 +86,10 @@ TEST(SupervisorHazards, AnAngularRateRunawayDisarmsAfterRunawayTime) {
 // A 4 m/s current sweeps the vehicle away faster than max_speed_mps (3 m/s): speed runaway.
 TEST(SupervisorHazards, ASpeedRunawayDisarms) {
   const auto sc =
-      scenario("speed_runaway",
-               "duration_s = 20.0\nestimator = \"truth\"\n[initial]\neta = [0.0, 0.0, 2.0, 0.0, 0.0, "
-               "0.0]\n[[setpoint]]\nt_s = 0.0\neta_d = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]\n"
-               "[[fault]]\nt_s = 3.0\nkind = \"current_ned_mps\"\nvalue = [4.0, 0.0, 0.0]\n");
+      hazard_scenario("speed_runaway",
+                      "duration_s = 20.0\nestimator = \"truth\"\n[initial]\neta = [0.0, 0.0, 2.0, 0.0, 0.0, "
+                      "0.0]\n[[setpoint]]\nt_s = 0.0\neta_d = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]\n"
+                      "[[fault]]\nt_s = 3.0\nkind = \"current_ned_mps\"\nvalue = [4.0, 0.0, 0.0]\n");
   const SimRun r = run_scenario(sc, sc.controller_files.at(0), SimOptions{});
   const Event* e = find(r, EventCode::kSpeedRunaway);
   ASSERT_NE(e, nullptr) << "no speed_runaway event";
@@ -133,9 +132,10 @@ class Poisoned final : public ControllerSlot {
   int steps_, bad_ = 0;
 };
 
-struct Rig {
+struct HazardRig {
   /// The LQI, NaN from 2 s on for `bad_steps` steps; or `slot` instead.
-  explicit Rig(int bad_steps, std::unique_ptr<ControllerSlot> slot = nullptr, LoopConfig cfg = LoopConfig{})
+  explicit HazardRig(int bad_steps, std::unique_ptr<ControllerSlot> slot = nullptr,
+                     LoopConfig cfg = LoopConfig{})
       : vehicle(config::load_vehicle(src("firmware/config/bluerov2_heavy.toml"))),
         world(vehicle, host_sim::EnvironmentParams{}, 0.001),
         nav(world),
@@ -184,7 +184,7 @@ bool has_event(const Loop& loop, EventCode c, int32_t detail) {
 }
 
 TEST(SupervisorHazards, ANonFiniteControllerOutputHoldsWithTheControllerStartedAfresh) {
-  Rig rig(/*bad_steps=*/1);
+  HazardRig rig(/*bad_steps=*/1);
   ASSERT_TRUE(rig.fly(1.9));
   ASSERT_EQ(rig.loop->mode(), Mode::kArmed);
   const int resets_before = rig.poisoned->resets;
@@ -198,7 +198,7 @@ TEST(SupervisorHazards, ANonFiniteControllerOutputHoldsWithTheControllerStartedA
 }
 
 TEST(SupervisorHazards, AControllerOutputThatStaysNonFiniteDisarms) {
-  Rig rig(/*bad_steps=*/1000000);
+  HazardRig rig(/*bad_steps=*/1000000);
   ASSERT_TRUE(rig.fly(1.9));
   ASSERT_TRUE(rig.fly(4.0));
   EXPECT_TRUE(has_event(*rig.loop, EventCode::kNonFiniteOutput, 0));
@@ -220,12 +220,12 @@ class Roller final : public ControllerSlot {
   const char* name() const noexcept override { return "roller"; }
 };
 
-// Rolling over and over, the roll passes zero each turn, so no single excursion beyond 30° lasts crash_time_s;
-// counted over a window, the time beyond does.
+// Rolling over and over, the roll passes zero each turn, so no single excursion beyond 30° lasts
+// crash_time_s; counted over a window, the time beyond does.
 TEST(SupervisorHazards, RollingOverAndOverTripsTheCrashCheckOverAWindow) {
   LoopConfig cfg;
   cfg.failsafe.max_rate_radps = 100.0;  // only the attitude check here
-  Rig rig(0, std::make_unique<Roller>(), cfg);
+  HazardRig rig(0, std::make_unique<Roller>(), cfg);
   double longest = 0.0, current = 0.0, tripped_at = -1.0;
   for (int k = 0; k < 2000 && tripped_at < 0; ++k) {
     ASSERT_TRUE(rig.fly(rig.t_s_ + 0.005));
@@ -242,12 +242,12 @@ TEST(SupervisorHazards, RollingOverAndOverTripsTheCrashCheckOverAWindow) {
   EXPECT_EQ(rig.loop->failsafe_action(), FailsafeAction::kDisarm);
 }
 
-// The envelope in the loop: a set-point outside it (pitch π/2, the issue's example) from a source that did not
-// check it is not flown; the last accepted one is, and the refusal is logged once with its reason.
+// The envelope in the loop: a set-point outside it (pitch π/2, the issue's example) from a source that did
+// not check it is not flown; the last accepted one is, and the refusal is logged once with its reason.
 TEST(SupervisorHazards, ASetpointOutsideTheEnvelopeIsNotFlown) {
   LoopConfig cfg;
   cfg.envelope.max_pitch_rad = 1.0472;  // the shipped BlueROV2 Heavy's 60°
-  Rig rig(0, nullptr, cfg);
+  HazardRig rig(0, nullptr, cfg);
   control::Setpoint bad;
   bad.eta_d << 0, 0, 1, 0, 1.5708, 0;
   (void)rig.sp.add(3.0, bad);
@@ -276,8 +276,10 @@ TEST(SupervisorHazards, ASetpointOutsideTheEnvelopeIsNotFlown) {
 }
 
 TEST(SupervisorHazards, AScenarioSetpointOutsideTheEnvelopeIsRefusedAtLoad) {
-  const auto sc = scenario("outside", "duration_s = 5.0\n[[setpoint]]\nt_s = 0.0\neta_d = [0.0, 0.0, 2.0, 0.0, 0.0, "
-                                      "0.0]\n[[setpoint]]\nt_s = 1.0\neta_d = [0.0, 0.0, 150.0, 0.0, 0.0, 0.0]\n");
+  const auto sc =
+      hazard_scenario("outside",
+                      "duration_s = 5.0\n[[setpoint]]\nt_s = 0.0\neta_d = [0.0, 0.0, 2.0, 0.0, 0.0, "
+                      "0.0]\n[[setpoint]]\nt_s = 1.0\neta_d = [0.0, 0.0, 150.0, 0.0, 0.0, 0.0]\n");
   try {
     (void)run_scenario(sc, sc.controller_files.at(0), SimOptions{});
     FAIL() << "flown";

@@ -14,13 +14,12 @@
 #include "firmware/configio/scenario_config.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "host_sim/sim_devices.hpp"
+#include "tests/support/source_tree.hpp"
 
 namespace firmware {
 namespace {
 
-std::string src(const std::string& rel) {
-  return std::string(ROV_SOURCE_DIR) + "/" + rel;
-}
+using rov_test::src;
 
 control::VehicleParams t200_vehicle() {
   control::VehicleParams v = config::load_vehicle(src("firmware/config/bluerov2_heavy.toml"));

@@ -18,22 +18,23 @@
 #include <string>
 #include <thread>
 
-#include "firmware/app/sim_board.hpp"
-#include "host_sim/can_esc_node.hpp"
 #include "drivers/dronecan/esc.hpp"
-#include "firmware/configio/scenario_config.hpp"
-#include "firmware/configio/vehicle_config.hpp"
 #include "firmware/app/controller_factory.hpp"
+#include "firmware/app/sim_board.hpp"
+#include "firmware/configio/scenario_config.hpp"
 #include "firmware/configio/toml_doc.hpp"
+#include "firmware/configio/vehicle_config.hpp"
 #include "firmware/vehicle/fw_app.hpp"
 #include "firmware/vehicle/run_vehicle.hpp"
-#include "tests/support/udp_topside.hpp"
+#include "host_sim/can_esc_node.hpp"
+#include "tests/support/source_tree.hpp"
 #include "tests/support/text_regex.hpp"
+#include "tests/support/udp_topside.hpp"
 
 namespace firmware {
 namespace {
 
-const std::string kRoot = ROV_SOURCE_DIR;
+using rov_test::kRoot;
 
 /// A port free at the time of asking (the program binds it right after).
 uint16_t free_udp_port() {
@@ -85,7 +86,9 @@ struct FwOnSimBoard {
 /// Seconds since construction (wall clock).
 struct Stopwatch {
   std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
-  double operator()() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+  double operator()() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
 };
 
 TEST(VehicleProgram, RovFwOnASimBoardFliesWithItsFailsafeTableAndACommandChannel) {
@@ -186,8 +189,8 @@ TEST(VehicleProgram, TheCommandChannelDrivesTheFlightModes) {
     last_mode = m.groups[1];
     z_surface = std::stod(m.groups[2]);
   }
-  std::printf("[ figure ] command channel modes: z %.3f m in guided, %.3f m after 3.5 s of surface\n", z_guided,
-              z_surface);
+  std::printf("[ figure ] command channel modes: z %.3f m in guided, %.3f m after 3.5 s of surface\n",
+              z_guided, z_surface);
   EXPECT_GT(z_guided, 0.6) << guided_replies;
   EXPECT_EQ(last_mode, "surface") << surface_replies;
   EXPECT_LT(z_surface, z_guided - 0.4) << surface_replies;
@@ -240,14 +243,16 @@ TEST(VehicleProgram, ASimBoardFromADroneCanFileWiresTheEscsAsTheFileSays) {
     u[static_cast<std::size_t>(k)] = 0.5;
     ASSERT_EQ(d.thrusters->write(u), hal::Status::kOk);
     for (int j = 0; j < 8; ++j)
-      EXPECT_NEAR(node->commands()(j), j == k ? 0.5 : 0.0, 1e-3) << "command to thruster " << k << ", thruster " << j;
+      EXPECT_NEAR(node->commands()(j), j == k ? 0.5 : 0.0, 1e-3)
+          << "command to thruster " << k << ", thruster " << j;
   }
   d.thrusters->disarm();
 }
 
-// Lights and camera tilt on the PCA9685's free channels (SERVO9/10_FUNCTION from a parameters file): the pilot's
-// buttons (ArduSub's defaults: 14 lights1_brighter, 10 mount_tilt_up) move the pulses the fake chip decodes;
-// they start off and centred, and the thrusters' neutral stop at the end leaves them where they were.
+// Lights and camera tilt on the PCA9685's free channels (SERVO9/10_FUNCTION from a parameters file): the
+// pilot's buttons (ArduSub's defaults: 14 lights1_brighter, 10 mount_tilt_up) move the pulses the fake chip
+// decodes; they start off and centred, and the thrusters' neutral stop at the end leaves them where they
+// were.
 TEST(VehicleProgram, LightsAndCameraTiltDriveThePca9685sAuxiliaryOutputs) {
   const config::Scenario world =
       config::load_scenario(kRoot + "/host_sim/scenarios/vehicle/simboard_world.toml");
@@ -295,13 +300,15 @@ TEST(VehicleProgram, LightsAndCameraTiltDriveThePca9685sAuxiliaryOutputs) {
   const VehicleRun run = run_vehicle(*b, std::move(setup), hooks, out);
   EXPECT_EQ(run.params_loaded, 2);
   const double lights_us = chips->pca9685_chip().pulse_us(8), tilt_us = chips->pca9685_chip().pulse_us(9);
-  std::printf("[ figure ] SERVO9 lights %.1f -> %.1f us, SERVO10 tilt %.1f -> %.1f us (after the neutral stop)\n",
-              hooks.start[0], lights_us, hooks.start[1], tilt_us);
+  std::printf(
+      "[ figure ] SERVO9 lights %.1f -> %.1f us, SERVO10 tilt %.1f -> %.1f us (after the neutral stop)\n",
+      hooks.start[0], lights_us, hooks.start[1], tilt_us);
   EXPECT_NEAR(hooks.start[0], 1100.0, 1.0) << "lights off at start";
   EXPECT_NEAR(hooks.start[1], 1500.0, 1.0) << "camera centred at start";
   EXPECT_NEAR(lights_us, 1100.0 + 800.0 * 2.0 / 8.0, 1.0) << "two steps of JS_LIGHTS_STEPS = 8";
   EXPECT_NEAR(tilt_us, 1500.0 + 400.0 * 5.0 / 45.0, 1.0) << "one CAM_TILT_STEP of 5 deg over CAM_TILT_MAX 45";
-  for (int ch = 0; ch < 8; ++ch) EXPECT_NEAR(chips->pca9685_chip().pulse_us(ch), 1500.0, 1.0) << "thruster " << ch;
+  for (int ch = 0; ch < 8; ++ch)
+    EXPECT_NEAR(chips->pca9685_chip().pulse_us(ch), 1500.0, 1.0) << "thruster " << ch;
 
   // An output that is a thruster's channel: refused before anything runs, naming the parameter.
   config::HardwareConfig clash = hw;

@@ -1,5 +1,5 @@
-// Loop timing budget: (1) deterministic, with a clock that charges each task a scripted cost; (2) measured, over
-// 100 000 real steps of every controller on this machine (figures printed; skipped under emulation).
+// Loop timing budget: (1) deterministic, with a clock that charges each task a scripted cost; (2) measured,
+// over 100 000 real steps of every controller on this machine (figures printed; skipped under emulation).
 #include <gtest/gtest.h>
 
 #include <array>
@@ -16,19 +16,22 @@
 #include "firmware/loop/scheduler.hpp"
 #include "host_sim/sim_devices.hpp"
 #include "platform/linux/linux_clock.hpp"
+#include "tests/support/source_tree.hpp"
 
 namespace firmware {
 namespace {
 
-std::string src(const std::string& rel) { return std::string(ROV_SOURCE_DIR) + "/" + rel; }
+using rov_test::src;
 
-/// Timebase and stopwatch in one: sleeping jumps to the deadline; every now_ns() inside a step charges the cost of
-/// the task that just ended (the loop reads the stopwatch once at the start and once after each task).
+/// Timebase and stopwatch in one: sleeping jumps to the deadline; every now_ns() inside a step charges the
+/// cost of the task that just ended (the loop reads the stopwatch once at the start and once after each
+/// task).
 class ScriptedClock final : public hal::Clock {
  public:
   int64_t now_ns() noexcept override {
     if (in_step_) {
-      if (call_ > 0 && call_ <= static_cast<int>(Task::kCount)) t_ += cost_ns[static_cast<std::size_t>(call_ - 1)];
+      if (call_ > 0 && call_ <= static_cast<int>(Task::kCount))
+        t_ += cost_ns[static_cast<std::size_t>(call_ - 1)];
       ++call_;
     }
     return t_;
@@ -44,9 +47,9 @@ class ScriptedClock final : public hal::Clock {
   int call_ = 0;
 };
 
-struct Rig {
-  explicit Rig(const std::string& controller, hal::Clock* timebase = nullptr, hal::Clock* stopwatch = nullptr,
-               const std::atomic<int64_t>* heartbeat_ns = nullptr)
+struct BudgetRig {
+  explicit BudgetRig(const std::string& controller, hal::Clock* timebase = nullptr,
+                     hal::Clock* stopwatch = nullptr, const std::atomic<int64_t>* heartbeat_ns = nullptr)
       : vehicle(config::load_vehicle(src("firmware/config/bluerov2_heavy.toml"))),
         world(vehicle, host_sim::EnvironmentParams{}, 0.001),
         nav(world),
@@ -55,7 +58,8 @@ struct Rig {
     control::Setpoint s;
     s.eta_d << 1, 2, 1, 0, 0, 0;
     (void)sp.add(0.0, s);
-    auto ctl = make_controller(src("firmware/config/" + controller), vehicle, src("firmware/config/bluerov2_heavy.toml"), kDesignAtStartAllowed);
+    auto ctl = make_controller(src("firmware/config/" + controller), vehicle,
+                               src("firmware/config/bluerov2_heavy.toml"), kDesignAtStartAllowed);
     LoopDevices dev{&thr, &nav, nullptr, nullptr, nullptr, nullptr};
     dev.heartbeat_ns = heartbeat_ns;
     sim_clock = std::make_unique<host_sim::SimClock>(world, false);
@@ -79,7 +83,7 @@ struct Rig {
 
 TEST(TimingBudget, TaskOverrunsAreDetectedAndCountedPerTask) {
   ScriptedClock clk;
-  Rig rig("lqr_report.toml", &clk, &clk);
+  BudgetRig rig("lqr_report.toml", &clk, &clk);
   Scheduler sched(clk, clk, 10'000'000);
   // Within budget except the control task (budget 20 µs) charged 35 µs on every 4th step.
   clk.cost_ns = {5'000, 2'000, 1'000, 10'000, 2'000, 5'000, 1'000};
@@ -94,7 +98,8 @@ TEST(TimingBudget, TaskOverrunsAreDetectedAndCountedPerTask) {
     clk.end();
   }
   EXPECT_EQ(rig.loop->task_overruns(Task::kControl), 25u);
-  for (Task t : {Task::kSensors, Task::kEstimate, Task::kSetpoint, Task::kAllocate, Task::kOutput, Task::kLog})
+  for (Task t :
+       {Task::kSensors, Task::kEstimate, Task::kSetpoint, Task::kAllocate, Task::kOutput, Task::kLog})
     EXPECT_EQ(rig.loop->task_overruns(t), 0u) << to_string(t);
   EXPECT_DOUBLE_EQ(rig.loop->task_time(Task::kControl).max_us(), 35.0);
   EXPECT_DOUBLE_EQ(rig.loop->task_time(Task::kSensors).max_us(), 5.0);
@@ -104,7 +109,7 @@ TEST(TimingBudget, TaskOverrunsAreDetectedAndCountedPerTask) {
 
 TEST(TimingBudget, SupervisorGoesNeutralAfterConsecutiveDeadlineMisses) {
   ScriptedClock clk;
-  Rig rig("lqi_default.toml", &clk, &clk);
+  BudgetRig rig("lqi_default.toml", &clk, &clk);
   Scheduler sched(clk, clk, 10'000'000);
   sched.start();
   auto one_step = [&] {
@@ -136,11 +141,12 @@ TEST(TimingBudget, SupervisorGoesNeutralAfterConsecutiveDeadlineMisses) {
   EXPECT_EQ(rig.world.plant().state().thrust_n.norm(), 0.0);
 }
 
-// A failsafe must not outlive the pilot's disarm: after link loss → hold → surface, the heartbeat returns, the
-// pilot disarms and re-arms, and the vehicle flies the pilot's set-point again; a second link loss fails safe again.
+// A failsafe must not outlive the pilot's disarm: after link loss → hold → surface, the heartbeat returns,
+// the pilot disarms and re-arms, and the vehicle flies the pilot's set-point again; a second link loss fails
+// safe again.
 TEST(LoopFailsafe, PilotDisarmEndsTheFailsafeAndTheLinkCanBeLostAgain) {
   std::atomic<int64_t> heartbeat_ns{0};
-  Rig rig("lqi_default.toml", nullptr, nullptr, &heartbeat_ns);
+  BudgetRig rig("lqi_default.toml", nullptr, nullptr, &heartbeat_ns);
   Scheduler sched(*rig.tb, *rig.sw, 10'000'000);
   sched.start();
   bool beating = true;
@@ -197,14 +203,16 @@ bool under_emulation() {
 }
 
 TEST(TimingBudget, MeasuredStepTimeStaysFarInsideThePeriodForEveryController) {
-  if (under_emulation()) GTEST_SKIP() << "measured-time budget skipped under qemu emulation (ROV_UNDER_EMULATION=1)";
+  if (under_emulation())
+    GTEST_SKIP() << "measured-time budget skipped under qemu emulation (ROV_UNDER_EMULATION=1)";
 #ifdef ROV_SANITIZED  // the asan preset (CMake ROV_SANITIZE)
-  GTEST_SKIP() << "measured-time budget skipped under ASan+UBSan (instrumented code is several times slower; the "
-                  "budget is for the optimised build)";
+  GTEST_SKIP()
+      << "measured-time budget skipped under ASan+UBSan (instrumented code is several times slower; the "
+         "budget is for the optimised build)";
 #endif
   for (const char* c : {"pid_linear.toml", "pid_model_based.toml", "lqr_report.toml", "lqi_default.toml"}) {
     for (double rate_hz : {100.0, 1000.0}) {
-      Rig rig(c);
+      BudgetRig rig(c);
       Scheduler sched(*rig.tb, *rig.sw, static_cast<int64_t>(1e9 / rate_hz));
       sched.start();
       for (int k = 0; k < 100000; ++k) {
@@ -218,10 +226,12 @@ TEST(TimingBudget, MeasuredStepTimeStaysFarInsideThePeriodForEveryController) {
       }
       const double p999 = sched.step_time().quantile_us(0.999);
       const double period_us = 1e6 / rate_hz;
-      std::printf("[ figure ] %-22s %6.0f Hz: step median %.2f us, p99 %.2f us, p99.9 %.2f us, max %.1f us (%.3f %% of "
-                  "the period at p99.9)\n",
-                  c, rate_hz, sched.step_time().quantile_us(0.5), sched.step_time().quantile_us(0.99), p999,
-                  sched.step_time().max_us(), 100.0 * p999 / period_us);
+      std::printf(
+          "[ figure ] %-22s %6.0f Hz: step median %.2f us, p99 %.2f us, p99.9 %.2f us, max %.1f us (%.3f %% "
+          "of "
+          "the period at p99.9)\n",
+          c, rate_hz, sched.step_time().quantile_us(0.5), sched.step_time().quantile_us(0.99), p999,
+          sched.step_time().max_us(), 100.0 * p999 / period_us);
       EXPECT_LT(p999, (rate_hz < 500 ? 0.05 : 0.25) * period_us) << c << " at " << rate_hz << " Hz";
     }
   }

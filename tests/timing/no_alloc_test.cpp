@@ -10,14 +10,15 @@
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/loop/loop.hpp"
 #include "firmware/loop/scheduler.hpp"
-#include "tests/support/alloc_counter.hpp"
 #include "host_sim/sim_devices.hpp"
 #include "platform/linux/linux_clock.hpp"
+#include "tests/support/alloc_counter.hpp"
+#include "tests/support/source_tree.hpp"
 
 namespace firmware {
 namespace {
 
-std::string src(const std::string& rel) { return std::string(ROV_SOURCE_DIR) + "/" + rel; }
+using rov_test::src;
 
 /// Wraps the simulated IMU and records whether Eigen's heap was switched off while the loop read it.
 class ProbeImu final : public hal::Imu {
@@ -111,7 +112,8 @@ TEST_P(NoAlloc, ZeroHeapAllocationsOverTenThousandSteps) {
 INSTANTIATE_TEST_SUITE_P(EveryController, NoAlloc,
                          ::testing::Combine(::testing::Values("pid_linear.toml", "pid_model_based.toml",
                                                               "lqr_report.toml", "lqi_default.toml"),
-                                            ::testing::Values(EstimatorMode::kTruth, EstimatorMode::kSensors)));
+                                            ::testing::Values(EstimatorMode::kTruth,
+                                                              EstimatorMode::kSensors)));
 
 // The counter itself must see allocations, or the tests above prove nothing.
 TEST(AllocCounter, CountsOperatorNewAndMalloc) {
