@@ -141,6 +141,13 @@ if(ROV_TESTS_OPTIMISED)
   file(GLOB pid_srcs CONFIGURE_DEPENDS RELATIVE "${CMAKE_SOURCE_DIR}/control" "${CMAKE_SOURCE_DIR}/control/pid/*.cpp")
   file(GLOB loop_srcs CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/firmware/loop/*.cpp")
   list(APPEND loop_control_srcs ${pid_srcs})
+  # Compiled alone, not in a unity batch: the check reads their own objects, and a batch would hold a config
+  # loader's allocations beside them.
+  list(TRANSFORM loop_control_srcs PREPEND "${CMAKE_SOURCE_DIR}/control/" OUTPUT_VARIABLE loop_control_paths)
+  set_source_files_properties(${loop_control_paths} DIRECTORY "${CMAKE_SOURCE_DIR}/control"
+                              PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+  set_source_files_properties(${loop_srcs} DIRECTORY "${CMAKE_SOURCE_DIR}/firmware"
+                              PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
   list(LENGTH loop_control_srcs n_control)
   list(LENGTH loop_srcs n_loop)
   math(EXPR n_expected "${n_control} + ${n_loop}")
