@@ -8,11 +8,11 @@ namespace drivers {
 using hal::Status;
 
 namespace {
-constexpr uint8_t kDrdy = 0x01;              // ST1 bit 0
-constexpr uint8_t kDor = 0x02;               // ST1 bit 1
-constexpr uint8_t kHofl = 0x08;              // ST2 bit 3
-constexpr uint8_t kSrst = 0x01;              // CNTL3 bit 0
-constexpr int64_t kResetWaitNs = 2'000'000;  // power-on/reset time is well under 1 ms
+constexpr uint8_t kDrdy = 0x01;                // ST1 bit 0
+constexpr uint8_t kDor = 0x02;                 // ST1 bit 1
+constexpr uint8_t kHofl = 0x08;                // ST2 bit 3
+constexpr uint8_t kSrst = 0x01;                // CNTL3 bit 0
+constexpr int64_t kAkResetWaitNs = 2'000'000;  // power-on/reset time is well under 1 ms
 constexpr int16_t le16(uint8_t lo, uint8_t hi) noexcept {
   return static_cast<int16_t>(static_cast<uint16_t>(lo | (hi << 8)));
 }
@@ -53,7 +53,7 @@ Status Ak09915::init() noexcept {
     return Status::kInvalidArgument;
   Status s = write_reg(Ak09915Register::kCntl3, kSrst);
   if (s != Status::kOk) return s;
-  clock_.sleep_until_ns(clock_.now_ns() + kResetWaitNs);
+  clock_.sleep_until_ns(clock_.now_ns() + kAkResetWaitNs);
   s = identify();
   if (s != Status::kOk) return s;
   // Mode changes go through power-down first (datasheet "Operation mode": wait ≥ 100 µs in between).

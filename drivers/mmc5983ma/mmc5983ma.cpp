@@ -18,7 +18,7 @@ constexpr uint8_t kSet = 0x08;         // Control0 bit 3: SET coil pulse
 constexpr uint8_t kReset = 0x10;       // Control0 bit 4: RESET coil pulse
 constexpr uint8_t kSwRst = 0x80;       // Control1 bit 7: software reset (≈10 ms power-on time)
 constexpr uint8_t kCmmEn = 0x08;       // Control2 bit 3: continuous measurement
-constexpr int64_t kResetWaitNs = 15'000'000;
+constexpr int64_t kMmcResetWaitNs = 15'000'000;
 constexpr int64_t kPulseWaitNs = 1'000'000;  // SET/RESET pulse settles well within 1 ms (500 ns pulse)
 }  // namespace
 
@@ -114,7 +114,7 @@ Status Mmc5983ma::init() noexcept {
     return Status::kInvalidArgument;
   Status s = write_reg(Mmc5983maRegister::kControl1, kSwRst);
   if (s != Status::kOk) return s;
-  clock_.sleep_until_ns(clock_.now_ns() + kResetWaitNs);
+  clock_.sleep_until_ns(clock_.now_ns() + kMmcResetWaitNs);
   s = identify();
   if (s != Status::kOk) return s;
   s = write_reg(Mmc5983maRegister::kControl1, config_.bandwidth);

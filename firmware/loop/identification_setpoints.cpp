@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace firmware {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTaper = 0.15;  ///< share of a chirp's length tapered in and out (Tukey window)
 
 /// Raised-cosine step 0 → 1 over r seconds: value, its integral and its derivative at t.
@@ -15,9 +15,9 @@ void smooth_step(double t, double r, double& s, double& integral, double& ds) no
   if (t <= 0.0) {
     s = integral = ds = 0.0;
   } else if (t < r) {
-    s = 0.5 * (1.0 - std::cos(kPi * t / r));
-    integral = 0.5 * (t - r / kPi * std::sin(kPi * t / r));
-    ds = 0.5 * kPi / r * std::sin(kPi * t / r);
+    s = 0.5 * (1.0 - std::cos(std::numbers::pi * t / r));
+    integral = 0.5 * (t - r / std::numbers::pi * std::sin(std::numbers::pi * t / r));
+    ds = 0.5 * std::numbers::pi / r * std::sin(std::numbers::pi * t / r);
   } else {
     s = 1.0;
     integral = t - 0.5 * r;
@@ -29,7 +29,7 @@ void smooth_step(double t, double r, double& s, double& integral, double& ds) no
 double blend(double t, double r) noexcept {
   if (t <= 0.0) return 0.0;
   if (t >= r) return 1.0;
-  return 0.5 * (1.0 - std::cos(kPi * t / r));
+  return 0.5 * (1.0 - std::cos(std::numbers::pi * t / r));
 }
 
 }  // namespace
@@ -44,9 +44,10 @@ void ExciteSegment::at(double t, double& pos, double& vel, double& acc) const no
       pos = amplitude;
       return;
     }
-    pos = amplitude * 0.5 * (1.0 - std::cos(kPi * t / ramp_s));
-    vel = amplitude * 0.5 * kPi / ramp_s * std::sin(kPi * t / ramp_s);
-    acc = amplitude * 0.5 * kPi * kPi / (ramp_s * ramp_s) * std::cos(kPi * t / ramp_s);
+    pos = amplitude * 0.5 * (1.0 - std::cos(std::numbers::pi * t / ramp_s));
+    vel = amplitude * 0.5 * std::numbers::pi / ramp_s * std::sin(std::numbers::pi * t / ramp_s);
+    acc = amplitude * 0.5 * std::numbers::pi * std::numbers::pi / (ramp_s * ramp_s) *
+          std::cos(std::numbers::pi * t / ramp_s);
     return;
   }
   if (kind == ExciteKind::kDoublet) {
@@ -62,14 +63,14 @@ void ExciteSegment::at(double t, double& pos, double& vel, double& acc) const no
     return;
   }
   const double d = chirp_s, k = (f1_hz - f0_hz) / d, tw = kTaper * d;
-  const double ph = 2 * kPi * (f0_hz * t + 0.5 * k * t * t), dph = 2 * kPi * (f0_hz + k * t),
-               ddph = 2 * kPi * k;
+  const double ph = 2 * std::numbers::pi * (f0_hz * t + 0.5 * k * t * t),
+               dph = 2 * std::numbers::pi * (f0_hz + k * t), ddph = 2 * std::numbers::pi * k;
   double w = 1.0, dw = 0.0, ddw = 0.0;
   if (t < tw || t > d - tw) {
     const double s = t < tw ? t : d - t, sign = t < tw ? 1.0 : -1.0;
-    w = 0.5 * (1.0 - std::cos(kPi * s / tw));
-    dw = sign * 0.5 * kPi / tw * std::sin(kPi * s / tw);
-    ddw = 0.5 * kPi * kPi / (tw * tw) * std::cos(kPi * s / tw);
+    w = 0.5 * (1.0 - std::cos(std::numbers::pi * s / tw));
+    dw = sign * 0.5 * std::numbers::pi / tw * std::sin(std::numbers::pi * s / tw);
+    ddw = 0.5 * std::numbers::pi * std::numbers::pi / (tw * tw) * std::cos(std::numbers::pi * s / tw);
   }
   const double sp = std::sin(ph), cp = std::cos(ph);
   pos = amplitude * w * sp;

@@ -11,7 +11,7 @@
 namespace control {
 namespace {
 
-constexpr double kDt = 0.01;
+constexpr double kTrajectoryDt = 0.01;
 
 TrajectoryLimits test_limits() {
   TrajectoryLimits l;
@@ -28,9 +28,9 @@ struct Sample {
 
 std::vector<Sample> run(TrajectoryGenerator& g, double t_s) {
   std::vector<Sample> out;
-  for (int k = 0; k < static_cast<int>(std::lround(t_s / kDt)); ++k) {
+  for (int k = 0; k < static_cast<int>(std::lround(t_s / kTrajectoryDt)); ++k) {
     Sample s;
-    s.sp = g.step(kDt);
+    s.sp = g.step(kTrajectoryDt);
     s.vel = g.eta_dot_d();
     s.acc = g.eta_ddot_d();
     out.push_back(s);
@@ -46,7 +46,7 @@ void expect_within_limits(const std::vector<Sample>& r, const TrajectoryLimits& 
       ASSERT_LE(std::abs(r[k].vel(i)), l.max_vel(i) * (1 + 1e-9)) << "axis " << i << " step " << k;
       ASSERT_LE(std::abs(r[k].acc(i)), l.max_acc(i) * (1 + 1e-9)) << "axis " << i << " step " << k;
       // The box filter's jerk bound is 2 a_max / T_s = j_max.
-      ASSERT_LE(std::abs(r[k].acc(i) - r[k - 1].acc(i)) / kDt, l.max_jerk(i) * (1 + 1e-6))
+      ASSERT_LE(std::abs(r[k].acc(i) - r[k - 1].acc(i)) / kTrajectoryDt, l.max_jerk(i) * (1 + 1e-6))
           << "axis " << i << " step " << k;
     }
 }
@@ -70,12 +70,13 @@ TEST(Trajectory, RestToRestReachesTheTargetMonotoneWithinLimits) {
   std::size_t arrive = 0;
   for (std::size_t k = 0; k < r.size(); ++k)
     if (std::abs(r[k].sp.eta_d(1) - 2.0) > 1e-6) arrive = k + 1;
-  EXPECT_NEAR(arrive * kDt, 2.0 / 1.2 + 1.2 / 1.8 + 0.3, 0.05);
+  EXPECT_NEAR(arrive * kTrajectoryDt, 2.0 / 1.2 + 1.2 / 1.8 + 0.3, 0.05);
 }
 
-// A move started from the measured state (sensors mode): the axes it does not change start with the small rates the
-// estimate shows (gyro noise, 1 mrad/s). They must come back to their target with the move, not drift at that rate
-// for its whole length (the time scaling to the slowest axis left them almost no acceleration to stop with).
+// A move started from the measured state (sensors mode): the axes it does not change start with the small
+// rates the estimate shows (gyro noise, 1 mrad/s). They must come back to their target with the move, not
+// drift at that rate for its whole length (the time scaling to the slowest axis left them almost no
+// acceleration to stop with).
 TEST(Trajectory, ASmallStartRateOnAnAxisTheMoveDoesNotChangeDoesNotDrift) {
   TrajectoryGenerator g;
   const TrajectoryLimits l = test_limits();
@@ -108,7 +109,7 @@ TEST(Trajectory, AxesAreSynchronised) {
   std::array<double, 6> arrive{};
   for (int i = 0; i < 6; ++i)
     for (std::size_t k = 0; k < r.size(); ++k)
-      if (std::abs(r[k].sp.eta_d(i) - target(i)) > 1e-6) arrive[i] = (k + 1) * kDt;
+      if (std::abs(r[k].sp.eta_d(i) - target(i)) > 1e-6) arrive[i] = (k + 1) * kTrajectoryDt;
   for (int i : {0, 2, 5}) EXPECT_NEAR(arrive[i], arrive[1], 0.05) << "axis " << i;
   // From rest, a straight line in η: every axis is the same normalised profile, scaled by its distance.
   for (const auto& s : r)
@@ -153,7 +154,7 @@ TEST(Trajectory, ReplanningMidMoveIsSmooth) {
   r.insert(r.end(), r2.begin(), r2.end());
   expect_within_limits(r, l);
   for (std::size_t k = 1; k < r.size(); ++k)
-    EXPECT_LE((r[k].sp.eta_d - r[k - 1].sp.eta_d).cwiseAbs().maxCoeff(), 1.2 * kDt + 1e-12);
+    EXPECT_LE((r[k].sp.eta_d - r[k - 1].sp.eta_d).cwiseAbs().maxCoeff(), 1.2 * kTrajectoryDt + 1e-12);
   EXPECT_TRUE(g.done());
   EXPECT_LT((r.back().sp.eta_d - second).norm(), 1e-9);
 }
@@ -171,7 +172,7 @@ TEST(Trajectory, BodyFeedForwardMatchesTheKinematics) {
     const Jacobian j = jacobian(r[k].sp.eta_d);
     worst_nu = std::max(worst_nu, (j.j * r[k].sp.nu_d - r[k].vel).norm());
     // ν̇_d against the central difference of ν_d (acceleration is continuous).
-    const Vec6 fd = (r[k + 1].sp.nu_d - r[k - 1].sp.nu_d) / (2 * kDt);
+    const Vec6 fd = (r[k + 1].sp.nu_d - r[k - 1].sp.nu_d) / (2 * kTrajectoryDt);
     worst_nudot = std::max(worst_nudot, (fd - r[k].sp.nu_dot_d).norm());
   }
   EXPECT_LT(worst_nu, 1e-12);
@@ -192,7 +193,7 @@ TEST(Trajectory, RefusesBadLimitsAndIgnoresNonFiniteTargets) {
   Vec6 t = Vec6::Zero();
   t(0) = std::numeric_limits<double>::infinity();
   g.set_target(t);
-  const Setpoint s = g.step(kDt);
+  const Setpoint s = g.step(kTrajectoryDt);
   EXPECT_TRUE(s.eta_d.allFinite());
   EXPECT_TRUE(g.done());
   EXPECT_TRUE(g.step(-1.0).eta_d.allFinite());  // bad dt: no advance

@@ -21,13 +21,13 @@ class FakeClock final : public hal::Clock {
   int64_t t = 1'000'000'000;
 };
 
-struct EscRig {
+struct DroneCanEscRig {
   dc::MemoryCanSegment seg;
   FakeClock clock;
   dc::MemoryCanEndpoint& fw = seg.endpoint(0);
   dc::MemoryCanEndpoint& esc = seg.endpoint(1);
   dc::Reassembler rx;  // decodes what the firmware sent, as an ESC would
-  EscRig() {
+  DroneCanEscRig() {
     (void)rx.subscribe(dc::kRawCommandId, dc::kRawCommandSignature);
     (void)rx.subscribe(dc::kNodeStatusId, dc::kNodeStatusSignature);
   }
@@ -97,7 +97,7 @@ TEST(DroneCanEsc, MapsCommandsWithReversedAndOneWay) {
 }
 
 TEST(DroneCanEsc, DisarmedSendsZeroArmedSendsCommands) {
-  EscRig r;
+  DroneCanEscRig r;
   dc::EscConfig c;
   c.expect_status = false;
   dc::DroneCanEsc esc(r.fw, r.clock, c);
@@ -121,7 +121,7 @@ TEST(DroneCanEsc, DisarmedSendsZeroArmedSendsCommands) {
 }
 
 TEST(DroneCanEsc, FullTxQueueDropsTheCommandAndCounts) {
-  EscRig r;
+  DroneCanEscRig r;
   dc::EscConfig c;
   c.expect_status = false;
   dc::DroneCanEsc esc(r.fw, r.clock, c);
@@ -137,7 +137,7 @@ TEST(DroneCanEsc, FullTxQueueDropsTheCommandAndCounts) {
 }
 
 TEST(DroneCanEsc, StatusFeedsHealthAndTimeoutSetsFailedMask) {
-  EscRig r;
+  DroneCanEscRig r;
   dc::EscConfig c;
   c.status_timeout_ns = 300'000'000;
   dc::DroneCanEsc esc(r.fw, r.clock, c);
@@ -162,7 +162,7 @@ TEST(DroneCanEsc, StatusFeedsHealthAndTimeoutSetsFailedMask) {
 }
 
 TEST(DroneCanEsc, ErrorCountGrowthLatchesFailure) {
-  EscRig r;
+  DroneCanEscRig r;
   dc::EscConfig c;
   c.max_error_growth_per_s = 10;
   dc::DroneCanEsc esc(r.fw, r.clock, c);
@@ -182,7 +182,7 @@ TEST(DroneCanEsc, ErrorCountGrowthLatchesFailure) {
 }
 
 TEST(DroneCanEsc, RejectsCorruptedStatusAndSurvivesErrorFrames) {
-  EscRig r;
+  DroneCanEscRig r;
   dc::EscConfig c;
   dc::DroneCanEsc esc(r.fw, r.clock, c);
   dc::EscStatus s;
@@ -207,7 +207,7 @@ TEST(DroneCanEsc, RejectsCorruptedStatusAndSurvivesErrorFrames) {
 }
 
 TEST(DroneCanEsc, PublishesNodeStatusAtOneHertz) {
-  EscRig r;
+  DroneCanEscRig r;
   dc::EscConfig c;
   c.expect_status = false;
   dc::DroneCanEsc esc(r.fw, r.clock, c);
@@ -225,7 +225,7 @@ TEST(DroneCanEsc, StatusFromAnonymousSourceChangesNothing) {
   // A full esc.Status for esc_index 3 sent from source node 0: on the wire an anonymous frame of type 2 (the
   // low bits of 1034) that also breaks the single-frame rule. The armed thruster stays without telemetry and
   // times out as if nothing had been received.
-  EscRig r;
+  DroneCanEscRig r;
   dc::EscConfig c;
   c.status_timeout_ns = 300'000'000;
   dc::DroneCanEsc esc(r.fw, r.clock, c);
@@ -247,7 +247,7 @@ TEST(DroneCanEsc, ErrorCountResetByAnEscRestartIsNotGrowth) {
   // ESC 4 reports error_count 100 for 1 s, restarts (its counter reset to 0, as the Status DSDL says it is on
   // restart), then counts 0, 1, 2, ... at 5 errors/s: below the 10/s limit. The drop 100 -> 0 used to be a
   // modular growth of 4 294 967 196 and latched the thruster failed until the next arm.
-  EscRig r;
+  DroneCanEscRig r;
   dc::EscConfig c;
   c.max_error_growth_per_s = 10;
   dc::DroneCanEsc esc(r.fw, r.clock, c);
@@ -278,7 +278,7 @@ TEST(DroneCanEsc, ErrorCountResetByAnEscRestartIsNotGrowth) {
 
 TEST(DroneCanEsc, DuplicatedFramesOnTheBusLoseNoStatus) {
   // Each ESC's 3-frame Status arrives with its middle frame twice: every transfer still completes.
-  EscRig r;
+  DroneCanEscRig r;
   dc::EscConfig c;
   dc::DroneCanEsc esc(r.fw, r.clock, c);
   ASSERT_EQ(esc.arm(), hal::Status::kOk);
@@ -308,7 +308,7 @@ TEST(DroneCanEsc, BroadcastsArmingStatusAndSafetyStateAtTwoHertzFollowingArmed) 
   // 5 s of service() at 100 Hz, armed from 1.005 s to 3.005 s. What an ESC hears, decoded by a receiver that
   // knows only the DSDL: uavcan.equipment.safety.ArmingStatus (1100, uint8: 0 disarmed, 255 fully armed) and
   // ardupilot.indication.SafetyState (20000, uint8: 0 safety on, 255 safety off).
-  EscRig r;
+  DroneCanEscRig r;
   dc::EscConfig c;
   c.expect_status = false;
   dc::DroneCanEsc esc(r.fw, r.clock, c);
@@ -369,7 +369,7 @@ TEST(DroneCanEsc, BroadcastsArmingStatusAndSafetyStateAtTwoHertzFollowingArmed) 
 
 TEST(DroneCanEsc, TwoNodesClaimingOneEscIndexRefuseArmingAndFailTheThruster) {
   // ESC 3 is node 23; a second node, 42, also sends esc.Status with esc_index 3 (two ESCs configured alike).
-  EscRig r;
+  DroneCanEscRig r;
   dc::EscConfig c;
   c.status_timeout_ns = 500'000'000;
   dc::DroneCanEsc esc(r.fw, r.clock, c);
@@ -451,7 +451,7 @@ TEST(DroneCanEsc, AnswersGetNodeInfoFromAPeer) {
   // A GetNodeInfo request as a peer tool sends it: node 127 → 10 (us), priority 30, transfer ID 5, empty
   // (one frame, tail byte only: cansend 1E018AFF#C5). The response goes back to 127 with the same priority
   // and transfer ID, in 8 frames (41 fixed bytes + "org.rovctl.fw" + CRC).
-  EscRig r;
+  DroneCanEscRig r;
   dc::EscConfig c;
   c.expect_status = false;
   c.node_info_client = false;

@@ -16,7 +16,9 @@
 namespace firmware::design {
 namespace {
 
-std::string run_bound(std::vector<std::string> args) { return run_design({add_bound_command}, std::move(args)); }
+std::string run_bound(std::vector<std::string> args) {
+  return run_design({add_bound_command}, std::move(args));
+}
 
 double number_after(const std::string& s, const std::string& key) {
   const auto p = s.find("\"" + key + "\":");
@@ -24,11 +26,11 @@ double number_after(const std::string& s, const std::string& key) {
   return std::stod(s.substr(p + key.size() + 3));
 }
 
-const std::string kVehicle = std::string(ROV_SOURCE_DIR) + "/firmware/config/bluerov2_heavy.toml";
+const std::string kBoundVehicle = std::string(ROV_SOURCE_DIR) + "/firmware/config/bluerov2_heavy.toml";
 
 TEST(BoundCli, JsonHasTheBoundPerAxisAndForces) {
-  const std::string out = run_bound({"bound", "--vehicle", kVehicle, "--from", "0", "0", "0", "0", "0", "0",
-                                     "--to", "1", "2", "1", "0", "0", "0", "--json"});
+  const std::string out = run_bound({"bound", "--vehicle", kBoundVehicle, "--from", "0", "0", "0", "0", "0",
+                                     "0", "--to", "1", "2", "1", "0", "0", "0", "--json"});
   for (const char* k : {"bound_s", "per_axis", "max_force", "brake_force", "mass", "limiting_axis"})
     EXPECT_NE(out.find(std::string("\"") + k + "\":"), std::string::npos) << k << " in " << out;
   const double b = number_after(out, "bound_s");
@@ -39,20 +41,21 @@ TEST(BoundCli, JsonHasTheBoundPerAxisAndForces) {
 }
 
 TEST(BoundCli, TextNamesTheLimitingAxis) {
-  const std::string out = run_bound({"bound", "--vehicle", kVehicle, "--to", "0", "0", "1", "0", "0", "0"});
+  const std::string out =
+      run_bound({"bound", "--vehicle", kBoundVehicle, "--to", "0", "0", "1", "0", "0", "0"});
   EXPECT_NE(out.find("bound "), std::string::npos);
   EXPECT_NE(out.find("(axis z)"), std::string::npos) << out;
 }
 
 TEST(BoundCli, RefusesBadInput) {
-  EXPECT_THROW(run_bound({"bound", "--vehicle", kVehicle, "--to", "1", "2"}), cli::ParseError);
-  EXPECT_THROW(run_bound({"bound", "--vehicle", kVehicle, "--to", "nan", "0", "0", "0", "0", "0"}),
+  EXPECT_THROW(run_bound({"bound", "--vehicle", kBoundVehicle, "--to", "1", "2"}), cli::ParseError);
+  EXPECT_THROW(run_bound({"bound", "--vehicle", kBoundVehicle, "--to", "nan", "0", "0", "0", "0", "0"}),
                cli::ParseError);
-  EXPECT_THROW(run_bound({"bound", "--vehicle", kVehicle, "--to", "0", "0", "0", "0", "1.5", "0"}),
+  EXPECT_THROW(run_bound({"bound", "--vehicle", kBoundVehicle, "--to", "0", "0", "0", "0", "1.5", "0"}),
                cli::ParseError);
   EXPECT_THROW(run_bound({"bound", "--vehicle", "/nonexistent.toml", "--to", "1", "0", "0", "0", "0", "0"}),
                cli::ParseError);
-  EXPECT_THROW(run_bound({"bound", "--vehicle", kVehicle}), cli::ParseError);  // --to is required
+  EXPECT_THROW(run_bound({"bound", "--vehicle", kBoundVehicle}), cli::ParseError);  // --to is required
 }
 
 }  // namespace

@@ -111,7 +111,7 @@ class Fixed final : public SetpointSource {
   bool have_;
 };
 
-control::VehicleState at(double x, double z, double roll, double yaw) {
+control::VehicleState pose_at(double x, double z, double roll, double yaw) {
   control::VehicleState s;
   s.eta << x, 0.0, z, roll, 0.0, yaw;
   return s;
@@ -128,7 +128,7 @@ TEST(FlightMode, EachModeTakesItsSetpointFromItsSource) {
   control::Setpoint out;
   const auto z_in = [&](FlightMode m) {
     EXPECT_EQ(machine.request(m, true), nullptr) << flight_mode_name(m);
-    EXPECT_TRUE(sp.setpoint_at(0.0, at(5.0, 4.0, 0.2, 0.7), out));
+    EXPECT_TRUE(sp.setpoint_at(0.0, pose_at(5.0, 4.0, 0.2, 0.7), out));
     return out.eta_d(2);
   };
   EXPECT_EQ(z_in(FlightMode::kManual), 1.0);
@@ -153,12 +153,12 @@ TEST(FlightMode, WithoutASetpointTheModeHoldsThePoseAtEntryOrAtArming) {
   control::Setpoint out;
   // Disarmed: the held pose follows the estimate.
   sp.follow_pose(true);
-  ASSERT_TRUE(sp.setpoint_at(0.0, at(0.0, 0.0, 0.0, 0.0), out));
-  ASSERT_TRUE(sp.setpoint_at(0.1, at(1.0, 2.0, 0.1, 0.5), out));
+  ASSERT_TRUE(sp.setpoint_at(0.0, pose_at(0.0, 0.0, 0.0, 0.0), out));
+  ASSERT_TRUE(sp.setpoint_at(0.1, pose_at(1.0, 2.0, 0.1, 0.5), out));
   EXPECT_EQ(out.eta_d(2), 2.0);
   // Armed: the pose at arming is held while the vehicle moves.
   sp.follow_pose(false);
-  ASSERT_TRUE(sp.setpoint_at(0.2, at(1.5, 2.5, 0.0, 0.6), out));
+  ASSERT_TRUE(sp.setpoint_at(0.2, pose_at(1.5, 2.5, 0.0, 0.6), out));
   EXPECT_EQ(out.eta_d(0), 1.0);
   EXPECT_EQ(out.eta_d(2), 2.0);
   EXPECT_EQ(out.eta_d(5), 0.5);
@@ -166,7 +166,7 @@ TEST(FlightMode, WithoutASetpointTheModeHoldsThePoseAtEntryOrAtArming) {
   // A new mode entry latches the pose there.
   ASSERT_EQ(machine.request(FlightMode::kSurface, false), nullptr);
   ASSERT_EQ(machine.request(FlightMode::kGuided, false), nullptr);
-  ASSERT_TRUE(sp.setpoint_at(0.3, at(3.0, 1.0, 0.0, -0.2), out));
+  ASSERT_TRUE(sp.setpoint_at(0.3, pose_at(3.0, 1.0, 0.0, -0.2), out));
   EXPECT_EQ(out.eta_d(0), 3.0);
   EXPECT_EQ(out.eta_d(2), 1.0);
   EXPECT_EQ(out.eta_d(5), -0.2);

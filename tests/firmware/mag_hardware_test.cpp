@@ -13,13 +13,13 @@
 namespace firmware {
 namespace {
 
-config::HardwareConfig parse(const std::string& text) {
+config::HardwareConfig parse_mag_hardware(const std::string& text) {
   return config::parse_hardware_config(config::TomlDoc::parse(text, "hw.toml"));
 }
 
 TEST(MagHardwareConfig, KeysAndDefaults) {
-  EXPECT_FALSE(parse("[hardware]\n").magnetometer);
-  const config::HardwareConfig c = parse(
+  EXPECT_FALSE(parse_mag_hardware("[hardware]\n").magnetometer);
+  const config::HardwareConfig c = parse_mag_hardware(
       "[hardware]\nrequired = [\"thrusters\", \"imu\", \"depth\", "
       "\"magnetometer\"]\n[hardware.magnetometer]\n"
       "spi_device = \"/dev/spidev1.1\"\nspi_speed_hz = 5000000\nak09915_address = 0x0D\naxis = [1, 0, 2]\n"
@@ -38,7 +38,7 @@ TEST(MagHardwareConfig, KeysAndDefaults) {
                           "[hardware]\n[hardware.magnetometer]\nak09915_address = 0x30\n",
                           "[hardware]\n[hardware.magnetometer]\nspi_hz = 1\n"}) {
     try {
-      (void)parse(bad);
+      (void)parse_mag_hardware(bad);
       ADD_FAILURE() << bad;
     } catch (const config::ConfigError& e) {
       EXPECT_NE(std::string(e.what()).find("hw.toml: hardware.magnetometer"), std::string::npos) << e.what();

@@ -27,7 +27,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string run(std::vector<std::string> args) { return run_design({add_magcal_command}, std::move(args)); }
+std::string run_magcal(std::vector<std::string> args) {
+  return run_design({add_magcal_command}, std::move(args));
+}
 
 const control::Vec3 kHard(-31.0, 14.0, 52.0);
 const control::Mat3 kSoft =
@@ -61,8 +63,8 @@ std::string vehicle_copy(const std::string& name) {
 TEST(MagcalCli, FitsAndWritesTheVehicleFile) {
   const std::string csv = write_csv("magcal_good.csv", false);
   const std::string vehicle = vehicle_copy("magcal_vehicle.toml");
-  const std::string out =
-      run({"magcal", "--samples", csv, "--vehicle", vehicle, "--field-ut", "47", "--declination-deg", "4.5"});
+  const std::string out = run_magcal(
+      {"magcal", "--samples", csv, "--vehicle", vehicle, "--field-ut", "47", "--declination-deg", "4.5"});
   EXPECT_NE(out.find("written to"), std::string::npos) << out;
   const config::VehicleMagnetometer m = config::load_vehicle_magnetometer(vehicle);
   ASSERT_TRUE(m.present);
@@ -73,7 +75,7 @@ TEST(MagcalCli, FitsAndWritesTheVehicleFile) {
   EXPECT_NEAR(m.fusion.expected_norm_ut, 47.0, 1e-3);
   // The rest of the vehicle is untouched and still loads; running again replaces the table, not appends.
   EXPECT_NO_THROW((void)config::load_vehicle(vehicle));
-  const std::string again = run({"magcal", "--samples", csv, "--vehicle", vehicle, "--json"});
+  const std::string again = run_magcal({"magcal", "--samples", csv, "--vehicle", vehicle, "--json"});
   EXPECT_NE(again.find("\"written\":true"), std::string::npos) << again;
   std::ifstream in(vehicle);
   std::stringstream ss;
@@ -89,7 +91,7 @@ TEST(MagcalCli, RefusesYawOnlyRecordingAndWritesNothing) {
   const std::string csv = write_csv("magcal_yaw.csv", true);
   const std::string vehicle = vehicle_copy("magcal_vehicle_yaw.toml");
   try {
-    (void)run({"magcal", "--samples", csv, "--vehicle", vehicle});
+    (void)run_magcal({"magcal", "--samples", csv, "--vehicle", vehicle});
     FAIL() << "accepted a yaw-only recording";
   } catch (const config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("magcal_yaw.csv"), std::string::npos) << e.what();
@@ -102,15 +104,15 @@ TEST(MagcalCli, BadInputNamesTheFileLineAndRule) {
   const std::string path = (fs::temp_directory_path() / "magcal_bad.csv").string();
   std::ofstream(path) << "t_s,mx_ut,my_ut,mz_ut\n0,1,2,3\n0.1,abc,2,3\n";
   try {
-    (void)run({"magcal", "--samples", path, "--dry-run"});
+    (void)run_magcal({"magcal", "--samples", path, "--dry-run"});
     FAIL();
   } catch (const config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("magcal_bad.csv: line 3"), std::string::npos) << e.what();
   }
   const std::string csv = write_csv("magcal_good2.csv", false, 300);
-  EXPECT_THROW((void)run({"magcal", "--samples", csv, "--dry-run", "--field-ut", "500"}),
+  EXPECT_THROW((void)run_magcal({"magcal", "--samples", csv, "--dry-run", "--field-ut", "500"}),
                config::ConfigError);
-  EXPECT_THROW((void)run({"magcal", "--samples", csv}), config::ConfigError);  // nowhere to write
+  EXPECT_THROW((void)run_magcal({"magcal", "--samples", csv}), config::ConfigError);  // nowhere to write
   // A vehicle file with a broken [magnetometer] table is refused by the loader with file, key and rule.
   const std::string vehicle = vehicle_copy("magcal_vehicle_bad.toml");
   std::ofstream(vehicle, std::ios::app)

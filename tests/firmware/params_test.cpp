@@ -24,7 +24,7 @@ using firmware::link::param_info;
 using firmware::link::param_table;
 using firmware::link::ParamStore;
 
-std::filesystem::path temp_dir(const char* name) {
+std::filesystem::path params_temp_dir(const char* name) {
   const auto d = std::filesystem::temp_directory_path() / ("rovctl_params_" + std::string(name));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
@@ -118,7 +118,7 @@ TEST(Params, StructuralValuesAreRefusedWhileArmedLiveOnesAreNot) {
 }
 
 TEST(ParamsFile, AMissingFileIsNothingChangedAndSavingWritesOnlyTheDifferences) {
-  const auto d = temp_dir("save");
+  const auto d = params_temp_dir("save");
   const auto f = d / "params.parm";
   ParamStore s;
   s.set_base(Param::kFsGcsTimeout, 1.5f);  // the configuration's value
@@ -145,7 +145,7 @@ TEST(ParamsFile, AMissingFileIsNothingChangedAndSavingWritesOnlyTheDifferences) 
 }
 
 TEST(ParamsFile, EveryBadLineIsAnErrorNamingFileLineNameAndValue) {
-  const auto d = temp_dir("bad");
+  const auto d = params_temp_dir("bad");
   const auto f = d / "p.parm";
   const std::string file = f.string();
   const std::pair<const char*, std::string> cases[] = {

@@ -25,7 +25,7 @@ integrator_limit = [20, 20, 20, 5, 5, 5]
 lambda_per_s = [0.5, 0.5, 0.5, 1, 1, 1]
 )";
 
-std::string error_of(const std::string& text) {
+std::string pid_error_of(const std::string& text) {
   try {
     (void)parse_pid_config(TomlDoc::parse(text, "c.toml"));
   } catch (const ConfigError& e) {
@@ -91,13 +91,14 @@ TEST(PidConfig, ErrorsNameFileKeyAndValue) {
       {"ki = [0.001, 0.001, 0.001, 0.001, 0.001, 0.001]", "ki = \"small\"", "pid.ki = 'small'"},
   };
   for (const Case& c : cases) {
-    const std::string e = error_of(replace(kGood, c.from, c.to));
+    const std::string e = pid_error_of(replace(kGood, c.from, c.to));
     EXPECT_NE(e.find(c.expect), std::string::npos) << "got: " << e << "\nexpected: " << c.expect;
   }
   // λ belongs to the model-based PID only.
   const std::string lin = replace(kGood, "type = \"pid_model_based\"", "type = \"pid_linear\"");
-  EXPECT_NE(error_of(lin).find("pid.lambda_per_s"), std::string::npos) << error_of(lin);
-  EXPECT_NE(error_of("[controller]\ntype = \"pid_linear\"\n").find("[pid] is missing"), std::string::npos);
+  EXPECT_NE(pid_error_of(lin).find("pid.lambda_per_s"), std::string::npos) << pid_error_of(lin);
+  EXPECT_NE(pid_error_of("[controller]\ntype = \"pid_linear\"\n").find("[pid] is missing"),
+            std::string::npos);
 }
 
 }  // namespace

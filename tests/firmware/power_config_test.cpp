@@ -17,7 +17,7 @@ namespace {
 
 using rov_test::kRoot;
 
-std::string read_text(const std::string& path) {
+std::string read_power_text(const std::string& path) {
   std::ifstream f(path);
   std::stringstream s;
   s << f.rdbuf();
@@ -25,7 +25,7 @@ std::string read_text(const std::string& path) {
 }
 
 std::string t200_text() {
-  return read_text(kRoot + "/firmware/config/bluerov2_heavy_t200.toml");
+  return read_power_text(kRoot + "/firmware/config/bluerov2_heavy_t200.toml");
 }
 
 /// The ConfigError's message of parsing `text` as a vehicle file, or "" when it parses.

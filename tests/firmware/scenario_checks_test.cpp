@@ -9,7 +9,7 @@
 namespace firmware::config {
 namespace {
 
-std::string refusal(const std::string& body) {
+std::string scenario_refusal(const std::string& body) {
   try {
     (void)parse_scenario(TomlDoc::parse("[scenario]\n" + body, "s.toml"));
   } catch (const ConfigError& e) {
@@ -19,21 +19,22 @@ std::string refusal(const std::string& body) {
 }
 
 TEST(ScenarioChecks, ADurationOfFewerThanTenStepsIsRefused) {
-  EXPECT_NE(
-      refusal("duration_s = 0.001\n").find("s.toml: scenario.duration_s = 0.001: must last at least 10"),
-      std::string::npos);
-  EXPECT_NE(refusal("duration_s = 0.09\nrate_hz = 100.0\n").find("scenario.duration_s"), std::string::npos);
-  EXPECT_EQ(refusal("duration_s = 0.1\nrate_hz = 100.0\n"), "");
+  EXPECT_NE(scenario_refusal("duration_s = 0.001\n")
+                .find("s.toml: scenario.duration_s = 0.001: must last at least 10"),
+            std::string::npos);
+  EXPECT_NE(scenario_refusal("duration_s = 0.09\nrate_hz = 100.0\n").find("scenario.duration_s"),
+            std::string::npos);
+  EXPECT_EQ(scenario_refusal("duration_s = 0.1\nrate_hz = 100.0\n"), "");
 }
 
 TEST(ScenarioChecks, ArmingAfterTheEndIsRefused) {
-  EXPECT_NE(refusal("duration_s = 10.0\narm_at_s = 10.0\n").find("scenario.arm_at_s = 10"),
+  EXPECT_NE(scenario_refusal("duration_s = 10.0\narm_at_s = 10.0\n").find("scenario.arm_at_s = 10"),
             std::string::npos);
-  EXPECT_EQ(refusal("duration_s = 10.0\narm_at_s = 9.9\n"), "");
+  EXPECT_EQ(scenario_refusal("duration_s = 10.0\narm_at_s = 9.9\n"), "");
 }
 
 TEST(ScenarioChecks, AFaultAfterTheEndIsRefused) {
-  const std::string m = refusal("duration_s = 10.0\n[[fault]]\nt_s = 12.0\nkind = \"leak\"\n");
+  const std::string m = scenario_refusal("duration_s = 10.0\n[[fault]]\nt_s = 12.0\nkind = \"leak\"\n");
   EXPECT_NE(m.find("fault[0].t_s = 12"), std::string::npos) << m;
 }
 
@@ -49,8 +50,8 @@ TEST(ScenarioChecks, FaultValuesHaveTheBoundsOfTheSteadyKeys) {
         Case{"gyro_bias_radps", "[0.0, 0.0, 41.0]", false}, Case{"gyro_bias_radps", "[0.0, 0.0, 8.0]", true},
         Case{"mag_disturbance_ned_ut", "[600.0, 0.0, 0.0]", false}, Case{"buoyancy_n", "[1e9]", false},
         Case{"buoyancy_n", "[120.0]", true}}) {
-    const std::string m = refusal(std::string("duration_s = 10.0\n[[fault]]\nt_s = 1.0\nkind = \"") + c.kind +
-                                  "\"\nvalue = " + c.value + "\n");
+    const std::string m = scenario_refusal(std::string("duration_s = 10.0\n[[fault]]\nt_s = 1.0\nkind = \"") +
+                                           c.kind + "\"\nvalue = " + c.value + "\n");
     if (c.accepted) {
       EXPECT_EQ(m, "") << c.kind << " " << c.value;
     } else {

@@ -9,7 +9,7 @@ namespace firmware {
 namespace {
 
 /// A clock that only moves when told: sleeping jumps to the deadline, work is charged explicitly.
-class FakeClock final : public hal::Clock {
+class SchedulerClock final : public hal::Clock {
  public:
   int64_t now_ns() noexcept override { return t_; }
   void sleep_until_ns(int64_t d) noexcept override {
@@ -24,7 +24,7 @@ class FakeClock final : public hal::Clock {
 constexpr int64_t kPeriod = 10'000'000;  // 100 Hz
 
 TEST(Scheduler, DeadlinesAreAbsoluteSoStepTimeDoesNotDrift) {
-  FakeClock c;
+  SchedulerClock c;
   Scheduler s(c, c, kPeriod);
   s.start();
   const int64_t t0 = c.now_ns();
@@ -64,7 +64,7 @@ TEST(Scheduler, StartReturnsTheFirstReleaseSoNoStepIsBeforeTimeZero) {
 }
 
 TEST(Scheduler, OverrunSkipsMissedReleasesInsteadOfBursting) {
-  FakeClock c;
+  SchedulerClock c;
   Scheduler s(c, c, kPeriod);
   s.start();
   const int64_t t0 = c.now_ns();
@@ -84,7 +84,7 @@ TEST(Scheduler, OverrunSkipsMissedReleasesInsteadOfBursting) {
 }
 
 TEST(Scheduler, ConsecutiveMissesCountForTheSupervisor) {
-  FakeClock c;
+  SchedulerClock c;
   Scheduler s(c, c, kPeriod);
   s.start();
   for (int k = 0; k < 5; ++k) {
@@ -102,7 +102,7 @@ TEST(Scheduler, ConsecutiveMissesCountForTheSupervisor) {
 }
 
 TEST(Scheduler, StepEndingExactlyOnTheDeadlineIsNotAMiss) {
-  FakeClock c;
+  SchedulerClock c;
   Scheduler s(c, c, kPeriod);
   s.start();
   (void)s.wait_next();

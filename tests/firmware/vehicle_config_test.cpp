@@ -29,8 +29,8 @@ TEST(VehicleConfig, DefaultFileEqualsBuiltInDefaults) {
 }
 
 // Replace the first match of `pattern` in the default file and expect a refusal that names `key`.
-void expect_refused(const std::string& pattern, const std::string& replacement, const std::string& key,
-                    const std::string& value_fragment = "") {
+void expect_vehicle_refused(const std::string& pattern, const std::string& replacement,
+                            const std::string& key, const std::string& value_fragment = "") {
   const std::string text = rov_test::regex_replace(read_default(), pattern, replacement, true);
   ASSERT_NE(text, read_default()) << "pattern did not match: " << pattern;
   try {
@@ -46,30 +46,43 @@ void expect_refused(const std::string& pattern, const std::string& replacement, 
   }
 }
 
-TEST(VehicleConfig, RefusesMissingKey) { expect_refused(R"(mass_kg = 11.5\n)", "", "vehicle.mass_kg", "<missing>"); }
-TEST(VehicleConfig, RefusesMistypedKey) { expect_refused(R"(mass_kg = )", "mas_kg = ", "vehicle.mas_kg"); }
+TEST(VehicleConfig, RefusesMissingKey) {
+  expect_vehicle_refused(R"(mass_kg = 11.5\n)", "", "vehicle.mass_kg", "<missing>");
+}
+TEST(VehicleConfig, RefusesMistypedKey) {
+  expect_vehicle_refused(R"(mass_kg = )", "mas_kg = ", "vehicle.mas_kg");
+}
 TEST(VehicleConfig, RefusesWrongType) {
-  expect_refused(R"(mass_kg = 11.5)", R"(mass_kg = "heavy")", "vehicle.mass_kg", "heavy");
+  expect_vehicle_refused(R"(mass_kg = 11.5)", R"(mass_kg = "heavy")", "vehicle.mass_kg", "heavy");
 }
 TEST(VehicleConfig, RefusesWrongArrayLength) {
-  expect_refused(R"(inertia_kgm2 = \[0.16, 0.16, 0.16\])", "inertia_kgm2 = [0.16, 0.16]", "vehicle.inertia_kgm2",
-                 "3 elements");
+  expect_vehicle_refused(R"(inertia_kgm2 = \[0.16, 0.16, 0.16\])", "inertia_kgm2 = [0.16, 0.16]",
+                         "vehicle.inertia_kgm2", "3 elements");
 }
-TEST(VehicleConfig, RefusesNonFinite) { expect_refused(R"(weight_n = 112.8)", "weight_n = nan", "vehicle.weight_n"); }
-TEST(VehicleConfig, RefusesInfinite) { expect_refused(R"(buoyancy_n = 114.8)", "buoyancy_n = inf", "vehicle.buoyancy_n"); }
-TEST(VehicleConfig, RefusesNonPositiveMass) { expect_refused(R"(mass_kg = 11.5)", "mass_kg = 0.0", "vehicle.mass_kg", "0"); }
-TEST(VehicleConfig, RefusesNegativeMass) { expect_refused(R"(mass_kg = 11.5)", "mass_kg = -3", "vehicle.mass_kg", "-3"); }
+TEST(VehicleConfig, RefusesNonFinite) {
+  expect_vehicle_refused(R"(weight_n = 112.8)", "weight_n = nan", "vehicle.weight_n");
+}
+TEST(VehicleConfig, RefusesInfinite) {
+  expect_vehicle_refused(R"(buoyancy_n = 114.8)", "buoyancy_n = inf", "vehicle.buoyancy_n");
+}
+TEST(VehicleConfig, RefusesNonPositiveMass) {
+  expect_vehicle_refused(R"(mass_kg = 11.5)", "mass_kg = 0.0", "vehicle.mass_kg", "0");
+}
+TEST(VehicleConfig, RefusesNegativeMass) {
+  expect_vehicle_refused(R"(mass_kg = 11.5)", "mass_kg = -3", "vehicle.mass_kg", "-3");
+}
 TEST(VehicleConfig, RefusesInertiaNotPositiveDefinite) {
-  expect_refused(R"(inertia_kgm2 = \[0.16, 0.16, 0.16\])", "inertia_kgm2 = [0.16, -0.16, 0.16]",
-                 "vehicle.inertia_kgm2", "positive definite");
+  expect_vehicle_refused(R"(inertia_kgm2 = \[0.16, 0.16, 0.16\])", "inertia_kgm2 = [0.16, -0.16, 0.16]",
+                         "vehicle.inertia_kgm2", "positive definite");
 }
 TEST(VehicleConfig, RefusesInertiaProductsThatBreakDefiniteness) {
-  expect_refused(R"(cg_m = )", "inertia_products_kgm2 = [0.3, 0.0, 0.0]\ncg_m = ", "vehicle.inertia_kgm2",
-                 "positive definite");
+  expect_vehicle_refused(R"(cg_m = )",
+                         "inertia_products_kgm2 = [0.3, 0.0, 0.0]\ncg_m = ", "vehicle.inertia_kgm2",
+                         "positive definite");
 }
 TEST(VehicleConfig, RefusesNonUnitDirection) {
-  expect_refused(R"(direction = \[0.7071068, -0.7071068, 0.0\])", "direction = [0.8, -0.7071068, 0.0]",
-                 "thruster[0].direction", "unit vector");
+  expect_vehicle_refused(R"(direction = \[0.7071068, -0.7071068, 0.0\])",
+                         "direction = [0.8, -0.7071068, 0.0]", "thruster[0].direction", "unit vector");
 }
 TEST(VehicleConfig, RefusesRankDeficientThrusterMatrix) {
   // Make all horizontal thrusters point forward: no sway, no yaw authority from them.

@@ -20,7 +20,7 @@ namespace {
 using link::PilotInbox;
 using link::PilotRequest;
 
-config::Scenario scenario() {
+config::Scenario motor_scenario() {
   const std::string text = std::string("[scenario]\nname = \"motor_test\"\nvehicle = \"") + ROV_SOURCE_DIR +
                            "/firmware/config/bluerov2_heavy.toml\"\ncontroller = \"" + ROV_SOURCE_DIR +
                            "/firmware/config/lqi_default.toml\"\nduration_s = 6.0\nestimator = \"truth\"\n"
@@ -59,7 +59,7 @@ SimRun fly(const std::vector<Request>& requests, const std::string& params_file 
     while (*next < requests.size() && t_s >= requests[*next].at_s)
       (void)in.requests.push(requests[(*next)++].r);
   };
-  const config::Scenario sc = scenario();
+  const config::Scenario sc = motor_scenario();
   return run_scenario(sc, sc.controller_files.at(0), opt);
 }
 
