@@ -20,7 +20,7 @@ namespace {
 
 // Run `rov-design <args>` with stdout captured. Throws what the command throws (main() turns ConfigError into
 // 2).
-std::string run_design(std::vector<std::string> args) {
+std::string run_lqr_cli(std::vector<std::string> args) {
   return run_design({add_allocation_command, add_lqr_command}, std::move(args));
 }
 
@@ -31,7 +31,7 @@ bool has_key(const std::string& json, const std::string& key) {
 using rov_test::kRoot;
 
 TEST(DesignCli, LqrJsonHasTheDesign) {
-  const std::string out = run_design(
+  const std::string out = run_lqr_cli(
       {"lqr", "--vehicle", kRoot + "/firmware/config/bluerov2_heavy.toml", "--controller",
        kRoot + "/firmware/config/lqr_report.toml", "--weight-n", "110", "--buoyancy-n", "120",
        "--no-added-mass", "--write", std::string(ROV_BINARY_DIR) + "/design_cli_test_gains.toml", "--json"});
@@ -46,7 +46,7 @@ TEST(DesignCli, LqrJsonHasTheDesign) {
 
 TEST(DesignCli, AllocationJsonHasTheFailureTable) {
   const std::string out =
-      run_design({"allocation", "--vehicle", kRoot + "/firmware/config/bluerov2_heavy.toml", "--json"});
+      run_lqr_cli({"allocation", "--vehicle", kRoot + "/firmware/config/bluerov2_heavy.toml", "--json"});
   for (const char* k : {"T", "K", "allocation", "failures", "not_controllable", "command_sign"})
     EXPECT_TRUE(has_key(out, k)) << k;
   EXPECT_NE(out.find("\"not_controllable\":[[1,2],[1,3],[1,4],[2,3],[2,4],[3,4],[5,6]"), std::string::npos)
@@ -55,20 +55,20 @@ TEST(DesignCli, AllocationJsonHasTheFailureTable) {
 
 TEST(DesignCli, BadInputIsAConfigErrorNamingTheOption) {
   try {
-    (void)run_design({"lqr", "--vehicle", kRoot + "/firmware/config/bluerov2_heavy.toml", "--controller",
-                      kRoot + "/firmware/config/lqr_report.toml", "--weight-n", "-3"});
+    (void)run_lqr_cli({"lqr", "--vehicle", kRoot + "/firmware/config/bluerov2_heavy.toml", "--controller",
+                       kRoot + "/firmware/config/lqr_report.toml", "--weight-n", "-3"});
     FAIL() << "accepted --weight-n -3";
   } catch (const config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("--weight-n"), std::string::npos) << e.what();
   }
   try {
-    (void)run_design({"lqr", "--vehicle", kRoot + "/firmware/config/bluerov2_heavy.toml", "--controller",
-                      kRoot + "/firmware/config/bluerov2_heavy.toml"});
+    (void)run_lqr_cli({"lqr", "--vehicle", kRoot + "/firmware/config/bluerov2_heavy.toml", "--controller",
+                       kRoot + "/firmware/config/bluerov2_heavy.toml"});
     FAIL() << "accepted a vehicle file as controller";
   } catch (const config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find(": lqr = <missing>"), std::string::npos) << e.what();
   }
-  EXPECT_THROW((void)run_design({"lqr"}), cli::ParseError);  // --controller is required
+  EXPECT_THROW((void)run_lqr_cli({"lqr"}), cli::ParseError);  // --controller is required
 }
 
 }  // namespace
