@@ -8,6 +8,7 @@
 
 #include "control/estimation/ins.hpp"
 #include "control/model/kinematics.hpp"
+#include "tests/bench/sensor_tape.hpp"
 
 namespace {
 
@@ -59,35 +60,18 @@ void BM_InsCovariance_DenseBaseline(benchmark::State& state) {
 }
 BENCHMARK(BM_InsCovariance_DenseBaseline);
 
-/// One filter update at 100 Hz on a recorded-style tape: IMU and depth every step, an 8 Hz DVL (every 12th),
-/// the magnetometer every step, a slowly turning vehicle.
+/// One filter update at 100 Hz on the benchmarks' sensor tape (IMU, depth and magnetometer every step, the
+/// DVL every 12th).
 void BM_InsUpdate(benchmark::State& state) {
-  constexpr int kLength = 1200;
-  std::array<ImuMeasurement, kLength> imu{};
-  std::array<DepthMeasurement, kLength> depth{};
-  std::array<DvlMeasurement, kLength> dvl{};
-  std::array<MagMeasurement, kLength> mag{};
-  for (int k = 0; k < kLength; ++k) {
-    const double t = k * 0.01;
-    const auto i = static_cast<std::size_t>(k);
-    imu[i].fresh = true;
-    imu[i].gyro_radps << 0.01 * std::sin(t), 0.02 * std::cos(t), 0.005;
-    imu[i].accel_mps2 << 0.1 * std::sin(t), 0.05, -9.80665;
-    depth[i].fresh = true;
-    depth[i].depth_m = 0.5 + 0.1 * std::sin(t);
-    dvl[i].fresh = (k % 12) == 0;
-    dvl[i].velocity_mps << 0.2, 0.1 * std::sin(t), 0.0;
-    mag[i].fresh = true;
-    mag[i].field_ut << 20.0 * std::cos(0.005 * t), -20.0 * std::sin(0.005 * t), 40.0;
-  }
+  const bench::SensorTape tape;
   const InsFilter filter;
   InsState s;
   filter.reset(s, Vec6::Zero());
   const PositionFixMeasurement fix{};
   std::size_t k = 0;
   for (auto _ : state) {
-    k = k + 1 == kLength ? 0 : k + 1;
-    const VehicleState v = filter.update(imu[k], depth[k], dvl[k], mag[k], fix, 0.01, s);
+    k = k + 1 == bench::SensorTape::kLength ? 0 : k + 1;
+    const VehicleState v = filter.update(tape.imu[k], tape.depth[k], tape.dvl[k], tape.mag[k], fix, 0.01, s);
     benchmark::DoNotOptimize(v);
   }
 }

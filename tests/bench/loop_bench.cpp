@@ -16,6 +16,7 @@
 #include "firmware/configio/vehicle_config.hpp"
 #include "host_sim/plant.hpp"
 #include "tests/bench/dynamic_baseline.hpp"
+#include "tests/bench/sensor_tape.hpp"
 
 namespace {
 
@@ -30,29 +31,6 @@ LqrGains gains() {
   return pack_gains({design_lqr_point(m, 0.0, 0.0, w)}, Vec6::Constant(2.0));
 }
 
-/// Sensor samples for the full-step benchmarks, computed before timing (so the sines that make them do not
-/// count as control work) and replayed in a ring: a slowly rotating, gently moving vehicle, an 8 Hz DVL at
-/// 100 Hz.
-struct SensorTape {
-  static constexpr int kLength = 1200;
-  std::array<ImuMeasurement, kLength> imu{};
-  std::array<DepthMeasurement, kLength> depth{};
-  std::array<DvlMeasurement, kLength> dvl{};
-  SensorTape() {
-    for (int k = 0; k < kLength; ++k) {
-      const double t = k * 1e-3;
-      const auto i = static_cast<std::size_t>(k);
-      imu[i].fresh = true;
-      imu[i].gyro_radps << 0.01 * std::sin(t), 0.02 * std::cos(t), 0.005;
-      imu[i].accel_mps2 << 0.1 * std::sin(t), 0.05, -9.80665;
-      depth[i].fresh = true;
-      depth[i].depth_m = 0.5 + 0.1 * std::sin(t);
-      dvl[i].fresh = (k % 12) == 0;
-      dvl[i].velocity_mps << 0.2, 0.1 * std::sin(t), 0.0;
-    }
-  }
-};
-
 void BM_FullControlStep_EstimateLqiAllocate(benchmark::State& state) {
   const VehicleParams p = bluerov2_heavy_defaults();
   const Estimator est;
@@ -62,12 +40,12 @@ void BM_FullControlStep_EstimateLqiAllocate(benchmark::State& state) {
   const Allocator alloc(p);
   Setpoint sp;
   sp.eta_d << 1.0, 2.0, 1.0, 0.0, 0.0, 0.3;
-  const SensorTape tape;
+  const bench::SensorTape tape;
   ControlInput in;
   in.dt_s = 0.01;
   std::size_t k = 0;
   for (auto _ : state) {
-    k = k + 1 == SensorTape::kLength ? 0 : k + 1;
+    k = k + 1 == bench::SensorTape::kLength ? 0 : k + 1;
     in.state = est.update(tape.imu[k], tape.depth[k], tape.dvl[k], in.dt_s, es);
     const ControlOutput out = lqi.step(sp, in);
     const AllocationResult a = alloc.allocate(out.tau);
@@ -88,10 +66,10 @@ void BM_FullControlStep_EstimateLqiAllocate_DynamicSize(benchmark::State& state)
   dyn::Setpoint sp;
   sp.eta_d << 1.0, 2.0, 1.0, 0.0, 0.0, 0.3;
   // The same samples, held in the baseline's own (dynamic) measurement structs.
-  const SensorTape fixed;
-  std::vector<dyn::ImuMeasurement> imu(SensorTape::kLength);
-  std::vector<dyn::DepthMeasurement> depth(SensorTape::kLength);
-  std::vector<dyn::DvlMeasurement> dvl(SensorTape::kLength);
+  const bench::SensorTape fixed;
+  std::vector<dyn::ImuMeasurement> imu(bench::SensorTape::kLength);
+  std::vector<dyn::DepthMeasurement> depth(bench::SensorTape::kLength);
+  std::vector<dyn::DvlMeasurement> dvl(bench::SensorTape::kLength);
   for (std::size_t i = 0; i < imu.size(); ++i) {
     imu[i].fresh = fixed.imu[i].fresh;
     imu[i].gyro_radps = fixed.imu[i].gyro_radps;
@@ -105,7 +83,7 @@ void BM_FullControlStep_EstimateLqiAllocate_DynamicSize(benchmark::State& state)
   in.dt_s = 0.01;
   std::size_t k = 0;
   for (auto _ : state) {
-    k = k + 1 == SensorTape::kLength ? 0 : k + 1;
+    k = k + 1 == bench::SensorTape::kLength ? 0 : k + 1;
     in.state = est.update(imu[k], depth[k], dvl[k], in.dt_s, es);
     const Eigen::VectorXd tau = lqi.step(sp, in);
     const dyn::AllocationResult a = alloc.allocate(tau);
