@@ -26,6 +26,13 @@ add_library(rov_control STATIC
   vehicle_params.cpp)
 target_link_libraries(rov_control PUBLIC rov_root rov_thrusters)
 rov_use_pch(rov_control lib)
+# GCC 12's template instantiation grows faster than linearly with a unit's Eigen instantiations: the batch of
+# these five and three light sources took 84 s of CPU on x86-64 (92 s for aarch64), its sources one by one
+# 53 s (60 s); docs/ci.md. Clang gains from the batch (60 s against 68 s), so only GCC compiles them alone.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(allocation/allocator_setup.cpp estimation/ins.cpp linalg/decompositions.cpp
+                              lqr/lqr_stability.cpp model/model.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+endif()
 
 add_library(rov_design STATIC
   estimation/mag_fit.cpp

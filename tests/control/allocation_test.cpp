@@ -34,8 +34,15 @@ TEST(Allocation, IsARightInverseOfTK) {
   EXPECT_LT((tk_of(q) * b.matrix() - Mat6::Identity()).norm(), 1e-12);
   Vec8 k;
   for (int i = 0; i < kThrusters; ++i) k(i) = q.thrusters[static_cast<std::size_t>(i)].max_thrust_n;
-  const Mat86 t_pinv = thruster_matrix(q).completeOrthogonalDecomposition().pseudoInverse();
-  EXPECT_LT((b.matrix() - k.cwiseInverse().asDiagonal() * t_pinv).norm(), 1e-12);
+  // K·A_u is T⁺: the four Penrose conditions define the pseudo-inverse uniquely (no second decomposition).
+  const Mat68 t = thruster_matrix(q);
+  const Mat86 x = k.asDiagonal() * b.matrix();
+  EXPECT_LT((t * x * t - t).norm(), 1e-12);
+  EXPECT_LT((x * t * x - x).norm(), 1e-12);
+  const Mat6 tx = t * x;
+  const Eigen::Matrix<double, 8, 8> xt = x * t;
+  EXPECT_LT((tx - tx.transpose()).norm(), 1e-12);
+  EXPECT_LT((xt - xt.transpose()).norm(), 1e-12);
 }
 
 TEST(Allocation, ReportTwoNewtonHold) {
