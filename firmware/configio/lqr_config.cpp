@@ -17,11 +17,6 @@
 namespace firmware::config {
 
 namespace {
-std::string fmt(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
 
 std::string toml_row(const Eigen::Ref<const Eigen::RowVectorXd>& r) {
   std::string o = "[";
@@ -55,14 +50,14 @@ Eigen::MatrixXd parse_weight(const TomlDoc& doc, const std::string& key, int n, 
     for (int j = i + 1; j < n; ++j)
       if (std::abs(m(i, j) - m(j, i)) > 1e-9 * scale)
         doc.fail(key, "must be symmetric (entry [" + std::to_string(i) + "][" + std::to_string(j) +
-                          "] = " + fmt(m(i, j)) + " but [" + std::to_string(j) + "][" + std::to_string(i) +
-                          "] = " + fmt(m(j, i)) + ")");
+                          "] = " + format_number(m(i, j)) + " but [" + std::to_string(j) + "][" +
+                          std::to_string(i) + "] = " + format_number(m(j, i)) + ")");
   m = 0.5 * (m + m.transpose());
   const double lo = control::linalg::symmetric_eigenvalues(m).minCoeff();
   if (psd && lo < -1e-12 * scale)
-    doc.fail(key, "must be positive semidefinite (smallest eigenvalue " + fmt(lo) + ")");
+    doc.fail(key, "must be positive semidefinite (smallest eigenvalue " + format_number(lo) + ")");
   if (!psd && !(lo > 1e-12 * scale))
-    doc.fail(key, "must be positive definite (smallest eigenvalue " + fmt(lo) + ")");
+    doc.fail(key, "must be positive definite (smallest eigenvalue " + format_number(lo) + ")");
   return m;
 }
 
@@ -83,10 +78,10 @@ LqrConfig parse_lqr_config(const TomlDoc& doc) {
       const double roll = pts(i, 0), pitch = pts(i, 1);
       if (std::abs(roll) > std::numbers::pi)
         doc.fail("lqr.design_points_rad",
-                 "roll " + fmt(roll) + " of point " + std::to_string(i) + " must be in [-pi, pi]");
+                 "roll " + format_number(roll) + " of point " + std::to_string(i) + " must be in [-pi, pi]");
       if (std::abs(pitch) > kMaxDesignPitchRad)
-        doc.fail("lqr.design_points_rad", "pitch " + fmt(pitch) + " of point " + std::to_string(i) +
-                                              " must be within +-" + fmt(kMaxDesignPitchRad) +
+        doc.fail("lqr.design_points_rad", "pitch " + format_number(pitch) + " of point " + std::to_string(i) +
+                                              " must be within +-" + format_number(kMaxDesignPitchRad) +
                                               " rad (Euler angles are singular at +-pi/2)");
       c.design_points_rad.push_back({roll, pitch});
     }
@@ -239,7 +234,7 @@ LqrGainsFile parse_lqr_gains(const TomlDoc& doc, const std::string& vehicle_path
     p.pitch_rad = doc.number(base + ".pitch_rad");
     if (std::abs(p.roll_rad) > std::numbers::pi) doc.fail(base + ".roll_rad", "must be in [-pi, pi]");
     if (std::abs(p.pitch_rad) > kMaxDesignPitchRad)
-      doc.fail(base + ".pitch_rad", "must be within +-" + fmt(kMaxDesignPitchRad) + " rad");
+      doc.fail(base + ".pitch_rad", "must be within +-" + format_number(kMaxDesignPitchRad) + " rad");
     p.k = doc.matrix(base + ".k", 6, 12);
     if (f.gains.has_lqi) p.k_lqi = doc.matrix(base + ".k_lqi", 6, 18);
   }
@@ -279,22 +274,24 @@ std::vector<LqrGainStability> lqr_gains_stability(const control::LqrGains& g, co
 
 namespace {
 std::string complex_text(std::complex<double> z) {
-  return fmt(z.real()) + (z.imag() < 0 ? "-" : "+") + fmt(std::abs(z.imag())) + "i";
+  return format_number(z.real()) + (z.imag() < 0 ? "-" : "+") + format_number(std::abs(z.imag())) + "i";
 }
 }  // namespace
 
 std::string lqr_instability(const LqrGainStability& s, double loop_rate_hz) {
-  const std::string where = " at design point roll=" + fmt(s.roll_rad) + ", pitch=" + fmt(s.pitch_rad);
+  const std::string where =
+      " at design point roll=" + format_number(s.roll_rad) + ", pitch=" + format_number(s.pitch_rad);
   const char* loop = s.lqi ? "[A 0; C 0] - [B; 0] K_lqi" : "A - B K";
   // NaN compares false: a non-finite eigenvalue is refused too.
   if (!(s.s.max_real_part() < kMaxClosedLoopRealPart))
     return "closed loop unstable: eigenvalue " + complex_text(s.s.slowest_pole) + " of " + loop + where +
-           " (every real part must be < " + fmt(kMaxClosedLoopRealPart) + " 1/s)";
+           " (every real part must be < " + format_number(kMaxClosedLoopRealPart) + " 1/s)";
   const double limit = std::exp(kMaxClosedLoopRealPart / loop_rate_hz);
   if (!(s.s.spectral_radius() < limit))
     return "closed loop unstable: eigenvalue " + complex_text(s.s.largest_sampled_pole) + " (modulus " +
-           fmt(s.s.spectral_radius()) + ", must be < 1) of the loop sampled at " + fmt(loop_rate_hz) + " Hz" +
-           where + " (continuous " + loop + " is stable, slowest pole " + complex_text(s.s.slowest_pole) +
+           format_number(s.s.spectral_radius()) + ", must be < 1) of the loop sampled at " +
+           format_number(loop_rate_hz) + " Hz" + where + " (continuous " + loop +
+           " is stable, slowest pole " + complex_text(s.s.slowest_pole) +
            ": the gains are too stiff for the loop rate)";
   return {};
 }
@@ -303,7 +300,8 @@ LqrGainsFile load_flight_gains(const std::string& gains_path, const std::string&
                                const std::string& vehicle_path, const control::VehicleParams& vehicle,
                                double loop_rate_hz) {
   if (!(loop_rate_hz > 0.0) || !std::isfinite(loop_rate_hz))
-    throw ConfigError(gains_path + ": loop rate " + fmt(loop_rate_hz) + " Hz: must be finite and > 0");
+    throw ConfigError(gains_path + ": loop rate " + format_number(loop_rate_hz) +
+                      " Hz: must be finite and > 0");
   const TomlDoc doc = TomlDoc::load(gains_path);
   LqrGainsFile f = parse_lqr_gains(doc, vehicle_path, controller_path);
   const std::string regenerate =

@@ -109,6 +109,12 @@ TomlDoc TomlDoc::parse(std::string_view text, std::string name) {
   }
 }
 
+std::string format_number(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
 std::string read_input_file(const std::string& path, std::size_t max_bytes) {
   // O_NONBLOCK: opening a FIFO must not wait for a writer; fstat then refuses it with everything else that is
   // not a regular file (a directory, /dev/zero, a socket).

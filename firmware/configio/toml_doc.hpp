@@ -1,6 +1,7 @@
 #pragma once
-/// Strict, typed access to a TOML file with errors that name the file, the key, the value and the rule broken.
-/// Used by every loader (vehicle, controllers, scenarios, hardware). Start-up code only: it allocates and throws.
+/// Strict, typed access to a TOML file with errors that name the file, the key, the value and the rule
+/// broken. Used by every loader (vehicle, controllers, scenarios, hardware). Start-up code only: it allocates
+/// and throws.
 #include <Eigen/Core>
 #include <cstddef>
 #include <initializer_list>
@@ -32,6 +33,9 @@ inline constexpr std::size_t kMaxConfigBytes = 1u << 20;
 /// The bytes of an input file: a regular file only (a directory, FIFO or device is refused without waiting
 /// on it) of at most max_bytes; otherwise a ConfigError naming the path and what is wrong.
 [[nodiscard]] std::string read_input_file(const std::string& path, std::size_t max_bytes);
+
+/// A number as the loaders' error messages show it ("%.6g").
+[[nodiscard]] std::string format_number(double v);
 
 class TomlDoc {
  public:

@@ -12,11 +12,6 @@
 namespace firmware::config {
 
 namespace {
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
 /// "thruster[i]", appended piece by piece: `"thruster[" + std::to_string(i) + "]"` trips GCC 12's -Wrestrict
 /// false positive at -O3 on armhf (GCC PR 105329/105651).
 std::string thruster_key(std::size_t i) {
@@ -52,7 +47,7 @@ void parse_battery(const TomlDoc& doc, control::VehicleParams& p) {
   if (p.thruster_type == thrusters::ThrusterType::kT200) {
     const double full_v = power::pack_ocv_v(b, 1.0);
     if (full_v > thrusters::kT200MaxV)
-      doc.fail("battery.cells", "a full " + std::to_string(cells) + "-cell pack is " + fmt(full_v) +
+      doc.fail("battery.cells", "a full " + std::to_string(cells) + "-cell pack is " + format_number(full_v) +
                                     " V, above the T200's 20 V");
   }
   p.has_battery = true;
@@ -111,15 +106,17 @@ control::VehicleParams parse_vehicle(const TomlDoc& doc) {
       // The T200's unit command is its table's largest thrust: one figure, not a second one per thruster.
       if (doc.has(base + ".max_thrust_n"))
         doc.fail(base + ".max_thrust_n",
-                 "must be left out with vehicle.thruster_type = \"t200\" (the reference thrust is the T200 table's " +
-                     fmt(thrusters::t200_reference_thrust_n()) + " N)");
+                 "must be left out with vehicle.thruster_type = \"t200\" (the reference thrust is the T200 "
+                 "table's " +
+                     format_number(thrusters::t200_reference_thrust_n()) + " N)");
       th.max_thrust_n = thrusters::t200_reference_thrust_n();
     } else {
       th.max_thrust_n = doc.number(base + ".max_thrust_n");
     }
     th.reversed = doc.boolean_or(base + ".reversed", false);
     if (std::abs(th.direction.norm() - 1.0) > 1e-3)
-      doc.fail(base + ".direction", "must be a unit vector within 1e-3 (norm " + fmt(th.direction.norm()) + ")");
+      doc.fail(base + ".direction",
+               "must be a unit vector within 1e-3 (norm " + format_number(th.direction.norm()) + ")");
     if (th.max_thrust_n <= 0) doc.fail(base + ".max_thrust_n", "must be > 0");
   }
   // The file's weight is the mass under gravity, within its stated tolerance (a scenario's [truth] may set
@@ -128,8 +125,9 @@ control::VehicleParams parse_vehicle(const TomlDoc& doc) {
   if (!(tol_pct >= 0.0 && tol_pct <= 100.0)) doc.fail("vehicle.weight_tolerance_pct", "must be in [0, 100] %");
   const double mg = p.mass_kg * control::kStandardGravityMps2;
   if (p.mass_kg > 0 && std::abs(p.weight_n - mg) > tol_pct / 100.0 * mg)
-    doc.fail("vehicle.weight_n", "must be mass_kg·g = " + fmt(mg) + " N within weight_tolerance_pct = " +
-                                     fmt(tol_pct) + " % (is " + fmt(100.0 * (p.weight_n - mg) / mg) + " %)");
+    doc.fail("vehicle.weight_n", "must be mass_kg·g = " + format_number(mg) +
+                                     " N within weight_tolerance_pct = " + format_number(tol_pct) +
+                                     " % (is " + format_number(100.0 * (p.weight_n - mg) / mg) + " %)");
   validate_vehicle(p, doc.file());
   (void)parse_envelope(doc);
   return p;
@@ -144,7 +142,8 @@ Envelope parse_envelope(const TomlDoc& d) {
     const std::string k = std::string("envelope.") + key;
     const double v = d.number_or(k, def);
     if (v > hi || v < lo || (lo_open && v == lo))
-      d.fail(k, std::string("must be in ") + (lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + "]");
+      d.fail(k, std::string("must be in ") + (lo_open ? "(" : "[") + format_number(lo) + ", " +
+                    format_number(hi) + "]");
     return v;
   };
   e.min_depth_m = in("min_depth_m", e.min_depth_m, -10.0, 11000.0, false);
@@ -166,15 +165,16 @@ void validate_vehicle(const control::VehicleParams& p, const std::string& file) 
   // orders of magnitude or a swapped field is refused before the model or a design uses it.
   const double g = control::kStandardGravityMps2;
   if (!(p.mass_kg >= kVehicleMassMinKg && p.mass_kg <= kVehicleMassMaxKg))
-    fail_value(file, "vehicle.mass_kg", fmt(p.mass_kg),
-               "must be in [" + fmt(kVehicleMassMinKg) + ", " + fmt(kVehicleMassMaxKg) + "] kg");
+    fail_value(
+        file, "vehicle.mass_kg", format_number(p.mass_kg),
+        "must be in [" + format_number(kVehicleMassMinKg) + ", " + format_number(kVehicleMassMaxKg) + "] kg");
   const double w_ratio = p.weight_n / (p.mass_kg * g);
   if (!(w_ratio >= 0.2 && w_ratio <= 5.0))
-    fail_value(file, "vehicle.weight_n", fmt(p.weight_n),
-               "weight must be within a factor 5 of mass_kg·g = " + fmt(p.mass_kg * g) + " N");
+    fail_value(file, "vehicle.weight_n", format_number(p.weight_n),
+               "weight must be within a factor 5 of mass_kg·g = " + format_number(p.mass_kg * g) + " N");
   if (!(p.buoyancy_n >= 0.0 && p.buoyancy_n <= 3.0 * p.weight_n))
-    fail_value(file, "vehicle.buoyancy_n", fmt(p.buoyancy_n),
-               "must be in [0, 3·weight_n = " + fmt(3.0 * p.weight_n) + "] N");
+    fail_value(file, "vehicle.buoyancy_n", format_number(p.buoyancy_n),
+               "must be in [0, 3·weight_n = " + format_number(3.0 * p.weight_n) + "] N");
   {
     control::Mat3 ic;  // inertia about the CG, as the file gives it
     const control::Vec3& d = p.inertia_kgm2;
@@ -186,35 +186,42 @@ void validate_vehicle(const control::VehicleParams& p, const std::string& file) 
     if (p.inertia_products_kgm2 != control::Vec3::Zero()) v << " products [" << x.transpose() << "]";
     if (!(l.minCoeff() > 0))
       fail_value(file, "vehicle.inertia_kgm2", v.str(),
-                 "inertia tensor must be positive definite (smallest principal moment " + fmt(l.minCoeff()) + ")");
+                 "inertia tensor must be positive definite (smallest principal moment " +
+                     format_number(l.minCoeff()) + ")");
     // A rigid body's principal moments obey the triangle inequality (I1 + I2 >= I3).
     for (int i = 0; i < 3; ++i) {
       const double others = l.sum() - l(i);
       if (l(i) > others * (1.0 + 1e-9))
         fail_value(file, "vehicle.inertia_kgm2", v.str(),
-                   "principal moments break the triangle inequality (" + fmt(l(i)) + " > " + fmt(others) +
-                       "): no rigid body has them");
+                   "principal moments break the triangle inequality (" + format_number(l(i)) + " > " +
+                       format_number(others) + "): no rigid body has them");
     }
     const double r_max = std::sqrt(l.maxCoeff() / p.mass_kg), r_min = std::sqrt(l.minCoeff() / p.mass_kg);
     if (r_max > 10.0 || r_min < 1e-3)
       fail_value(file, "vehicle.inertia_kgm2", v.str(),
-                 "radius of gyration sqrt(I/mass_kg) must be in [0.001, 10] m (is " + fmt(r_min) + "…" + fmt(r_max) +
-                     " m)");
+                 "radius of gyration sqrt(I/mass_kg) must be in [0.001, 10] m (is " + format_number(r_min) +
+                     "…" + format_number(r_max) + " m)");
   }
-  if (p.cg_m.norm() > 10.0) fail_value(file, "vehicle.cg_m", fmt(p.cg_m.norm()) + " m from the origin", "must be within 10 m");
-  if (p.cb_m.norm() > 10.0) fail_value(file, "vehicle.cb_m", fmt(p.cb_m.norm()) + " m from the origin", "must be within 10 m");
+  if (p.cg_m.norm() > 10.0)
+    fail_value(file, "vehicle.cg_m", format_number(p.cg_m.norm()) + " m from the origin",
+               "must be within 10 m");
+  if (p.cb_m.norm() > 10.0)
+    fail_value(file, "vehicle.cb_m", format_number(p.cb_m.norm()) + " m from the origin",
+               "must be within 10 m");
   for (std::size_t i = 0; i < p.thrusters.size(); ++i) {
     const std::string base = thruster_key(i);
     const auto& t = p.thrusters[i];
     if (!(t.max_thrust_n >= kThrustMinN && t.max_thrust_n <= kThrustMaxN))
-      fail_value(file, base + ".max_thrust_n", fmt(t.max_thrust_n),
-                 "must be in [" + fmt(kThrustMinN) + ", " + fmt(kThrustMaxN) + "] N");
+      fail_value(file, base + ".max_thrust_n", format_number(t.max_thrust_n),
+                 "must be in [" + format_number(kThrustMinN) + ", " + format_number(kThrustMaxN) + "] N");
     if (t.position_m.norm() > 20.0)
-      fail_value(file, base + ".position_m", fmt(t.position_m.norm()) + " m from the origin", "must be within 20 m");
+      fail_value(file, base + ".position_m", format_number(t.position_m.norm()) + " m from the origin",
+                 "must be within 20 m");
     for (std::size_t j = 0; j < i; ++j) {
       const double dist = (t.position_m - p.thrusters[j].position_m).norm();
       if (dist < 0.01)
-        fail_value(file, base + ".position_m", fmt(dist) + " m from thruster[" + std::to_string(j) + "]",
+        fail_value(file, base + ".position_m",
+                   format_number(dist) + " m from thruster[" + std::to_string(j) + "]",
                    "two thrusters cannot sit within 1 cm of each other");
     }
   }
@@ -226,12 +233,12 @@ void validate_vehicle(const control::VehicleParams& p, const std::string& file) 
   if (io_min <= 0) {
     std::ostringstream v;
     v << "[" << p.inertia_kgm2.transpose() << "] products [" << p.inertia_products_kgm2.transpose() << "]";
-    fail_value(file, "vehicle.inertia_kgm2", v.str(),
-               "inertia tensor must be positive definite (smallest eigenvalue " + fmt(io_min) +
-                   ")");
+    fail_value(
+        file, "vehicle.inertia_kgm2", v.str(),
+        "inertia tensor must be positive definite (smallest eigenvalue " + format_number(io_min) + ")");
   }
   if (control::linalg::symmetric_eigenvalues(m).minCoeff() <= 0)
-    fail_value(file, "vehicle.mass_kg", fmt(p.mass_kg),
+    fail_value(file, "vehicle.mass_kg", format_number(p.mass_kg),
                "mass matrix M = M_RB + M_A is not positive definite (check cg_m against inertia_kgm2)");
   const Eigen::VectorXd sv = control::linalg::singular_values(model.T());
   const int rank = static_cast<int>((sv.array() > 1e-6 * sv(0)).count());

@@ -8,6 +8,7 @@
 
 #include "firmware/app/sim_runner.hpp"
 #include "firmware/configio/scenario_config.hpp"
+#include "tests/support/sim_events.hpp"
 
 namespace firmware {
 namespace {
@@ -15,12 +16,6 @@ namespace {
 SimRun run_fault(const std::string& name) {
   const auto sc = config::load_scenario(std::string(ROV_SOURCE_DIR) + "/host_sim/scenarios/faults/" + name + ".toml");
   return run_scenario(sc, sc.controller_files.at(0), SimOptions{});
-}
-
-const Event* find(const SimRun& r, EventCode c) {
-  for (const auto& e : r.events)
-    if (e.code == c) return &e;
-  return nullptr;
 }
 
 /// First record at or after t.
@@ -39,10 +34,10 @@ bool neutral_from(const SimRun& r, double t) {
 
 TEST(Failsafe, LeakSurfacesLevelAndLatches) {
   const SimRun r = run_fault("leak");
-  const Event* e = find(r, EventCode::kLeak);
+  const Event* e = rov_test::first_event(r, EventCode::kLeak);
   ASSERT_NE(e, nullptr);
   EXPECT_NEAR(e->t_s, 20.0, 0.011);
-  EXPECT_NE(find(r, EventCode::kFailsafe), nullptr);
+  EXPECT_NE(rov_test::first_event(r, EventCode::kFailsafe), nullptr);
   EXPECT_GT(at(r, 19.9).eta_true(2), 2.8);            // was holding 3 m
   EXPECT_LT(r.records.back().eta_true(2), 0.5);       // surfaced (free surface at z = 0)
   EXPECT_LT(std::abs(r.records.back().eta_true(3)), 0.05);  // attitude level
@@ -52,7 +47,7 @@ TEST(Failsafe, LeakSurfacesLevelAndLatches) {
 
 TEST(Failsafe, ImuDropoutGoesNeutralWithinTheTimeout) {
   const SimRun r = run_fault("imu_dropout");
-  const Event* e = find(r, EventCode::kImuLost);
+  const Event* e = rov_test::first_event(r, EventCode::kImuLost);
   ASSERT_NE(e, nullptr);
   EXPECT_GE(e->t_s, 15.0);
   EXPECT_LE(e->t_s, 15.0 + 0.5 + 0.02);  // sensor_timeout_s = 0.5
@@ -61,7 +56,7 @@ TEST(Failsafe, ImuDropoutGoesNeutralWithinTheTimeout) {
 
 TEST(Failsafe, ImuNanIsTreatedAsLost) {
   const SimRun r = run_fault("imu_nan");
-  const Event* e = find(r, EventCode::kImuLost);
+  const Event* e = rov_test::first_event(r, EventCode::kImuLost);
   ASSERT_NE(e, nullptr);
   EXPECT_LE(e->t_s, 15.52);
   EXPECT_TRUE(neutral_from(r, e->t_s));
@@ -72,7 +67,7 @@ TEST(Failsafe, ImuNanIsTreatedAsLost) {
 
 TEST(Failsafe, StuckImuIsDetected) {
   const SimRun r = run_fault("imu_stuck");
-  const Event* e = find(r, EventCode::kImuLost);
+  const Event* e = rov_test::first_event(r, EventCode::kImuLost);
   ASSERT_NE(e, nullptr);
   EXPECT_LE(e->t_s, 15.0 + 0.5 + 0.5 + 0.02);  // 50 identical samples (0.5 s) + timeout
   EXPECT_TRUE(neutral_from(r, e->t_s));
@@ -80,7 +75,7 @@ TEST(Failsafe, StuckImuIsDetected) {
 
 TEST(Failsafe, DepthDropoutDropsDepthControlButKeepsTheRest) {
   const SimRun r = run_fault("depth_dropout");
-  const Event* e = find(r, EventCode::kDepthLost);
+  const Event* e = rov_test::first_event(r, EventCode::kDepthLost);
   ASSERT_NE(e, nullptr);
   EXPECT_LE(e->t_s, 15.52);
   EXPECT_EQ(r.records.back().mode, static_cast<uint8_t>(Mode::kArmed));  // warn: still flying
@@ -90,14 +85,14 @@ TEST(Failsafe, DepthDropoutDropsDepthControlButKeepsTheRest) {
 
 TEST(Failsafe, DvlDropoutDisablesXyHoldOnly) {
   const SimRun r = run_fault("dvl_dropout");
-  ASSERT_NE(find(r, EventCode::kNoXyPositionSource), nullptr);
+  ASSERT_NE(rov_test::first_event(r, EventCode::kNoXyPositionSource), nullptr);
   EXPECT_LT(std::abs(r.records.back().eta_true(2) - 2.0), 0.02);
   EXPECT_EQ(r.records.back().mode, static_cast<uint8_t>(Mode::kArmed));
 }
 
 TEST(Failsafe, DeadThrusterIsMarkedAndTheVehicleStillHolds) {
   const SimRun r = run_fault("thruster_dead");
-  const Event* e = find(r, EventCode::kThrusterFailed);
+  const Event* e = rov_test::first_event(r, EventCode::kThrusterFailed);
   ASSERT_NE(e, nullptr);
   EXPECT_EQ(e->detail, 3);
   EXPECT_NEAR(e->t_s, 5.0, 0.011);
@@ -133,8 +128,8 @@ TEST(Failsafe, AnySingleDeadThrusterStillReachesAndHoldsAReportSetpoint) {
 
 TEST(Failsafe, LinkLossHoldsThenSurfaces) {
   const SimRun r = run_fault("link_loss");
-  const Event* lost = find(r, EventCode::kLinkLost);
-  const Event* surf = find(r, EventCode::kLinkSurface);
+  const Event* lost = rov_test::first_event(r, EventCode::kLinkLost);
+  const Event* surf = rov_test::first_event(r, EventCode::kLinkSurface);
   ASSERT_NE(lost, nullptr);
   ASSERT_NE(surf, nullptr);
   EXPECT_NEAR(lost->t_s, 13.0, 0.02);  // heartbeat stopped at 10 s, timeout 3 s
@@ -145,7 +140,7 @@ TEST(Failsafe, LinkLossHoldsThenSurfaces) {
 
 TEST(Failsafe, DepthLimitSurfaces) {
   const SimRun r = run_fault("depth_limit");
-  const Event* e = find(r, EventCode::kDepthLimit);
+  const Event* e = rov_test::first_event(r, EventCode::kDepthLimit);
   ASSERT_NE(e, nullptr);
   for (const auto& rec : r.records) {
     EXPECT_LT(rec.eta_true(2), 11.0);
@@ -155,7 +150,7 @@ TEST(Failsafe, DepthLimitSurfaces) {
 
 TEST(Failsafe, CrashDisarms) {
   const SimRun r = run_fault("crash");
-  const Event* e = find(r, EventCode::kCrash);
+  const Event* e = rov_test::first_event(r, EventCode::kCrash);
   ASSERT_NE(e, nullptr);
   EXPECT_TRUE(neutral_from(r, e->t_s));
   EXPECT_EQ(r.records.back().mode, static_cast<uint8_t>(Mode::kFailsafe));
@@ -183,8 +178,8 @@ namespace {
 // keeps holding), then the critical level (surface): the vehicle comes up level and stays in failsafe.
 TEST(Failsafe, LowBatteryWarnsThenCriticalBatterySurfaces) {
   const SimRun r = run_fault("battery_low");
-  const Event* low = find(r, EventCode::kBatteryLow);
-  const Event* crit = find(r, EventCode::kBatteryCritical);
+  const Event* low = rov_test::first_event(r, EventCode::kBatteryLow);
+  const Event* crit = rov_test::first_event(r, EventCode::kBatteryCritical);
   ASSERT_NE(low, nullptr);
   ASSERT_NE(crit, nullptr);
   EXPECT_LT(low->t_s, crit->t_s);

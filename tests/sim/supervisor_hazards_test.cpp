@@ -19,6 +19,7 @@
 #include "firmware/loop/loop.hpp"
 #include "host_sim/sim_devices.hpp"
 #include "platform/linux/linux_clock.hpp"
+#include "tests/support/sim_events.hpp"
 #include "tests/support/source_tree.hpp"
 
 namespace firmware {
@@ -33,12 +34,6 @@ config::Scenario hazard_scenario(const std::string& name, const std::string& bod
   const std::string path = (std::filesystem::temp_directory_path() / ("hazard_" + name + ".toml")).string();
   std::ofstream(path) << text;
   return config::load_scenario(path);
-}
-
-const Event* find(const SimRun& r, EventCode c) {
-  for (const auto& e : r.events)
-    if (e.code == c) return &e;
-  return nullptr;
 }
 
 bool hazard_neutral_from(const SimRun& r, double t) {
@@ -58,7 +53,7 @@ TEST(SupervisorHazards, ATumbleFromAGyroBiasAfterArmingIsCaught) {
       "[failsafe]\nmax_rate_dps = 3600\n"  // only the attitude check here
       "[[fault]]\nt_s = 5.0\nkind = \"gyro_bias_radps\"\nvalue = [1.2, 0.0, 0.0]\n");
   const SimRun r = run_scenario(sc, sc.controller_files.at(0), SimOptions{});
-  const Event* e = find(r, EventCode::kCrash);
+  const Event* e = rov_test::first_event(r, EventCode::kCrash);
   ASSERT_NE(e, nullptr) << "no crash event";
   EXPECT_EQ(e->detail, 1) << "the estimate stays level: the gravity check catches it";
   std::printf("[ figure ] gyro bias 1.2 rad/s at 5 s: crash check tripped at %.2f s\n", e->t_s);
@@ -76,7 +71,7 @@ TEST(SupervisorHazards, AnAngularRateRunawayDisarmsAfterRunawayTime) {
       "2.0, 0.0, 0.0, 0.0]\n[[setpoint]]\nt_s = 0.0\neta_d = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]\n"
       "[[fault]]\nt_s = 5.0\nkind = \"gyro_bias_radps\"\nvalue = [0.0, 0.0, 8.0]\n");
   const SimRun r = run_scenario(sc, sc.controller_files.at(0), SimOptions{});
-  const Event* e = find(r, EventCode::kRateRunaway);
+  const Event* e = rov_test::first_event(r, EventCode::kRateRunaway);
   ASSERT_NE(e, nullptr) << "no rate_runaway event";
   std::printf("[ figure ] 8 rad/s gyro bias at 5 s: rate_runaway at %.2f s\n", e->t_s);
   EXPECT_NEAR(e->t_s, 6.0, 0.1) << "runaway_time_s = 1 s after the bias";
@@ -91,7 +86,7 @@ TEST(SupervisorHazards, ASpeedRunawayDisarms) {
                       "0.0]\n[[setpoint]]\nt_s = 0.0\neta_d = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]\n"
                       "[[fault]]\nt_s = 3.0\nkind = \"current_ned_mps\"\nvalue = [4.0, 0.0, 0.0]\n");
   const SimRun r = run_scenario(sc, sc.controller_files.at(0), SimOptions{});
-  const Event* e = find(r, EventCode::kSpeedRunaway);
+  const Event* e = rov_test::first_event(r, EventCode::kSpeedRunaway);
   ASSERT_NE(e, nullptr) << "no speed_runaway event";
   double speed_at = 0.0;
   for (std::size_t k = 0; k < r.records.size(); ++k)
