@@ -127,17 +127,16 @@ endfunction()
 
 find_package(Threads REQUIRED)
 
-# Unity builds: the sources of each target are compiled in batches of 16 per unit, so the headers behind the
+# Unity builds: the sources of each target are compiled in batches of 8 per unit, so the headers behind the
 # precompiled one and the inline and template code they share (Eigen's products, GoogleTest) are compiled once per
 # batch instead of once per source. Measured on the aarch64 build (every target, the CI's flags, same hour):
-# 654 s of compile CPU against 840 s, 368 s against 423 s of wall on 2 cores (batches of 8; docs/ci.md has the
-# batches of 16). Names at namespace scope, anonymous namespaces included, must then be unique across a
-# target's sources. -DROV_UNITY=OFF compiles source by source
-# (a changed source then rebuilds alone).
+# 654 s of compile CPU against 840 s, 368 s against 423 s of wall on 2 cores (docs/ci.md: why not 16). Names at
+# namespace scope, anonymous namespaces included, must then be unique across a target's sources.
+# -DROV_UNITY=OFF compiles source by source (a changed source then rebuilds alone).
 option(ROV_UNITY "Compile each target's sources in batches (unity build)" ON)
 if(ROV_UNITY)
   set(CMAKE_UNITY_BUILD ON)
-  set(CMAKE_UNITY_BUILD_BATCH_SIZE 16)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 endif()
 
 add_subdirectory(control)
