@@ -7,17 +7,16 @@
 
 namespace bench {
 
-using namespace control;
-
 /// Sensor samples for the full-step benchmarks, computed before timing (so the sines that make them do not
 /// count as control work) and replayed in a ring: a slowly rotating, gently moving vehicle, an 8 Hz DVL at
 /// 100 Hz.
 struct SensorTape {
   static constexpr int kLength = 1200;
-  std::array<ImuMeasurement, kLength> imu{};
-  std::array<DepthMeasurement, kLength> depth{};
-  std::array<DvlMeasurement, kLength> dvl{};
-  std::array<MagMeasurement, kLength> mag{};  ///< a steady field, turning with the vehicle's slow yaw
+  std::array<control::ImuMeasurement, kLength> imu{};
+  std::array<control::DepthMeasurement, kLength> depth{};
+  std::array<control::DvlMeasurement, kLength> dvl{};
+  std::array<control::MagMeasurement, kLength>
+      mag{};  ///< a steady field, turning with the vehicle's slow yaw
   SensorTape() {
     for (int k = 0; k < kLength; ++k) {
       const double t = k * 1e-3;

@@ -13,6 +13,7 @@
 
 #include "firmware/app/sim_runner.hpp"
 #include "firmware/configio/scenario_config.hpp"
+#include "tests/support/sim_events.hpp"
 
 namespace firmware {
 namespace {
@@ -53,12 +54,6 @@ double max_heading_step(const SimRun& r, double from_s, double to_s) {
   return worst;
 }
 
-bool has_event(const SimRun& r, EventCode c) {
-  for (const auto& e : r.events)
-    if (e.code == c) return true;
-  return false;
-}
-
 TEST(MagnetometerSim, HeadingHeldForTenMinutesWithAGyroZBias) {
   const config::Scenario sc = load("magnetometer_heading");
   const SimRun with = run(sc);
@@ -81,7 +76,7 @@ TEST(MagnetometerSim, HeadingHeldForTenMinutesWithAGyroZBias) {
   // The estimate is the whole z bias: the sim IMU's constant one (taken by the boot calibration) plus the
   // step.
   EXPECT_NEAR(with.gyro_bias_final.z(), sc.imu_noise.gyro_bias_radps[2] + 0.5 * kDeg, 0.05 * kDeg);
-  EXPECT_FALSE(has_event(with, EventCode::kHeadingLost));
+  EXPECT_EQ(rov_test::first_event(with, EventCode::kHeadingLost), nullptr);
   // Without it the bias integrates: ~0.5°/s·(t − 3 s).
   EXPECT_GT(err_without_1min, 20.0 * kDeg);
   EXPECT_GT(max_heading_error(without, 0.0), 90.0 * kDeg);

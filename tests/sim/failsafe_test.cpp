@@ -26,12 +26,6 @@ const LogRecord& at(const SimRun& r, double t) {
 }
 
 /// Every thruster command zero from t on.
-bool neutral_from(const SimRun& r, double t) {
-  for (const auto& rec : r.records)
-    if (rec.t_s >= t && rec.u.norm() != 0.0) return false;
-  return true;
-}
-
 TEST(Failsafe, LeakSurfacesLevelAndLatches) {
   const SimRun r = run_fault("leak");
   const Event* e = rov_test::first_event(r, EventCode::kLeak);
@@ -51,7 +45,7 @@ TEST(Failsafe, ImuDropoutGoesNeutralWithinTheTimeout) {
   ASSERT_NE(e, nullptr);
   EXPECT_GE(e->t_s, 15.0);
   EXPECT_LE(e->t_s, 15.0 + 0.5 + 0.02);  // sensor_timeout_s = 0.5
-  EXPECT_TRUE(neutral_from(r, e->t_s));
+  EXPECT_TRUE(rov_test::neutral_from(r, e->t_s));
 }
 
 TEST(Failsafe, ImuNanIsTreatedAsLost) {
@@ -59,7 +53,7 @@ TEST(Failsafe, ImuNanIsTreatedAsLost) {
   const Event* e = rov_test::first_event(r, EventCode::kImuLost);
   ASSERT_NE(e, nullptr);
   EXPECT_LE(e->t_s, 15.52);
-  EXPECT_TRUE(neutral_from(r, e->t_s));
+  EXPECT_TRUE(rov_test::neutral_from(r, e->t_s));
   for (const auto& rec : r.records) {
     EXPECT_TRUE(rec.u.allFinite());
   }
@@ -70,7 +64,7 @@ TEST(Failsafe, StuckImuIsDetected) {
   const Event* e = rov_test::first_event(r, EventCode::kImuLost);
   ASSERT_NE(e, nullptr);
   EXPECT_LE(e->t_s, 15.0 + 0.5 + 0.5 + 0.02);  // 50 identical samples (0.5 s) + timeout
-  EXPECT_TRUE(neutral_from(r, e->t_s));
+  EXPECT_TRUE(rov_test::neutral_from(r, e->t_s));
 }
 
 TEST(Failsafe, DepthDropoutDropsDepthControlButKeepsTheRest) {
@@ -152,7 +146,7 @@ TEST(Failsafe, CrashDisarms) {
   const SimRun r = run_fault("crash");
   const Event* e = rov_test::first_event(r, EventCode::kCrash);
   ASSERT_NE(e, nullptr);
-  EXPECT_TRUE(neutral_from(r, e->t_s));
+  EXPECT_TRUE(rov_test::neutral_from(r, e->t_s));
   EXPECT_EQ(r.records.back().mode, static_cast<uint8_t>(Mode::kFailsafe));
 }
 

@@ -10,6 +10,7 @@
 #include "firmware/app/metrics.hpp"
 #include "firmware/app/sim_runner.hpp"
 #include "firmware/configio/scenario_config.hpp"
+#include "tests/support/sim_events.hpp"
 #include "tests/support/source_tree.hpp"
 
 namespace firmware {
@@ -111,9 +112,7 @@ TEST(LoopSim, EveryControllerReachesTheSetpointInSensorsModeWithNoise) {
                         Case{"pid_linear.toml", "[3.0, 4.0, 1.0, 0.0, 0.0, 0.0]", 120.0}}) {
     const Final f = run(c.controller, "sensors", c.eta_d, c.duration_s);
     expect_reached(f, 0.02, 0.02, std::string("sensors ") + c.controller);
-    bool calibrated = false;
-    for (const auto& e : f.run.events) calibrated = calibrated || e.code == EventCode::kCalibrated;
-    EXPECT_TRUE(calibrated) << c.controller;
+    EXPECT_NE(rov_test::first_event(f.run, EventCode::kCalibrated), nullptr) << c.controller;
   }
 }
 
@@ -127,9 +126,7 @@ TEST(LoopSim, ReportRollSetpointInSensorsModeHoldsDepthAndAttitudeButNotXy) {
   const Final f =
       run("pid_linear.toml", "sensors", "[3.0, 4.0, 1.0, 1.57, 0.0, 0.0]", 120.0, "[sensors]\ndvl = true\n");
   for (int d = 2; d < 6; ++d) EXPECT_LT(mean_abs_error(f.run, d, 2.0), d < 5 ? 0.02 : 0.1) << "dof " << d;
-  bool logged = false;
-  for (const auto& e : f.run.events) logged = logged || e.code == EventCode::kNoXyPositionSource;
-  EXPECT_TRUE(logged);
+  EXPECT_NE(rov_test::first_event(f.run, EventCode::kNoXyPositionSource), nullptr);
   EXPECT_EQ(f.run.heap_allocations_after_start, 0u);
 }
 
@@ -140,9 +137,7 @@ TEST(LoopSim, ReportRollSetpointInSensorsModeHoldsDepthAndAttitudeButNotXy) {
 TEST(LoopSim, ModelBasedPidReportStepInSensorsModeLosesDvlLockButHoldsDepthAndAttitude) {
   const Final f = run("pid_model_based.toml", "sensors", "[1.0, 1.0, 2.0, 0.0, 0.0, 0.0]", 60.0, kCrashWarn);
   for (int d = 2; d < 6; ++d) EXPECT_LT(mean_abs_error(f.run, d, 2.0), 0.02) << "dof " << d;
-  bool lost = false;
-  for (const auto& e : f.run.events) lost = lost || e.code == EventCode::kNoXyPositionSource;
-  EXPECT_TRUE(lost);
+  EXPECT_NE(rov_test::first_event(f.run, EventCode::kNoXyPositionSource), nullptr);
   EXPECT_EQ(f.run.heap_allocations_after_start, 0u);
 }
 
@@ -185,9 +180,7 @@ TEST(LoopSim, RealtimeRunIsPacedToTheWallClockAndReportsJitter) {
 TEST(LoopSim, NoXyControlWithoutAPositionSourceAndItIsLogged) {
   const Final f = run("lqi_default.toml", "sensors", "[2.0, 2.0, 1.0, 0.0, 0.0, 0.0]", 20.0,
                       "[sensors]\ndvl = false\nmagnetometer = true\n");
-  bool logged = false;
-  for (const auto& e : f.run.events) logged = logged || e.code == EventCode::kNoXyPositionSource;
-  EXPECT_TRUE(logged);
+  EXPECT_NE(rov_test::first_event(f.run, EventCode::kNoXyPositionSource), nullptr);
   // It did not chase x/y blindly (dead reckoning impossible), but it did hold depth.
   EXPECT_LT(std::abs(f.run.records.back().eta_true(0)), 0.5);
   EXPECT_LT(mean_abs_error(f.run, 2, 2.0), 0.05);

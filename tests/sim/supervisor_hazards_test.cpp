@@ -36,12 +36,6 @@ config::Scenario hazard_scenario(const std::string& name, const std::string& bod
   return config::load_scenario(path);
 }
 
-bool hazard_neutral_from(const SimRun& r, double t) {
-  for (const auto& rec : r.records)
-    if (rec.t_s >= t && rec.u.norm() != 0.0) return false;
-  return true;
-}
-
 // The example: a large gyro bias after arming (sensors mode) rolls the vehicle over and over; the
 // roll error keeps passing zero, so no single excursion beyond 30° lasts 2 s. The window count trips the
 // crash check.
@@ -59,7 +53,7 @@ TEST(SupervisorHazards, ATumbleFromAGyroBiasAfterArmingIsCaught) {
   std::printf("[ figure ] gyro bias 1.2 rad/s at 5 s: crash check tripped at %.2f s\n", e->t_s);
   EXPECT_GT(e->t_s, 5.0);
   EXPECT_LT(e->t_s, 10.0);
-  EXPECT_TRUE(hazard_neutral_from(r, e->t_s));
+  EXPECT_TRUE(rov_test::neutral_from(r, e->t_s));
 }
 
 // A gyro bias of 8 rad/s about z: the estimate turns faster than full thrust can turn the vehicle (about
@@ -75,7 +69,7 @@ TEST(SupervisorHazards, AnAngularRateRunawayDisarmsAfterRunawayTime) {
   ASSERT_NE(e, nullptr) << "no rate_runaway event";
   std::printf("[ figure ] 8 rad/s gyro bias at 5 s: rate_runaway at %.2f s\n", e->t_s);
   EXPECT_NEAR(e->t_s, 6.0, 0.1) << "runaway_time_s = 1 s after the bias";
-  EXPECT_TRUE(hazard_neutral_from(r, e->t_s));
+  EXPECT_TRUE(rov_test::neutral_from(r, e->t_s));
 }
 
 // A 4 m/s current sweeps the vehicle away faster than max_speed_mps (3 m/s): speed runaway.
@@ -94,7 +88,7 @@ TEST(SupervisorHazards, ASpeedRunawayDisarms) {
   std::printf("[ figure ] 4 m/s current at 3 s: speed_runaway at %.2f s (speed %.2f m/s)\n", e->t_s,
               speed_at);
   EXPECT_GT(speed_at, 3.0);
-  EXPECT_TRUE(hazard_neutral_from(r, e->t_s));
+  EXPECT_TRUE(rov_test::neutral_from(r, e->t_s));
 }
 
 // The controller-output guard, on the loop itself: a controller whose τ becomes NaN must trip the failsafe

@@ -1,5 +1,5 @@
 #pragma once
-/// The tests' look-up of a simulation run's events.
+/// The tests' look-ups in a simulation run: its events, its thruster commands.
 #include "firmware/app/sim_runner.hpp"
 
 namespace rov_test {
@@ -9,6 +9,13 @@ inline const firmware::Event* first_event(const firmware::SimRun& r, firmware::E
   for (const auto& e : r.events)
     if (e.code == c) return &e;
   return nullptr;
+}
+
+/// Every thruster command from time t on is zero (neutral).
+inline bool neutral_from(const firmware::SimRun& r, double t) {
+  for (const auto& rec : r.records)
+    if (rec.t_s >= t && rec.u.norm() != 0.0) return false;
+  return true;
 }
 
 }  // namespace rov_test
