@@ -3,6 +3,9 @@
 rov_install_deps() {
   local core=(build-essential cmake pkg-config libeigen3-dev libgtest-dev libgmock-dev googletest libbenchmark-dev
               libtomlplusplus-dev libcli11-dev python3-numpy python3-matplotlib
+              # matplotlib's fonttools takes python3-scipy or python3-munkres: the small one spares scipy and
+              # what it pulls in (pythran, the Boost headers: 210 MB unpacked; 49 → 38 s of install here)
+              python3-munkres
               qemu-system-x86 busybox-static can-utils cpio xz-utils zstd iproute2  # VM SocketCAN test (tests/vm)
               g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user valgrind  # cross builds, callgrind
               ninja-build nodejs)  # ninja: CI's builds; node: cli.mavlink_e2e: node-mavlink as an independent ground station (tests/cli)

@@ -1,8 +1,10 @@
 #include "control/estimation/mag_fit.hpp"
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/Cholesky>
 #include <array>
 #include <cmath>
+
+#include "control/linalg/decompositions.hpp"
 
 namespace control {
 
@@ -55,7 +57,7 @@ std::array<Vec3, 14> cells() noexcept {
 }
 }  // namespace
 
-MagFitResult fit_magnetometer(std::span<const Vec3> raw, const MagFitOptions& opt) noexcept {
+MagFitResult fit_magnetometer(std::span<const Vec3> raw, const MagFitOptions& opt) {
   MagFitResult r;
   r.samples = raw.size();
   if (raw.size() < std::max<std::size_t>(opt.min_samples, 9)) return r;
@@ -78,8 +80,8 @@ MagFitResult fit_magnetometer(std::span<const Vec3> raw, const MagFitOptions& op
     n.noalias() += d * d.transpose();
     rhs += d;
   }
-  const Eigen::SelfAdjointEigenSolver<Mat9> ne(n);
-  if (ne.eigenvalues()(0) < 1e-9 * ne.eigenvalues()(8)) {
+  const Eigen::VectorXd n_values = linalg::symmetric_eigenvalues(n);
+  if (n_values(0) < 1e-9 * n_values(8)) {
     r.status = MagFitStatus::kDegenerate;
     return r;
   }
@@ -87,8 +89,7 @@ MagFitResult fit_magnetometer(std::span<const Vec3> raw, const MagFitOptions& op
   Mat3 m;
   m << v(0), v(3), v(4), v(3), v(1), v(5), v(4), v(5), v(2);
   const Vec3 g(v(6), v(7), v(8));
-  const Eigen::SelfAdjointEigenSolver<Mat3> me(m);
-  if (!(me.eigenvalues().minCoeff() > 0)) {
+  if (!(linalg::symmetric_eigenvalues(m).minCoeff() > 0)) {
     r.status = MagFitStatus::kNotAnEllipsoid;
     return r;
   }
@@ -101,12 +102,14 @@ MagFitResult fit_magnetometer(std::span<const Vec3> raw, const MagFitOptions& op
   // Back to µT: (x − b)ᵀ Q (x − b) = 1 with b = mean + scale·c and Q = M / (k·scale²).
   const Vec3 b = mean + scale * c;
   const Mat3 q = m / (k * scale * scale);
-  const Eigen::SelfAdjointEigenSolver<Mat3> qe(q);
-  const Vec3 semi = qe.eigenvalues().cwiseSqrt().cwiseInverse();  // semi-axes
+  const linalg::SymmetricEigen qe = linalg::symmetric_eigen(q);
+  const Vec3 q_values = qe.values;
+  const Mat3 q_vectors = qe.vectors;
+  const Vec3 semi = q_values.cwiseSqrt().cwiseInverse();  // semi-axes
   r.axis_ratio = semi.maxCoeff() / semi.minCoeff();
   r.radius_ut = opt.field_ut > 0 ? opt.field_ut : std::cbrt(semi(0) * semi(1) * semi(2));
   const Mat3 q_sqrt =
-      qe.eigenvectors() * qe.eigenvalues().cwiseSqrt().asDiagonal() * qe.eigenvectors().transpose();
+      q_vectors * q_values.cwiseSqrt().asDiagonal() * q_vectors.transpose();
   r.calibration.hard_iron_ut = b;
   r.calibration.soft_iron = r.radius_ut * q_sqrt;
   if (semi.minCoeff() < 5.0 || semi.maxCoeff() > 500.0) {

@@ -47,6 +47,6 @@ struct MagFitResult {
 
 /// The fit. Status kOk only when every check passes; the numbers are filled as far as the fit got.
 [[nodiscard]] MagFitResult fit_magnetometer(std::span<const Vec3> raw_ut,
-                                            const MagFitOptions& opt = {}) noexcept;
+                                            const MagFitOptions& opt = {});
 
 }  // namespace control
