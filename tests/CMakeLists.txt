@@ -91,6 +91,14 @@ function(rov_test_folder folder)
 endfunction()
 
 if(ROV_TESTS_REST)
+  # GCC 12's template instantiation grows faster than linearly with a unit's Eigen code (control/CMakeLists.txt):
+  # with the aarch64 GCC the control tests' batch holding these two took 58.0 s of CPU, the two alone and the
+  # other six as a batch 44.0 s (docs/ci.md). Clang gains from the batch (62.3 s against 67.1 s under
+  # ASan+UBSan).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    set_source_files_properties(control/ins_test.cpp control/lqr_design_test.cpp
+                                PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+  endif()
   rov_test_folder(control LINK rov_control rov_design)
   rov_test_folder(host_sim LINK rov_host_sim rov_firmware)
   rov_test_folder(firmware LINK rov_firmware)

@@ -3,6 +3,7 @@
 // health.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -36,8 +37,9 @@ struct TruthConfig {
   double depth_std = 0.005;
 };
 
-/// A vehicle whose NED velocity and body rates are smooth analytic functions of time; the truth is integrated
-/// at 1 ms, the sensors sampled at the filter's 10 ms (DVL at its own rate, from the truth delay_s earlier).
+/// A vehicle whose NED velocity and body rates are smooth analytic functions of time (sums of sinusoids); the
+/// truth is integrated at 1 ms, the sensors sampled at the filter's 10 ms (DVL at its own rate, from the truth
+/// delay_s earlier).
 class Truth {
  public:
   Truth(const TruthConfig& c, const InsParams& p, uint64_t seed) : c_(c), p_(p), rng_(seed) {
@@ -47,34 +49,31 @@ class Truth {
       bg_(i) = p.init_gyro_bias_std_radps * n(rng_);
     }
     pos_ = Vec3(0.0, 0.0, 2.0);
+    for (std::size_t i = 0; i < kOmega.size(); ++i) {
+      turn_sin_[i] = std::sin(kOmega[i] * kHalfMs);
+      turn_cos_[i] = std::cos(kOmega[i] * kHalfMs);
+    }
   }
-  Vec3 velocity(double t) const {
-    const double s = c_.speed;
-    return Vec3(s * std::sin(0.11 * t), s * std::sin(0.07 * t) * std::cos(0.05 * t), 0.1 * std::sin(0.2 * t));
-  }
-  Vec3 accel(double t) const {  // d/dt velocity(t)
-    const double s = c_.speed;
-    return Vec3(
-        s * 0.11 * std::cos(0.11 * t),
-        s * (0.07 * std::cos(0.07 * t) * std::cos(0.05 * t) - 0.05 * std::sin(0.07 * t) * std::sin(0.05 * t)),
-        0.1 * 0.2 * std::cos(0.2 * t));
-  }
-  Vec3 rate(double t) const {
-    if (!c_.turning) return Vec3::Zero();
-    return Vec3(0.05 * std::sin(0.5 * t), 0.04 * std::cos(0.3 * t), c_.yaw_rate * std::sin(0.09 * t));
-  }
+  Vec3 velocity(double t) const { return velocity(phases(t)); }
   void step() {
     // The IMU reports the mean rate and specific force over its sample interval (as a sensor integrating at a
-    // higher internal rate does).
+    // higher internal rate does). The motion is taken on the 0.5 ms grid of the step: sin and cos of each
+    // frequency exact at the step's start, then turned by ω·0.5 ms per point (20 points; a few ulp from
+    // std::sin and std::cos, whose calls were most of this test's time).
     const Eigen::Quaterniond q_start = q_;
     Vec3 f_sum = Vec3::Zero();
+    Phases ph = phases(t_);
+    Vec3 v0 = velocity(ph);
     for (int k = 0; k < 10; ++k) {
-      const double t = t_ + 0.001 * k;
-      const Vec3 v0 = velocity(t), v1 = velocity(t + 0.001);
+      advance(ph);  // the substep's midpoint
+      const Vec3 w = rate(ph);
+      const Vec3 a = accel(ph);
+      advance(ph);  // its end
+      const Vec3 v1 = velocity(ph);
       pos_ += 0.5 * (v0 + v1) * 0.001;
-      const Vec3 w = rate(t + 0.0005);
+      v0 = v1;
       const Mat3 r_mid = q_.toRotationMatrix();
-      f_sum += r_mid.transpose() * (accel(t + 0.0005) - Vec3(0.0, 0.0, kGravity));
+      f_sum += r_mid.transpose() * (a - Vec3(0.0, 0.0, kGravity));
       q_ = (q_ * Eigen::Quaterniond(Eigen::AngleAxisd(w.norm() * 0.001,
                                                       w.norm() > 0 ? Vec3(w.normalized()) : Vec3::UnitX())))
                .normalized();
@@ -88,7 +87,7 @@ class Truth {
       ba_(i) += p_.accel_bias_walk_mps2 * std::sqrt(kDt) * n(rng_);
       bg_(i) += p_.gyro_bias_walk_radps * std::sqrt(kDt) * n(rng_);
     }
-    hist_.push_back({t_, q_, velocity(t_), rate(t_)});
+    hist_.push_back({t_, q_, v0, rate(ph)});
   }
   void sense(ImuMeasurement& imu, DepthMeasurement& depth, DvlMeasurement& dvl, MagMeasurement& mag) {
     std::normal_distribution<double> n(0.0, 1.0);
@@ -153,6 +152,45 @@ class Truth {
   Eigen::Quaterniond q_ = Eigen::Quaterniond::Identity();
   double t_ = 0.0, next_dvl_ = 0.0;
   std::vector<Sample> hist_;
+  std::array<double, 7> turn_sin_{}, turn_cos_{};
+
+  /// The motion's angular frequencies (rad/s): velocity x, y (two), z; body rates p, q, r.
+  static constexpr std::array<double, 7> kOmega = {0.11, 0.07, 0.05, 0.2, 0.5, 0.3, 0.09};
+  static constexpr double kHalfMs = 0.0005;
+  /// sin and cos of each kOmega·t.
+  struct Phases {
+    std::array<double, 7> s, c;
+  };
+  static Phases phases(double t) {
+    Phases ph;
+    for (std::size_t i = 0; i < kOmega.size(); ++i) {
+      ph.s[i] = std::sin(kOmega[i] * t);
+      ph.c[i] = std::cos(kOmega[i] * t);
+    }
+    return ph;
+  }
+  /// The phases 0.5 ms later.
+  void advance(Phases& ph) const {
+    for (std::size_t i = 0; i < kOmega.size(); ++i) {
+      const double s = ph.s[i] * turn_cos_[i] + ph.c[i] * turn_sin_[i];
+      ph.c[i] = ph.c[i] * turn_cos_[i] - ph.s[i] * turn_sin_[i];
+      ph.s[i] = s;
+    }
+  }
+  Vec3 velocity(const Phases& ph) const {
+    const double s = c_.speed;
+    return Vec3(s * ph.s[0], s * ph.s[1] * ph.c[2], 0.1 * ph.s[3]);
+  }
+  Vec3 accel(const Phases& ph) const {  // d/dt velocity
+    const double s = c_.speed;
+    return Vec3(s * kOmega[0] * ph.c[0],
+                s * (kOmega[1] * ph.c[1] * ph.c[2] - kOmega[2] * ph.s[1] * ph.s[2]),
+                0.1 * kOmega[3] * ph.c[3]);
+  }
+  Vec3 rate(const Phases& ph) const {
+    if (!c_.turning) return Vec3::Zero();
+    return Vec3(0.05 * ph.s[4], 0.04 * ph.c[5], c_.yaw_rate * ph.s[6]);
+  }
 };
 
 /// The filter's parameters matched to the truth's sensors.
