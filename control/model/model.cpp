@@ -29,9 +29,10 @@ Mat6 coriolis_from_mass(const Mat6& m, const Vec6& nu) noexcept {
 }
 
 Vec6 coriolis_force(const Mat6& ms, const Vec6& nu) noexcept {
+  // [∂T/∂ν₁; ∂T/∂ν₂] = M ν as one 6×6 product (four 3×3 block products were compiled as out-of-line calls)
+  const Vec6 dt_dnu = ms * nu;
   const Vec3 nu1 = nu.head<3>(), nu2 = nu.tail<3>();
-  const Vec3 dt_dnu1 = ms.topLeftCorner<3, 3>() * nu1 + ms.topRightCorner<3, 3>() * nu2;
-  const Vec3 dt_dnu2 = ms.bottomLeftCorner<3, 3>() * nu1 + ms.bottomRightCorner<3, 3>() * nu2;
+  const Vec3 dt_dnu1 = dt_dnu.head<3>(), dt_dnu2 = dt_dnu.tail<3>();
   Vec6 out;
   out.head<3>() = -dt_dnu1.cross(nu2);
   out.tail<3>() = -dt_dnu1.cross(nu1) - dt_dnu2.cross(nu2);

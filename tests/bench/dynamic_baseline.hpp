@@ -108,8 +108,8 @@ class Model {
 
   static VectorXd coriolis_force(const MatrixXd& ms, const VectorXd& nu) {
     const VectorXd nu1 = nu.head(3), nu2 = nu.tail(3);
-    const VectorXd d1 = ms.topLeftCorner(3, 3) * nu1 + ms.topRightCorner(3, 3) * nu2;
-    const VectorXd d2 = ms.bottomLeftCorner(3, 3) * nu1 + ms.bottomRightCorner(3, 3) * nu2;
+    const VectorXd d = ms * nu;
+    const VectorXd d1 = d.head(3), d2 = d.tail(3);
     VectorXd out(6);
     out.head(3) = -cross3(d1, nu2);
     out.tail(3) = -cross3(d1, nu1) - cross3(d2, nu2);
