@@ -28,15 +28,25 @@ Mat6 coriolis_from_mass(const Mat6& m, const Vec6& nu) noexcept {
   return c;
 }
 
-Vec6 coriolis_force(const Mat6& ms, const Vec6& nu) noexcept {
-  // [∂T/∂ν₁; ∂T/∂ν₂] = M ν as one 6×6 product (four 3×3 block products were compiled as out-of-line calls)
-  const Vec6 dt_dnu = ms * nu;
+namespace {
+/// C(ν)ν from the momentum [∂T/∂ν₁; ∂T/∂ν₂] = M ν.
+Vec6 coriolis_from_momentum(const Vec6& dt_dnu, const Vec6& nu) noexcept {
   const Vec3 nu1 = nu.head<3>(), nu2 = nu.tail<3>();
   const Vec3 dt_dnu1 = dt_dnu.head<3>(), dt_dnu2 = dt_dnu.tail<3>();
   Vec6 out;
   out.head<3>() = -dt_dnu1.cross(nu2);
   out.tail<3>() = -dt_dnu1.cross(nu1) - dt_dnu2.cross(nu2);
   return out;
+}
+}  // namespace
+
+Vec6 coriolis_force(const Mat6& ms, const Vec6& nu) noexcept {
+  // M ν as one 6×6 product (four 3×3 block products were compiled as out-of-line calls)
+  return coriolis_from_momentum(ms * nu, nu);
+}
+
+Vec6 coriolis_force_diagonal(const Vec6& m_diag, const Vec6& nu) noexcept {
+  return coriolis_from_momentum(m_diag.cwiseProduct(nu), nu);
 }
 
 Model::Model(const VehicleParams& p) noexcept : p_(p) {
@@ -122,7 +132,7 @@ StateDerivative Model::derivative(const Vec6& eta, const Vec6& nu, const Wrench&
   Vec6 nu_r = nu;
   nu_r.head<3>() -= r.transpose() * current_ned_mps;
   const Vec6 rhs =
-      tau - coriolis_force(m_rb_, nu) - coriolis_force(m_a_, nu_r) - damping_force(nu_r) - g_trig(sphi, cphi, sth, cth);
+      tau - coriolis_force(m_rb_, nu) - coriolis_force_diagonal(p_.added_mass, nu_r) - damping_force(nu_r) - g_trig(sphi, cphi, sth, cth);
   d.nu_dot = m_inv_ * rhs;
   return d;
 }

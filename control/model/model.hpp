@@ -15,6 +15,9 @@ namespace control {
 [[nodiscard]] Mat6 coriolis_from_mass(const Mat6& m, const Vec6& nu) noexcept;
 /// C(ν)ν of the same construction without forming C: [−(M₁₁ν₁+M₁₂ν₂)×ν₂; −(M₁₁ν₁+M₁₂ν₂)×ν₁ − (M₂₁ν₁+M₂₂ν₂)×ν₂].
 [[nodiscard]] Vec6 coriolis_force(const Mat6& m_sym, const Vec6& nu) noexcept;
+/// coriolis_force of the diagonal mass matrix diag(m) (the added mass): M ν as six products instead of a 6×6
+/// product of mostly zeros, the same values.
+[[nodiscard]] Vec6 coriolis_force_diagonal(const Vec6& m_diag, const Vec6& nu) noexcept;
 
 /// State derivative of the full model (η̇, ν̇), with the trigonometry of η evaluated once.
 struct StateDerivative {

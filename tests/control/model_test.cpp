@@ -110,6 +110,9 @@ TEST(Model, FastPathsAgreeWithTheMatrixForms) {
     const Vec3 vc = random_vec6(rng, 0.5).head<3>();
     EXPECT_LT((coriolis_force(m.M_rb(), nu) - m.C_rb(nu) * nu).norm(), 1e-12);
     EXPECT_LT((coriolis_force(m.M_a(), nu) - m.C_a(nu) * nu).norm(), 1e-12);
+    // The diagonal form skips only products with zero: the same values (±0 compare equal).
+    const Vec6 diag = coriolis_force_diagonal(m.params().added_mass, nu), full = coriolis_force(m.M_a(), nu);
+    for (int k = 0; k < 6; ++k) EXPECT_EQ(diag(k), full(k)) << "row " << k;
     const StateDerivative d = m.derivative(eta, nu, tau, vc);
     EXPECT_LT((d.nu_dot - m.nu_dot(eta, nu, tau, vc)).norm(), 1e-10);
     EXPECT_LT((d.eta_dot - jacobian(eta).j * nu).norm(), 1e-12);
