@@ -48,8 +48,8 @@ bool LqrCore::error_state(const Setpoint& sp, const ControlInput& in, Vec12& dx)
 Wrench LqrCore::feed_forward(const Setpoint& sp) const noexcept {
   if (sp.nu_d.isZero(0.0) && sp.nu_dot_d.isZero(0.0)) return Wrench::Zero();
   // Inverse dynamics along the reference (no current: the integral and feedback take what the model misses).
-  return model_.M() * sp.nu_dot_d + coriolis_force(model_.M_rb(), sp.nu_d) + coriolis_force_diagonal(model_.params().added_mass, sp.nu_d) +
-         model_.damping_force(sp.nu_d);
+  return model_.M() * sp.nu_dot_d + coriolis_force(model_.M_rb(), sp.nu_d) +
+         coriolis_force_diagonal(model_.params().added_mass, sp.nu_d) + model_.damping_force(sp.nu_d);
 }
 
 ControlOutput Lqr::step(const Setpoint& sp, const ControlInput& in) noexcept {

@@ -41,7 +41,7 @@ Vec6 coriolis_from_momentum(const Vec6& dt_dnu, const Vec6& nu) noexcept {
 }  // namespace
 
 Vec6 coriolis_force(const Mat6& ms, const Vec6& nu) noexcept {
-  // M ν as one 6×6 product (four 3×3 block products were compiled as out-of-line calls)
+  // M ν as one 6×6 product: GCC compiles four 3×3 block products of M as out-of-line calls
   return coriolis_from_momentum(ms * nu, nu);
 }
 
@@ -131,8 +131,8 @@ StateDerivative Model::derivative(const Vec6& eta, const Vec6& nu, const Wrench&
   d.eta_dot(5) = (sphi * q + cphi * rr) / cth_t;
   Vec6 nu_r = nu;
   nu_r.head<3>() -= r.transpose() * current_ned_mps;
-  const Vec6 rhs =
-      tau - coriolis_force(m_rb_, nu) - coriolis_force_diagonal(p_.added_mass, nu_r) - damping_force(nu_r) - g_trig(sphi, cphi, sth, cth);
+  const Vec6 rhs = tau - coriolis_force(m_rb_, nu) - coriolis_force_diagonal(p_.added_mass, nu_r) -
+                   damping_force(nu_r) - g_trig(sphi, cphi, sth, cth);
   d.nu_dot = m_inv_ * rhs;
   return d;
 }
