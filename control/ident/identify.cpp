@@ -32,7 +32,10 @@ struct Window {
   Vec6 int_nu = Vec6::Zero();                                               ///< ∫wν
   Vec6 int_qnu = Vec6::Zero();                                              ///< ∫w|ν|ν
   Vec6 int_crb = Vec6::Zero();                                              ///< ∫wC_RB(ν)ν
-  Eigen::Matrix<double, 6, 4> int_g = Eigen::Matrix<double, 6, 4>::Zero();  ///< ∫wG(η)
+  /// ∫wC_A(ν)ν per unit added mass: column i for M_A = e_i e_iᵀ. C_A(ν)ν is linear in M_A's diagonal, so a
+  /// fit's ∫wC_A(ν)ν for any added mass a is this times a (the fit's passes and thruster-lag grid reuse it).
+  Mat6 int_ca_unit = Mat6::Zero();
+  RestoringRegressors int_g = RestoringRegressors::Zero();                  ///< ∫wG(η)
   Vec6 offdiag = Vec6::Zero();                                              ///< Σ_{k≠j} M_RB,jk Δν_k
 };
 
@@ -145,25 +148,20 @@ std::string fmt(double v) {
 
 }  // namespace
 
-double restoring_regressor(int j, int i, const Vec6& eta) noexcept {
+RestoringRegressors restoring_regressors(const Vec6& eta) noexcept {
   const double sp = std::sin(eta(3)), cp = std::cos(eta(3)), st = std::sin(eta(4)), ct = std::cos(eta(4));
-  // ρ = [W − B, x_gW − x_bB, y_gW − y_bB, z_gW − z_bB]
-  switch (j) {
-    case 0:
-      return i == 0 ? st : 0.0;
-    case 1:
-      return i == 0 ? -ct * sp : 0.0;
-    case 2:
-      return i == 0 ? -ct * cp : 0.0;
-    case 3:
-      return i == 2 ? -ct * cp : i == 3 ? ct * sp : 0.0;
-    case 4:
-      return i == 1 ? ct * cp : i == 3 ? st : 0.0;
-    case 5:
-      return i == 1 ? -ct * sp : i == 2 ? -st : 0.0;
-    default:
-      return 0.0;
-  }
+  // Columns: ρ = [W − B, x_gW − x_bB, y_gW − y_bB, z_gW − z_bB]
+  RestoringRegressors r = RestoringRegressors::Zero();
+  r(0, 0) = st;
+  r(1, 0) = -ct * sp;
+  r(2, 0) = -ct * cp;
+  r(3, 2) = -ct * cp;
+  r(3, 3) = ct * sp;
+  r(4, 1) = ct * cp;
+  r(4, 3) = st;
+  r(5, 1) = -ct * sp;
+  r(5, 2) = -st;
+  return r;
 }
 
 Result identify(const std::vector<Sample>& s, const VehicleParams& prior, const Options& opt) {
@@ -213,12 +211,12 @@ Result identify(const std::vector<Sample>& s, const VehicleParams& prior, const 
       w.int_nu += h * nu;
       w.int_qnu += h * nu.cwiseAbs().cwiseProduct(nu);
       w.int_crb += h * coriolis_force(mrb, nu);
+      for (int i = 0; i < 6; ++i) w.int_ca_unit.col(i) += h * coriolis_force_diagonal(Vec6::Unit(i), nu);
       // The attitude at the rates' time: the estimate's taken back by its lead along the Euler rates.
       Vec6 eta = s[k].eta;
       if (s[k].attitude_lead_s != 0.0)
         eta.segment<3>(3) -= s[k].attitude_lead_s * (euler_rate_map(eta(3), eta(4)).t * nu.tail<3>());
-      for (int j = 0; j < 6; ++j)
-        for (int i = 0; i < 4; ++i) w.int_g(j, i) += h * restoring_regressor(j, i, eta);
+      w.int_g += h * restoring_regressors(eta);
     }
     for (int j = 0; j < 6; ++j)
       for (int k = 0; k < 6; ++k)
@@ -264,12 +262,8 @@ Result identify(const std::vector<Sample>& s, const VehicleParams& prior, const 
     fit.rho = rho0;
     for (int iter = 0; iter < 2; ++iter) {
       // C_A(ν)ν with the added mass of the previous pass.
-      Mat6 ma = Mat6::Zero();
-      ma.diagonal() = fit.added;
-      std::vector<Vec6> int_ca(win.size(), Vec6::Zero());
-      for (std::size_t w = 0; w < win.size(); ++w)
-        for (std::size_t k = win[w].a; k <= win[w].b; ++k)
-          int_ca[w] += wts.integ[k - win[w].a] * coriolis_force(ma, s[k].nu);
+      std::vector<Vec6> int_ca(win.size());
+      for (std::size_t w = 0; w < win.size(); ++w) int_ca[w] = win[w].int_ca_unit * fit.added;
       // Heave first (W − B), then roll and pitch (ρ), then the others with those known.
       for (int j : {2, 3, 4, 0, 1, 5}) {
         std::vector<Column> cols;

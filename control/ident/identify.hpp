@@ -81,8 +81,10 @@ struct Result {
 [[nodiscard]] Result identify(const std::vector<Sample>& samples, const VehicleParams& prior,
                               const Options& opt);
 
-/// The restoring regressors: g_j(η) = Σ_i restoring_regressor(j, i, η) · ρ_i, with
-/// ρ = [W − B, x_gW − x_bB, y_gW − y_bB, z_gW − z_bB] (Fossen 2011 eq. 4.6).
-[[nodiscard]] double restoring_regressor(int j, int i, const Vec6& eta) noexcept;
+using RestoringRegressors = Eigen::Matrix<double, 6, 4>;
+
+/// The restoring regressors G(η): g(η) = G(η) ρ, with ρ = [W − B, x_gW − x_bB, y_gW − y_bB, z_gW − z_bB]
+/// (Fossen 2011 eq. 4.6).
+[[nodiscard]] RestoringRegressors restoring_regressors(const Vec6& eta) noexcept;
 
 }  // namespace control::ident

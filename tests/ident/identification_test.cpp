@@ -140,16 +140,13 @@ TEST(Identification, RestoringRegressorsAreTheModelsRestoringForces) {
   p.cg_m = control::Vec3(0.01, -0.02, 0.03);
   p.cb_m = control::Vec3(0.0, 0.005, -0.01);
   const control::Model m(p);
-  const double rho[4] = {p.weight_n - p.buoyancy_n, p.cg_m(0) * p.weight_n - p.cb_m(0) * p.buoyancy_n,
-                         p.cg_m(1) * p.weight_n - p.cb_m(1) * p.buoyancy_n,
-                         p.cg_m(2) * p.weight_n - p.cb_m(2) * p.buoyancy_n};
+  const Eigen::Vector4d rho(p.weight_n - p.buoyancy_n, p.cg_m(0) * p.weight_n - p.cb_m(0) * p.buoyancy_n,
+                            p.cg_m(1) * p.weight_n - p.cb_m(1) * p.buoyancy_n,
+                            p.cg_m(2) * p.weight_n - p.cb_m(2) * p.buoyancy_n);
   const control::Vec6 eta = (control::Vec6() << 1, 2, 3, 0.4, -0.3, 1.1).finished();
   const control::Vec6 g = m.g(eta);
-  for (int j = 0; j < 6; ++j) {
-    double r = 0;
-    for (int i = 0; i < 4; ++i) r += control::ident::restoring_regressor(j, i, eta) * rho[i];
-    EXPECT_NEAR(r, g(j), 1e-9) << j;
-  }
+  const control::Vec6 r = control::ident::restoring_regressors(eta) * rho;
+  for (int j = 0; j < 6; ++j) EXPECT_NEAR(r(j), g(j), 1e-9) << j;
 }
 
 double rel_err(double est, double truth) {
