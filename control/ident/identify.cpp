@@ -1,12 +1,13 @@
 #include "control/ident/identify.hpp"
 
-#include <Eigen/Dense>
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
 
+#include "control/linalg/decompositions.hpp"
 #include "control/model/kinematics.hpp"
 #include "control/model/model.hpp"
 
@@ -115,16 +116,19 @@ Solved solve(const std::vector<Column>& cols, const VectorXd& y, double weight_s
   VectorXd th = VectorXd::Zero(p);
   MatrixXd cov = MatrixXd::Zero(p, p);
   if (p > 0) {
-    const Eigen::ColPivHouseholderQR<MatrixXd> qr(a);
-    th = qr.solve(rhs);
-    const VectorXd r = rhs - a * th;
+    const linalg::LeastSquares ls = linalg::least_squares(a, rhs);
+    th = ls.x.col(0);
+    VectorXd r = rhs;
+    for (Eigen::Index k = 0; k < p; ++k) r -= th(k) * a.col(k);
     s.rss = r.squaredNorm();
     s.dof = static_cast<std::size_t>(std::max<Eigen::Index>(n - p, 1));
-    const MatrixXd ata = a.transpose() * a;
-    const Eigen::FullPivLU<MatrixXd> lu(ata);
+    // (AᵀA)⁻¹σ² where A has full column rank; AᵀA column by column (p ≤ 5): no general matrix product here.
+    MatrixXd ata(p, p);
+    for (Eigen::Index i = 0; i < p; ++i)
+      for (Eigen::Index k = 0; k < p; ++k) ata(i, k) = a.col(i).dot(a.col(k));
     const double sigma2 = s.rss / static_cast<double>(s.dof);
-    cov = lu.isInvertible() ? MatrixXd(lu.inverse() * sigma2)
-                            : MatrixXd(MatrixXd::Constant(p, p, std::numeric_limits<double>::infinity()));
+    cov = ls.rank == p ? MatrixXd(linalg::least_squares(ata, MatrixXd::Identity(p, p)).x * sigma2)
+                       : MatrixXd(MatrixXd::Constant(p, p, std::numeric_limits<double>::infinity()));
   } else {
     s.rss = rhs.squaredNorm();
     s.dof = static_cast<std::size_t>(n);

@@ -1,6 +1,7 @@
 #include "control/linalg/decompositions.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <Eigen/SVD>
 
 namespace control::linalg {
@@ -22,6 +23,11 @@ SymmetricEigen symmetric_eigen(const Eigen::MatrixXd& a) {
 
 Eigen::VectorXd singular_values(const Eigen::MatrixXd& a) {
   return Eigen::JacobiSVD<Eigen::MatrixXd>(a).singularValues();
+}
+
+LeastSquares least_squares(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
+  return {qr.solve(b), qr.rank()};
 }
 
 }  // namespace control::linalg

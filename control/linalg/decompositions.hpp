@@ -24,4 +24,12 @@ struct SymmetricEigen {
 /// Singular values of a real matrix (Eigen::JacobiSVD), descending.
 [[nodiscard]] Eigen::VectorXd singular_values(const Eigen::MatrixXd& a);
 
+/// The least-squares solution x of a x ≈ b (Eigen::ColPivHouseholderQR, the decomposition JacobiSVD takes a
+/// rectangular matrix through: a basic solution when a is rank deficient) and a's numerical rank.
+struct LeastSquares {
+  Eigen::MatrixXd x;
+  Eigen::Index rank = 0;
+};
+[[nodiscard]] LeastSquares least_squares(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
+
 }  // namespace control::linalg

@@ -8,6 +8,7 @@
 #include "control/linalg/decompositions.hpp"
 
 using control::linalg::eigenvalues;
+using control::linalg::least_squares;
 using control::linalg::singular_values;
 using control::linalg::symmetric_eigen;
 using control::linalg::symmetric_eigenvalues;
@@ -46,4 +47,26 @@ TEST(Decompositions, SingularValuesOfAWideMatrixDescend) {
   ASSERT_EQ(s.size(), 2);
   EXPECT_NEAR(s(0), 4.0, 1e-12);
   EXPECT_NEAR(s(1), 0.5, 1e-12);
+}
+
+TEST(Decompositions, LeastSquaresFitsALineAndReportsTheRank) {
+  // y = 2 + 3t at t = 0 … 3, the last sample 1 high: the least-squares line is 1.8 + 3.3t (mean and slope by
+  // hand), and the residual is orthogonal to the columns.
+  Eigen::MatrixXd a(4, 2);
+  a << 1, 0, 1, 1, 1, 2, 1, 3;
+  Eigen::VectorXd y(4);
+  y << 2, 5, 8, 12;
+  const control::linalg::LeastSquares ls = least_squares(a, y);
+  ASSERT_EQ(ls.x.rows(), 2);
+  ASSERT_EQ(ls.x.cols(), 1);
+  EXPECT_EQ(ls.rank, 2);
+  EXPECT_LT((a.transpose() * (a * ls.x - y)).norm(), 1e-12);
+  EXPECT_NEAR(ls.x(0), 1.8, 1e-12);
+  EXPECT_NEAR(ls.x(1), 3.3, 1e-12);
+  // A repeated column: rank 1, and the basic solution still fits as well as any.
+  Eigen::MatrixXd d(4, 2);
+  d << a.col(1), a.col(1);
+  const control::linalg::LeastSquares ld = least_squares(d, y);
+  EXPECT_EQ(ld.rank, 1);
+  EXPECT_LT((d.transpose() * (d * ld.x - y)).norm(), 1e-10);
 }
