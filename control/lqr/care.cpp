@@ -199,7 +199,7 @@ CareResult solve_care(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, c
   MatrixXd lhs(2 * n, n), rhs(2 * n, n);
   lhs << z.topRightCorner(n, n), z.bottomRightCorner(n, n) + MatrixXd::Identity(n, n);
   rhs << -(z.topLeftCorner(n, n) + MatrixXd::Identity(n, n)), -z.bottomLeftCorner(n, n);
-  MatrixXd s = lhs.colPivHouseholderQr().solve(rhs);
+  MatrixXd s = linalg::least_squares(lhs, rhs).x;  // 2n equations in n unknowns, consistent at the solution
   s = 0.5 * (s + s.transpose());
   double res = care_residual(a, b, qs, rs, s);
 
