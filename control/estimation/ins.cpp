@@ -276,7 +276,9 @@ VehicleState InsFilter::update(const ImuMeasurement& imu, const DepthMeasurement
       }
       const double r = sd * sd;
       const Mat3 smat = h * s.cov * h.transpose() + Mat3::Identity() * r;
-      const double nis = y.dot(smat.ldlt().solve(y));
+      // S is symmetric positive definite (r > 0) and 3×3: Eigen's closed-form (cofactor) inverse. An LDLT
+      // here cost 10 s of compile per build and is no more exact at this size.
+      const double nis = y.dot(smat.inverse() * y);
       s.dvl_innovation_mps = y;
       if (gate(s.dvl, nis, p_.gate_dvl, p_.gate_reset_s, s.t_s, forced)) {
         if (forced) s.cov.block<3, 3>(ins::kVel, ins::kVel) += Mat3::Identity() * y.squaredNorm();
@@ -357,7 +359,7 @@ VehicleState InsFilter::update(const ImuMeasurement& imu, const DepthMeasurement
     const Vec2 y = fix.xy_m - s.p.head<2>();
     const double r = fix.std_m * fix.std_m;
     const Eigen::Matrix2d smat = s.cov.block<2, 2>(0, 0) + Eigen::Matrix2d::Identity() * r;
-    const double nis = y.dot(smat.ldlt().solve(y));
+    const double nis = y.dot(smat.inverse() * y);  // 2×2 SPD: closed form, as for the DVL's
     if (gate(s.fix, nis, p_.gate_fix, p_.gate_reset_s, s.t_s, forced)) {
       s.fix_age_s = 0.0;
       if (forced) s.cov.block<2, 2>(0, 0) += Eigen::Matrix2d::Identity() * y.squaredNorm();
