@@ -77,7 +77,9 @@ mkdir -p "$ir"/{bin,sbin,lib,lib64,proc,sys,dev,tmp,modules,cases,usr/bin,usr/sb
 cp "$bb" "$ir/bin/busybox"
 copy_with_libs() {  # binary → /bin plus its shared libraries at their own paths
   local b=$1
-  cp "$b" "$ir/bin/"
+  # Without debug info: a -g build's static executables (rov-sim 142 MB) overflow the VM's 512 MB as an
+  # unpacked initramfs ("Initramfs unpacking failed: write error"). The symbols stay for backtraces.
+  strip --strip-debug -o "$ir/bin/${b##*/}" "$b"
   if ! file_is_static "$b"; then
     ldd "$b" | grep -o '/[^ ]*' | while read -r lib; do
       mkdir -p "$ir$(dirname "$lib")"
