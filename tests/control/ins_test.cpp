@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "control/estimation/ins.hpp"
+#include "control/linalg/decompositions.hpp"
 #include "control/model/kinematics.hpp"
 #include "control/physics.hpp"
 
@@ -269,7 +270,9 @@ TEST(Ins, NormalisedEstimationErrorSquaredWithinChiSquareBounds) {
       (void)f.update(imu, depth, dvl, mag, PositionFixMeasurement{}, kDt, s);
       if (k % 1000 == 0) {
         const InsVec e = truth.error(s);
-        nees[static_cast<std::size_t>(k / 1000 - 1)] += e.dot(s.cov.ldlt().solve(e)) / kRuns;
+        // P⁻¹e through the shared decompositions (a 15×15 LDLT of its own cost this unit a third of its compile)
+        const Eigen::VectorXd pe = control::linalg::least_squares(s.cov, e).x;
+        nees[static_cast<std::size_t>(k / 1000 - 1)] += e.dot(pe) / kRuns;
       }
     }
   }
