@@ -19,7 +19,7 @@ TEST(TransferFunction, CanonicalFormReproducesTheDcGainAndPoles) {
   const TransferFunction g({2.0, 1.0}, {1.0, 3.0, 3.0, 1.0});  // (2s + 1)/(s + 1)³
   const StateSpace& ss = g.state_space();
   // DC gain −C A⁻¹ B + D = 1.
-  EXPECT_NEAR((-(ss.c * ss.a.inverse() * ss.b))(0, 0) + ss.d, 1.0, 1e-12);
+  EXPECT_NEAR((-(ss.c * control::linalg::least_squares(ss.a, ss.b).x))(0, 0) + ss.d, 1.0, 1e-12);
   const Eigen::VectorXcd ev = control::linalg::eigenvalues(ss.a);
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(std::abs(ev(i) + 1.0), 0.0, 1e-4);
   EXPECT_THROW(TransferFunction({1, 0, 0}, {1, 1}), std::invalid_argument);
