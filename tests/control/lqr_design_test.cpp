@@ -136,7 +136,8 @@ TEST(LqrDesign, EveryReportWeightingSolvesAndStabilises) {
     EXPECT_LT(care_residual(l.a, l.b, w.q, w.r, c.s), 1e-9) << w.name;
     EXPECT_LT((c.s - c.s.transpose()).norm(), 1e-12 * c.s.norm()) << w.name;
     EXPECT_GT(control::linalg::symmetric_eigenvalues(c.s).minCoeff(), 0.0) << w.name;  // Q > 0 ⇒ S > 0
-    EXPECT_LT((c.k - control::linalg::least_squares(w.r, l.b.transpose() * c.s).x).norm(), 1e-9 * c.k.norm()) << w.name;
+    EXPECT_LT((c.k - control::linalg::least_squares(w.r, l.b.transpose() * c.s).x).norm(), 1e-9 * c.k.norm())
+        << w.name;
     EXPECT_LT(control::linalg::eigenvalues(l.a - l.b * c.k).real().maxCoeff(), 0.0) << w.name << ": closed loop not Hurwitz";
   }
 }
