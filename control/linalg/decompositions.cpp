@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <Eigen/SVD>
+#include <unsupported/Eigen/MatrixFunctions>
 
 namespace control::linalg {
 
@@ -28,6 +29,15 @@ Eigen::VectorXd singular_values(const Eigen::MatrixXd& a) {
 LeastSquares least_squares(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
   return {qr.solve(b), qr.rank()};
+}
+
+ZeroOrderHold zero_order_hold(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, double h) {
+  const Eigen::Index n = a.rows(), m = b.cols();
+  Eigen::MatrixXd aug = Eigen::MatrixXd::Zero(n + m, n + m);
+  aug.topLeftCorner(n, n) = a * h;
+  aug.topRightCorner(n, m) = b * h;
+  const Eigen::MatrixXd e = aug.exp();
+  return {e.topLeftCorner(n, n), e.topRightCorner(n, m)};
 }
 
 }  // namespace control::linalg

@@ -1,8 +1,8 @@
 #pragma once
-// The dense decompositions the checks and the design tools need, each instantiated once in
-// decompositions.cpp. Eigen's solvers are heavy templates (6–9 s of compile per solver type and translation
-// unit); the callers use them through these plain functions on dynamic-size matrices instead of instantiating
-// their own. Not for the loop path: they allocate.
+// The dense decompositions (and the matrix exponential) the checks and the design tools need, each
+// instantiated once in decompositions.cpp. Eigen's solvers are heavy templates (6–9 s of compile per solver
+// type and translation unit); the callers use them through these plain functions on dynamic-size matrices
+// instead of instantiating their own. Not for the loop path: they allocate.
 #include <Eigen/Core>
 #include <complex>
 
@@ -31,5 +31,12 @@ struct LeastSquares {
   Eigen::Index rank = 0;
 };
 [[nodiscard]] LeastSquares least_squares(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
+
+/// The exact zero-order-hold discretisation of ẋ = A x + B u at period h: [Φ Γ; 0 I] = exp([A B; 0 0]·h)
+/// (Eigen's matrix exponential: Padé approximant with scaling and squaring).
+struct ZeroOrderHold {
+  Eigen::MatrixXd phi, gamma;
+};
+[[nodiscard]] ZeroOrderHold zero_order_hold(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, double h);
 
 }  // namespace control::linalg

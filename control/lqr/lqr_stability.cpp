@@ -1,7 +1,5 @@
 #include "control/lqr/lqr_stability.hpp"
 
-#include <unsupported/Eigen/MatrixFunctions>
-
 #include "control/linalg/decompositions.hpp"
 
 namespace control {
@@ -17,12 +15,9 @@ void augment_integral(const Mat12& a, const Mat12x6& b, Eigen::MatrixXd& a_aug, 
 namespace {
 /// A_d, B_d of the zero-order-hold discretisation at period T: exp([A B; 0 0]·T) = [A_d B_d; 0 I].
 void zero_order_hold(const Mat12& a, const Mat12x6& b, double period_s, Mat12& a_d, Mat12x6& b_d) {
-  Eigen::Matrix<double, 18, 18> m = Eigen::Matrix<double, 18, 18>::Zero();
-  m.topLeftCorner<12, 12>() = a * period_s;
-  m.topRightCorner<12, 6>() = b * period_s;
-  const Eigen::Matrix<double, 18, 18> e = m.exp();
-  a_d = e.topLeftCorner<12, 12>();
-  b_d = e.topRightCorner<12, 6>();
+  const linalg::ZeroOrderHold zoh = linalg::zero_order_hold(a, b, period_s);
+  a_d = zoh.phi;
+  b_d = zoh.gamma;
 }
 
 std::complex<double> largest_real(const Eigen::VectorXcd& ev) {

@@ -4,7 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
-#include <unsupported/Eigen/MatrixFunctions>
+
+#include "control/linalg/decompositions.hpp"
 
 namespace control::tuning {
 
@@ -56,17 +57,6 @@ TransferFunction::TransferFunction(std::vector<double> num, std::vector<double> 
   }
 }
 
-void discretise(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, double h, Eigen::MatrixXd& phi,
-                Eigen::MatrixXd& gamma) {
-  const Eigen::Index n = a.rows(), m = b.cols();
-  Eigen::MatrixXd aug = Eigen::MatrixXd::Zero(n + m, n + m);
-  aug.topLeftCorner(n, n) = a * h;
-  aug.topRightCorner(n, m) = b * h;
-  const Eigen::MatrixXd e = aug.exp();
-  phi = e.topLeftCorner(n, n);
-  gamma = e.topRightCorner(n, m);
-}
-
 Response simulate_p_loop(const TransferFunction& g, double kp, const TfExperimentOptions& o) {
   if (!(o.dt_s > 0.0) || !(o.duration_s > o.dt_s)) throw std::invalid_argument("dt and duration must be > 0");
   const StateSpace& ss = g.state_space();
@@ -75,8 +65,8 @@ Response simulate_p_loop(const TransferFunction& g, double kp, const TfExperimen
   // u = K(r − y), y = Cx + Du  ⇒  u = K(r − Cx)/(1 + KD).
   const Eigen::MatrixXd a_cl = ss.a - ss.b * (kp / den) * ss.c;
   const Eigen::MatrixXd b_cl = ss.b * (kp / den);
-  Eigen::MatrixXd phi, gamma;
-  discretise(a_cl, b_cl, o.dt_s, phi, gamma);
+  const linalg::ZeroOrderHold zoh = linalg::zero_order_hold(a_cl, b_cl, o.dt_s);
+  const Eigen::MatrixXd &phi = zoh.phi, &gamma = zoh.gamma;
   const Eigen::MatrixXd c_cl = ss.c * (1.0 / den);  // y = Cx + D K (r − Cx)/(1+KD) = Cx/(1+KD) + KD r/(1+KD)
   const double d_cl = kp * ss.d / den;
 

@@ -30,10 +30,6 @@ class TransferFunction {
   StateSpace ss_;
 };
 
-/// Exact zero-order-hold discretisation: [Φ Γ; 0 I] = exp([A B; 0 0]·h).
-void discretise(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, double h, Eigen::MatrixXd& phi,
-                Eigen::MatrixXd& gamma);
-
 struct TfExperimentOptions {
   double dt_s = 1e-3;             ///< sample spacing of the recorded output (the loop itself is continuous)
   double duration_s = 200.0;      ///< longest record

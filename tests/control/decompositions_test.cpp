@@ -12,6 +12,7 @@ using control::linalg::least_squares;
 using control::linalg::singular_values;
 using control::linalg::symmetric_eigen;
 using control::linalg::symmetric_eigenvalues;
+using control::linalg::zero_order_hold;
 
 TEST(Decompositions, EigenvaluesOfARotationGeneratorAndATriangularMatrix) {
   Eigen::MatrixXd a(3, 3);
@@ -69,4 +70,23 @@ TEST(Decompositions, LeastSquaresFitsALineAndReportsTheRank) {
   const control::linalg::LeastSquares ld = least_squares(d, y);
   EXPECT_EQ(ld.rank, 1);
   EXPECT_LT((d.transpose() * (d * ld.x - y)).norm(), 1e-10);
+}
+
+TEST(Decompositions, ZeroOrderHoldOfADoubleIntegratorAndAFirstOrderLag) {
+  // ẍ = u held over h: Φ = [[1, h], [0, 1]], Γ = [h²/2, h].
+  const double h = 0.1;
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2, 2), b = Eigen::MatrixXd::Zero(2, 1);
+  a(0, 1) = 1.0;
+  b(1, 0) = 1.0;
+  const control::linalg::ZeroOrderHold d = zero_order_hold(a, b, h);
+  Eigen::MatrixXd phi(2, 2), gamma(2, 1);
+  phi << 1, h, 0, 1;
+  gamma << 0.5 * h * h, h;
+  EXPECT_LT((d.phi - phi).norm(), 1e-15);
+  EXPECT_LT((d.gamma - gamma).norm(), 1e-15);
+  // ẋ = −2x + 3u: Φ = e^(−2h), Γ = 3(1 − e^(−2h))/2.
+  const control::linalg::ZeroOrderHold l =
+      zero_order_hold(Eigen::MatrixXd::Constant(1, 1, -2.0), Eigen::MatrixXd::Constant(1, 1, 3.0), h);
+  EXPECT_NEAR(l.phi(0, 0), std::exp(-2.0 * h), 1e-15);
+  EXPECT_NEAR(l.gamma(0, 0), 1.5 * (1.0 - std::exp(-2.0 * h)), 1e-15);
 }
