@@ -276,8 +276,8 @@ VehicleState InsFilter::update(const ImuMeasurement& imu, const DepthMeasurement
       }
       const double r = sd * sd;
       const Mat3 smat = h * s.cov * h.transpose() + Mat3::Identity() * r;
-      // S is symmetric positive definite (r > 0) and 3×3: Eigen's closed-form (cofactor) inverse is as exact as
-      // a factorisation at this size and a fraction of its compile time.
+      // S is symmetric positive definite (r > 0) and 3×3: Eigen's closed-form (cofactor) inverse is as exact
+      // as a factorisation at this size and a fraction of its compile time.
       const double nis = y.dot(smat.inverse() * y);
       s.dvl_innovation_mps = y;
       if (gate(s.dvl, nis, p_.gate_dvl, p_.gate_reset_s, s.t_s, forced)) {

@@ -270,7 +270,7 @@ TEST(Ins, NormalisedEstimationErrorSquaredWithinChiSquareBounds) {
       (void)f.update(imu, depth, dvl, mag, PositionFixMeasurement{}, kDt, s);
       if (k % 1000 == 0) {
         const InsVec e = truth.error(s);
-        // P⁻¹e through the shared decompositions: a 15×15 solver of this unit's own would be a third of its compile
+        // P⁻¹e by the shared decompositions: a 15×15 solver of this unit's own is a third of its compile time
         const Eigen::VectorXd pe = control::linalg::least_squares(s.cov, e).x;
         nees[static_cast<std::size_t>(k / 1000 - 1)] += e.dot(pe) / kRuns;
       }
