@@ -5,7 +5,9 @@
 #   rov_sim_app      — the host program: SimBoard, scenarios, runner, scoreboard. The only firmware target that
 #                      links rov_host_sim.
 #   rov_design_config — LQR design from a controller file at start (the CARE): rov-sim and the tools only.
-#   rov_tools_app    — rov-design's commands and rov-can, with the design library.
+#   rov_tools_app    — the code rov-design, rov-log, rov-can and rov-scoreboard share: rov-log, the CAN tool,
+#                      the identification's log conversion, the scoreboard's identified vehicle; the design library.
+#   rov_design_commands — rov-design's commands (option parsing around rov_tools_app), at -O0.
 #   rov_cli          — the command-line parser (firmware/util/cli.hpp): the only unit that compiles CLI11.
 add_library(rov_vehicle_core STATIC
   app/controller_factory.cpp
@@ -85,17 +87,23 @@ add_library(rov_tools_app STATIC
   app/scoreboard_identified.cpp
   flightlog/rov_log.cpp
   can_tool/can_tool.cpp
+  design/identify_log.cpp)
+target_link_libraries(rov_tools_app PUBLIC rov_vehicle_core rov_design_config rov_sim_app rov_flightlog_reader
+                                            rov_cli)
+set_source_files_properties(flightlog/rov_log.cpp PROPERTIES COMPILE_DEFINITIONS ROV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# The front ends' -O0 (below) for the whole target, so its sources compile as one unity batch: the headers
+# they share are compiled once instead of seven times (docs/ci.md).
+add_library(rov_design_commands STATIC
   design/cmd_allocation.cpp
   design/cmd_bound.cpp
   design/cmd_identify.cpp
   design/cmd_lqr.cpp
   design/cmd_magcal.cpp
   design/cmd_model.cpp
-  design/cmd_zn.cpp
-  design/identify_log.cpp)
-target_link_libraries(rov_tools_app PUBLIC rov_vehicle_core rov_design_config rov_sim_app rov_flightlog_reader
-                                            rov_cli)
-set_source_files_properties(flightlog/rov_log.cpp PROPERTIES COMPILE_DEFINITIONS ROV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  design/cmd_zn.cpp)
+target_link_libraries(rov_design_commands PUBLIC rov_tools_app)
+target_compile_options(rov_design_commands PRIVATE "$<$<CONFIG:RelWithDebInfo,Release>:-O0>")
 
 rov_executable(rov-fw SOURCES apps/rov_fw_main.cpp LINK rov_vehicle rov_cli)
 rov_executable(rov-sim SOURCES apps/rov_sim_main.cpp LINK rov_sim_app rov_cli)
@@ -105,7 +113,7 @@ target_compile_definitions(rov-sim PRIVATE ROV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 rov_executable(rov-scoreboard SOURCES apps/rov_scoreboard_main.cpp LINK rov_tools_app)
 target_compile_definitions(rov-scoreboard PRIVATE ROV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 rov_executable(rov-plant-demo SOURCES apps/rov_plant_demo_main.cpp LINK rov_sim_app rov_cli)
-rov_executable(rov-design SOURCES design/rov_design_main.cpp LINK rov_tools_app)
+rov_executable(rov-design SOURCES design/rov_design_main.cpp LINK rov_design_commands)
 rov_executable(rov-can SOURCES apps/rov_can_main.cpp LINK rov_tools_app)
 rov_executable(rov-log SOURCES apps/rov_log_main.cpp LINK rov_tools_app)
 
@@ -115,13 +123,11 @@ rov_executable(rov-log SOURCES apps/rov_log_main.cpp LINK rov_tools_app)
 # program, where -O0 emits the standard library's inline placement operator new out of line and cli.flight_symbols
 # (rightly) refuses a flight program that defines an operator new.
 set_source_files_properties(
-  apps/rov_can_main.cpp apps/rov_plant_demo_main.cpp apps/rov_scoreboard_main.cpp
-  apps/rov_sim_main.cpp design/rov_design_main.cpp design/cmd_allocation.cpp design/cmd_bound.cpp design/cmd_identify.cpp
-  design/cmd_lqr.cpp design/cmd_magcal.cpp design/cmd_model.cpp design/cmd_zn.cpp
-  PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:RelWithDebInfo,Release>:-O0>")
+  apps/rov_can_main.cpp apps/rov_plant_demo_main.cpp apps/rov_scoreboard_main.cpp apps/rov_sim_main.cpp
+  design/rov_design_main.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:RelWithDebInfo,Release>:-O0>")
 set_source_files_properties(flightlog/rov_log.cpp apps/rov_fw_main.cpp util/cli.cpp
                             PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:RelWithDebInfo,Release>:-O1>")
 
 # Everything, for the test binaries.
 add_library(rov_firmware INTERFACE)
-target_link_libraries(rov_firmware INTERFACE rov_vehicle rov_sim_app rov_tools_app)
+target_link_libraries(rov_firmware INTERFACE rov_vehicle rov_sim_app rov_tools_app rov_design_commands)

@@ -10,9 +10,9 @@
 #include "control/model/model.hpp"
 #include "control/trajectory/time_bound.hpp"
 #include "firmware/configio/lqr_config.hpp"
+#include "firmware/configio/lqr_design_config.hpp"
 #include "firmware/configio/toml_doc.hpp"
 #include "firmware/configio/vehicle_config.hpp"
-#include "firmware/design/commands.hpp"
 #include "firmware/design/identify_log.hpp"
 #include "firmware/flightlog/log_reader.hpp"
 
@@ -93,7 +93,7 @@ IdentifiedBoard identified_board(const std::string& root, const std::string& wor
   b.gains_file =
       (fs::path(work_dir) / config::TomlDoc::load(b.controller_file).string("controller.gains_file"))
           .string();
-  const design::LqrDesign d = design::design_lqr_gains_file(config::load_vehicle(b.vehicle_file),
+  const config::LqrDesign d = config::design_lqr_gains_file(config::load_vehicle(b.vehicle_file),
                                                             b.vehicle_file, b.controller_file, true);
   config::write_text_file(b.gains_file, config::lqr_gains_toml(d.file));
 

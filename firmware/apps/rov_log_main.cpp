@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "firmware/flightlog/rov_log.hpp"
+#include "firmware/flightlog/rov_log_program.hpp"
 
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);

@@ -2,6 +2,8 @@
 
 #include "control/allocation/allocator.hpp"
 #include "control/model/model.hpp"
+#include "firmware/configio/toml_doc.hpp"
+#include "firmware/configio/vehicle_config.hpp"
 #include "firmware/util/json.hpp"
 
 namespace firmware::config {
@@ -36,6 +38,25 @@ std::vector<control::LqrPointDesign> design_lqr(const control::VehicleParams& p,
     out.push_back(std::move(d));
   }
   return out;
+}
+
+LqrDesign design_lqr_gains_file(const control::VehicleParams& p, const std::string& vehicle_path,
+                                const std::string& controller_path, bool added_mass) {
+  const TomlDoc doc = TomlDoc::load(controller_path);
+  const LqrConfig cfg = parse_lqr_config(doc);
+  LqrDesign d;
+  d.designs = design_lqr(p, cfg, doc);
+  LqrGainsFile& f = d.file;
+  f.gains = control::pack_gains(d.designs, cfg.integral_limit);
+  f.gains.has_lqi = cfg.lqi && f.gains.has_lqi;
+  f.vehicle_file = vehicle_path;
+  f.vehicle_hash = file_hash(vehicle_path);
+  f.controller_file = controller_path;
+  f.controller_hash = file_hash(controller_path);
+  f.weight_n = p.weight_n;
+  f.buoyancy_n = p.buoyancy_n;
+  f.added_mass = added_mass;
+  return d;
 }
 
 control::LqrGains design_lqr_gains(const control::VehicleParams& p, const LqrConfig& cfg,

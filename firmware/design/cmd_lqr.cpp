@@ -40,29 +40,6 @@ void print_poles(std::ostream& os, const char* name, const Eigen::VectorXcd& p) 
   os << "\n";
 }
 
-}  // namespace
-
-LqrDesign design_lqr_gains_file(const control::VehicleParams& p, const std::string& vehicle_path,
-                                const std::string& controller_path, bool added_mass) {
-  const config::TomlDoc doc = config::TomlDoc::load(controller_path);
-  const config::LqrConfig cfg = config::parse_lqr_config(doc);
-  LqrDesign d;
-  d.designs = config::design_lqr(p, cfg, doc);
-  config::LqrGainsFile& f = d.file;
-  f.gains = control::pack_gains(d.designs, cfg.integral_limit);
-  f.gains.has_lqi = cfg.lqi && f.gains.has_lqi;
-  f.vehicle_file = vehicle_path;
-  f.vehicle_hash = config::file_hash(vehicle_path);
-  f.controller_file = controller_path;
-  f.controller_hash = config::file_hash(controller_path);
-  f.weight_n = p.weight_n;
-  f.buoyancy_n = p.buoyancy_n;
-  f.added_mass = added_mass;
-  return d;
-}
-
-namespace {
-
 void run_lqr(const LqrArgs& a) {
   control::VehicleParams p = config::load_vehicle(a.vehicle);
   if (a.weight_n) {
@@ -80,7 +57,8 @@ void run_lqr(const LqrArgs& a) {
   if (a.no_added_mass) p.added_mass.setZero();
   config::validate_vehicle(p, a.vehicle);
 
-  const LqrDesign design = design_lqr_gains_file(p, a.vehicle, a.controller, !a.no_added_mass);
+  const config::LqrDesign design =
+      config::design_lqr_gains_file(p, a.vehicle, a.controller, !a.no_added_mass);
   const std::vector<control::LqrPointDesign>& designs = design.designs;
   const config::LqrGainsFile& f = design.file;
   if (!a.write.empty()) config::write_text_file(a.write, config::lqr_gains_toml(f));

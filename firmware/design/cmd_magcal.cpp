@@ -32,10 +32,6 @@ struct MagcalArgs {
   bool dry_run = false, json = false;
 };
 
-[[noreturn]] void bad(const std::string& opt, const std::string& value, const std::string& rule) {
-  throw config::ConfigError("magcal: " + opt + " = " + value + ": " + rule);
-}
-
 /// t_s,mx_ut,my_ut,mz_ut (header optional) or mx,my,mz; blank lines and # comments skipped.
 std::vector<control::Vec3> read_samples(const std::string& path) {
   // A recording at 100 Hz for an hour is ~15 MB.
@@ -74,18 +70,18 @@ std::vector<control::Vec3> read_samples(const std::string& path) {
 
 void run_magcal(const MagcalArgs& a) {
   if (!(a.min_coverage > 0.0 && a.min_coverage <= 1.0))
-    bad("--min-coverage", std::to_string(a.min_coverage), "must be in (0, 1]");
+    bad_option("magcal", "--min-coverage", std::to_string(a.min_coverage), "must be in (0, 1]");
   if (!(a.max_residual_pct > 0.0))
-    bad("--max-residual-pct", std::to_string(a.max_residual_pct), "must be > 0");
+    bad_option("magcal", "--max-residual-pct", std::to_string(a.max_residual_pct), "must be > 0");
   if (a.field_ut != 0.0 && !(a.field_ut >= 10.0 && a.field_ut <= 100.0))
-    bad("--field-ut", std::to_string(a.field_ut),
-        "must be 0 (from the fit) or an Earth field in [10, 100] µT");
+    bad_option("magcal", "--field-ut", std::to_string(a.field_ut),
+               "must be 0 (from the fit) or an Earth field in [10, 100] µT");
   if (std::isfinite(a.declination_deg) && std::abs(a.declination_deg) > 180.0)
-    bad("--declination-deg", std::to_string(a.declination_deg), "must be within ±180");
+    bad_option("magcal", "--declination-deg", std::to_string(a.declination_deg), "must be within ±180");
   if (std::isfinite(a.inclination_deg) && std::abs(a.inclination_deg) > 90.0)
-    bad("--inclination-deg", std::to_string(a.inclination_deg), "must be within ±90");
+    bad_option("magcal", "--inclination-deg", std::to_string(a.inclination_deg), "must be within ±90");
   if (a.vehicle.empty() && !a.dry_run)
-    bad("--vehicle", "", "required unless --dry-run (the file magcal writes into)");
+    bad_option("magcal", "--vehicle", "", "required unless --dry-run (the file magcal writes into)");
 
   const std::vector<control::Vec3> raw = read_samples(a.samples);
   control::MagFitOptions opt;

@@ -8,6 +8,7 @@
 
 #include "firmware/app/sim_runner.hpp"
 #include "firmware/flightlog/log_reader.hpp"
+#include "firmware/flightlog/rov_log_program.hpp"
 
 namespace firmware::flightlog {
 
@@ -23,9 +24,5 @@ struct LoggedRun {
 /// The state records in rov-sim's log.csv layout (kLogCsvHeader, format_log_row) into `path`. Returns the
 /// rows written; throws OutputError when a write fails.
 std::size_t write_sim_csv(const LogFile& f, const std::string& path);
-
-/// The program: args without the program name. Exit status 0; 1 a write or plot failure; 2 bad input (usage,
-/// unreadable or corrupt log, unknown record or field).
-[[nodiscard]] int rov_log(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
 }  // namespace firmware::flightlog
