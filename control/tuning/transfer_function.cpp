@@ -74,16 +74,21 @@ Response simulate_p_loop(const TransferFunction& g, double kp, const TfExperimen
   r.dt_s = o.dt_s;
   const auto steps = static_cast<std::size_t>(o.duration_s / o.dt_s);
   r.y.reserve(steps + 1);
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(ss.a.rows());
+  // Both states allocated once: a heap temporary per step was most of an experiment's time (28 experiments of
+  // 200 000 steps for one K_U), under ASan and under qemu above all.
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(ss.a.rows()), x_next(ss.a.rows());
+  const Eigen::VectorXd step_input = gamma.col(0) * o.amplitude;
   const double bound = o.divergence_bound * std::max(std::abs(o.amplitude), 1e-300);
   for (std::size_t k = 0; k <= steps; ++k) {
-    const double y = (c_cl * x)(0) + d_cl * o.amplitude;
+    const double y = c_cl.row(0).dot(x) + d_cl * o.amplitude;
     r.y.push_back(y);
     if (!std::isfinite(y) || std::abs(y) > bound) {
       r.diverged = true;
       break;
     }
-    x = phi * x + gamma * o.amplitude;
+    x_next.noalias() = phi * x;
+    x_next += step_input;
+    x.swap(x_next);
   }
   return r;
 }
