@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <sstream>
 
 #include "control/linalg/decompositions.hpp"
@@ -22,13 +23,24 @@ double rel_asymmetry(const MatrixXd& m) {
 // The PBH rank test for one λ: the smallest singular value of the complex matrix X + iY, relative to the
 // largest column scale. Computed on its real embedding [[X, −Y], [Y, X]], whose singular values are those of
 // X + iY, each twice: the real SVD of linalg is instantiated once, a complex one costs this unit most of its
-// compile time.
+// compile time. A real λ (Y = 0) needs only X's (an eighth of the work).
 bool full_row_rank(const MatrixXd& x, const MatrixXd& y, double scale) {
   const Eigen::Index r = x.rows(), c = x.cols();
-  MatrixXd e(2 * r, 2 * c);
-  e << x, -y, y, x;
-  const Eigen::VectorXd s = linalg::singular_values(e);
+  Eigen::VectorXd s;
+  if (y.isZero(0.0)) {
+    s = linalg::singular_values(x);
+  } else {
+    MatrixXd e(2 * r, 2 * c);
+    e << x, -y, y, x;
+    s = linalg::singular_values(e);
+  }
   return s(s.size() - 1) > 1e-9 * std::max(1.0, scale);
+}
+
+// A complex pair's second member (EigenSolver lists λ before its conjugate): [A − λ̄I, B] is the conjugate of
+// [A − λI, B], with the same singular values, so the pair is tested once.
+bool second_of_a_pair(const std::complex<double> l) {
+  return l.imag() < 0.0;
 }
 
 std::string fmt_lambda(std::complex<double> l) {
@@ -54,7 +66,7 @@ bool is_stabilizable(const MatrixXd& a, const MatrixXd& b, std::string* why) {
   const double scale = a.norm() + b.norm();
   for (Eigen::Index i = 0; i < n; ++i) {
     const std::complex<double> l = ev(i);
-    if (l.real() < -1e-9 * std::max(1.0, scale)) continue;
+    if (l.real() < -1e-9 * std::max(1.0, scale) || second_of_a_pair(l)) continue;
     // [A − λI, B] = X + iY
     MatrixXd x(n, n + m), y = MatrixXd::Zero(n, n + m);
     x << a - l.real() * MatrixXd::Identity(n, n), b;
@@ -73,7 +85,7 @@ bool is_detectable(const MatrixXd& a, const MatrixXd& c, std::string* why) {
   const double scale = a.norm() + c.norm();
   for (Eigen::Index i = 0; i < n; ++i) {
     const std::complex<double> l = ev(i);
-    if (l.real() < -1e-9 * std::max(1.0, scale)) continue;
+    if (l.real() < -1e-9 * std::max(1.0, scale) || second_of_a_pair(l)) continue;
     // [A − λI; C] = X + iY: full column rank n, that is its transpose's full row rank
     MatrixXd x(n + p, n), y = MatrixXd::Zero(n + p, n);
     x << a - l.real() * MatrixXd::Identity(n, n), c;
@@ -95,19 +107,30 @@ MatrixXd psd_sqrt(const MatrixXd& q) {
 }
 
 MatrixXd solve_lyapunov(const MatrixXd& a, const MatrixXd& c) {
-  // vec(AᵀX + XA) = (I ⊗ Aᵀ + Aᵀ ⊗ I) vec(X), column-major vec.
+  // sign([Aᵀ C; 0 −A]) by Newton's iteration on its blocks: A_k → sign(A) = −I and C_k → 2X, with the same
+  // determinant scaling as the CARE's. The Kronecker form (an n² × n² LU: 324 × 324 for the LQI) cost 40 % of
+  // a design.
   const Eigen::Index n = a.rows();
-  MatrixXd big = MatrixXd::Zero(n * n, n * n);
-  const MatrixXd at = a.transpose();
-  for (Eigen::Index j = 0; j < n; ++j) {
-    big.block(j * n, j * n, n, n) += at;  // I ⊗ Aᵀ
-    for (Eigen::Index i = 0; i < n; ++i)
-      big.block(j * n, i * n, n, n).diagonal().array() += at(j, i);  // Aᵀ ⊗ I
+  MatrixXd ak = a, ck = 0.5 * (c + c.transpose());
+  int after_converged = -1;  // quadratic convergence: one step past a change of 1e-10 is at rounding level
+  for (int it = 0; it < 100; ++it) {
+    const Eigen::PartialPivLU<MatrixXd> lu(ak);
+    const MatrixXd ai = lu.inverse();
+    const double logdet = lu.matrixLU().diagonal().array().abs().log().sum();
+    const double s = std::exp(-logdet / static_cast<double>(n));
+    const MatrixXd an = 0.5 * (s * ak + ai / s);
+    ck = 0.5 * (s * ck + ai.transpose() * ck * ai / s);
+    const double delta = (an - ak).norm() / an.norm();
+    ak = an;
+    if (!ak.allFinite() || !ck.allFinite()) break;
+    if (after_converged < 0 && delta < 1e-10) after_converged = it;
+    if (after_converged >= 0 && it > after_converged) {
+      // sign(A) = −I exactly when A is stable; otherwise C_k is not 2X.
+      if ((ak + MatrixXd::Identity(n, n)).norm() > 1e-8 * std::sqrt(static_cast<double>(n))) break;
+      return 0.25 * (ck + ck.transpose());
+    }
   }
-  const Eigen::VectorXd rhs = -Eigen::Map<const Eigen::VectorXd>(c.data(), n * n);
-  const Eigen::VectorXd x = big.partialPivLu().solve(rhs);
-  MatrixXd out = Eigen::Map<const MatrixXd>(x.data(), n, n);
-  return 0.5 * (out + out.transpose());
+  return MatrixXd::Constant(n, n, std::numeric_limits<double>::quiet_NaN());
 }
 
 CareResult solve_care(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const MatrixXd& r) {

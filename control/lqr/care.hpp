@@ -52,7 +52,9 @@ struct CareResult {
 /// Q^½ of a symmetric positive semidefinite Q (symmetric square root).
 [[nodiscard]] Eigen::MatrixXd psd_sqrt(const Eigen::MatrixXd& q);
 
-/// Solve AᵀX + XA = −C (Kronecker form, for the small systems here).
+/// Solve AᵀX + XA = −C for a stable A (every eigenvalue in the open left half plane) by the matrix sign
+/// function (Roberts' iteration, O(n³) per step); NaN when A is not stable or the iteration does not
+/// converge.
 [[nodiscard]] Eigen::MatrixXd solve_lyapunov(const Eigen::MatrixXd& a, const Eigen::MatrixXd& c);
 
 /// Solve the CARE and form K. Never throws; check status.

@@ -228,6 +228,22 @@ TEST(LqrDesign, LyapunovSolverSolves) {
   c << 2, 0.1, 0, 0.1, 1, 0.3, 0, 0.3, 4;
   const Eigen::MatrixXd x = solve_lyapunov(a, c);
   EXPECT_LT((a.transpose() * x + x * a + c).norm(), 1e-12);
+  // The LQI's size, a closed loop with lightly damped and well damped modes (eigenvalues −0.05 … −20).
+  const int n = 18;
+  Eigen::MatrixXd v = Eigen::MatrixXd::Identity(n, n), d = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    d(i, i) = -0.05 * std::pow(400.0, static_cast<double>(i) / (n - 1));
+    for (int j = 0; j < n; ++j) v(i, j) += 0.3 * std::sin(1.0 + i * 7.0 + j * 3.0);
+  }
+  const Eigen::MatrixXd a18 = v * d * control::linalg::least_squares(v, Eigen::MatrixXd::Identity(n, n)).x;
+  const Eigen::MatrixXd c18 = Eigen::MatrixXd::Identity(n, n) + v.transpose() * v;
+  const Eigen::MatrixXd x18 = solve_lyapunov(a18, c18);
+  EXPECT_LT((a18.transpose() * x18 + x18 * a18 + c18).norm(), 1e-9 * c18.norm());
+  EXPECT_LT((x18 - x18.transpose()).norm(), 1e-12 * x18.norm());
+  // An unstable A has no such solution from the sign function: NaN, not a wrong answer.
+  Eigen::MatrixXd unstable = a;
+  unstable(0, 0) = 1.0;
+  EXPECT_FALSE(solve_lyapunov(unstable, c).allFinite());
 }
 
 TEST(LqrDesign, LqiAugmentationSolvesAndStabilises) {
