@@ -109,6 +109,11 @@ TomlDoc TomlDoc::parse(std::string_view text, std::string name) {
   }
 }
 
+void fail_value(const std::string& where, const std::string& key, const std::string& value,
+                const std::string& rule) {
+  throw ConfigError(where + ": " + key + " = " + value + ": " + rule);
+}
+
 std::string format_number(double v) {
   char b[64];
   std::snprintf(b, sizeof b, "%.6g", v);

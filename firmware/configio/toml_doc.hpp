@@ -27,6 +27,10 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Throws that line's ConfigError: "<where>: <key> = <value>: <rule>" (a loader's file, a command's name).
+[[noreturn]] void fail_value(const std::string& where, const std::string& key, const std::string& value,
+                             const std::string& rule);
+
 /// Configuration files (TOML) are at most this big: a vehicle, hardware or scenario file is a few kB.
 inline constexpr std::size_t kMaxConfigBytes = 1u << 20;
 

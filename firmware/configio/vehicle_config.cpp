@@ -20,10 +20,6 @@ std::string thruster_key(std::size_t i) {
   s += ']';
   return s;
 }
-[[noreturn]] void fail_value(const std::string& file, const std::string& key, const std::string& value,
-                             const std::string& rule) {
-  throw ConfigError(file + ": " + key + " = " + value + ": " + rule);
-}
 }  // namespace
 
 namespace {

@@ -70,18 +70,20 @@ std::vector<control::Vec3> read_samples(const std::string& path) {
 
 void run_magcal(const MagcalArgs& a) {
   if (!(a.min_coverage > 0.0 && a.min_coverage <= 1.0))
-    bad_option("magcal", "--min-coverage", std::to_string(a.min_coverage), "must be in (0, 1]");
+    config::fail_value("magcal", "--min-coverage", std::to_string(a.min_coverage), "must be in (0, 1]");
   if (!(a.max_residual_pct > 0.0))
-    bad_option("magcal", "--max-residual-pct", std::to_string(a.max_residual_pct), "must be > 0");
+    config::fail_value("magcal", "--max-residual-pct", std::to_string(a.max_residual_pct), "must be > 0");
   if (a.field_ut != 0.0 && !(a.field_ut >= 10.0 && a.field_ut <= 100.0))
-    bad_option("magcal", "--field-ut", std::to_string(a.field_ut),
-               "must be 0 (from the fit) or an Earth field in [10, 100] µT");
+    config::fail_value("magcal", "--field-ut", std::to_string(a.field_ut),
+                       "must be 0 (from the fit) or an Earth field in [10, 100] µT");
   if (std::isfinite(a.declination_deg) && std::abs(a.declination_deg) > 180.0)
-    bad_option("magcal", "--declination-deg", std::to_string(a.declination_deg), "must be within ±180");
+    config::fail_value("magcal", "--declination-deg", std::to_string(a.declination_deg),
+                       "must be within ±180");
   if (std::isfinite(a.inclination_deg) && std::abs(a.inclination_deg) > 90.0)
-    bad_option("magcal", "--inclination-deg", std::to_string(a.inclination_deg), "must be within ±90");
+    config::fail_value("magcal", "--inclination-deg", std::to_string(a.inclination_deg),
+                       "must be within ±90");
   if (a.vehicle.empty() && !a.dry_run)
-    bad_option("magcal", "--vehicle", "", "required unless --dry-run (the file magcal writes into)");
+    config::fail_value("magcal", "--vehicle", "", "required unless --dry-run (the file magcal writes into)");
 
   const std::vector<control::Vec3> raw = read_samples(a.samples);
   control::MagFitOptions opt;

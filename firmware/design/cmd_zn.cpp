@@ -12,6 +12,7 @@
 #include "control/tuning/transfer_function.hpp"
 #include "control/tuning/zn.hpp"
 #include "firmware/configio/pid_config.hpp"
+#include "firmware/configio/toml_doc.hpp"
 #include "firmware/configio/vehicle_config.hpp"
 #include "firmware/design/commands.hpp"
 #include "firmware/util/cli.hpp"
@@ -19,11 +20,6 @@
 #include "host_sim/plant.hpp"
 
 namespace firmware::design {
-
-void bad_option(const std::string& command, const std::string& opt, const std::string& value,
-                const std::string& rule) {
-  throw config::ConfigError(command + ": " + opt + " = " + value + ": " + rule);
-}
 
 namespace {
 
@@ -47,23 +43,25 @@ std::string list_text(const std::vector<double>& v) {
 int dof_index(const std::string& name) {
   for (int i = 0; i < 6; ++i)
     if (name == kDofNames[i]) return i;
-  bad_option("zn", "--dof", name, "must be one of surge, sway, heave, roll, pitch, yaw");
+  config::fail_value("zn", "--dof", name, "must be one of surge, sway, heave, roll, pitch, yaw");
 }
 
 void run_zn(const ZnArgs& a) {
   const bool tf = !a.tf_num.empty() || !a.tf_den.empty();
   if (tf == !a.vehicle.empty())
-    bad_option("zn", "--tf-num/--tf-den/--vehicle", "",
-               "give exactly one plant: --tf-num and --tf-den, or --vehicle with --dof");
-  if (!(a.kp_min > 0.0)) bad_option("zn", "--kp-min", std::to_string(a.kp_min), "must be > 0");
-  if (!(a.kp_max > a.kp_min)) bad_option("zn", "--kp-max", std::to_string(a.kp_max), "must be > --kp-min");
+    config::fail_value("zn", "--tf-num/--tf-den/--vehicle", "",
+                       "give exactly one plant: --tf-num and --tf-den, or --vehicle with --dof");
+  if (!(a.kp_min > 0.0)) config::fail_value("zn", "--kp-min", std::to_string(a.kp_min), "must be > 0");
+  if (!(a.kp_max > a.kp_min))
+    config::fail_value("zn", "--kp-max", std::to_string(a.kp_max), "must be > --kp-min");
   if (!(a.rel_tol > 0.0 && a.rel_tol < 0.5))
-    bad_option("zn", "--tol", std::to_string(a.rel_tol), "must be in (0, 0.5)");
+    config::fail_value("zn", "--tol", std::to_string(a.rel_tol), "must be in (0, 0.5)");
   bool rule_ok = false;
   for (const auto& r : control::tuning::zn_rules(1.0, 1.0)) rule_ok = rule_ok || a.rule == r.name;
   if (!rule_ok)
-    bad_option("zn", "--rule", a.rule,
-               "must be one of classic_pid, p, pi, pd, pessen_integration, some_overshoot, no_overshoot");
+    config::fail_value(
+        "zn", "--rule", a.rule,
+        "must be one of classic_pid, p, pi, pd, pessen_integration, some_overshoot, no_overshoot");
   const int dof = a.dof.empty() ? -1 : dof_index(a.dof);
 
   control::tuning::ZnSearchOptions so;
@@ -74,16 +72,17 @@ void run_zn(const ZnArgs& a) {
   json::Object src;
   std::string source_text;
   if (tf) {
-    if (a.tf_num.empty()) bad_option("zn", "--tf-num", "<missing>", "required with --tf-den");
-    if (a.tf_den.empty()) bad_option("zn", "--tf-den", "<missing>", "required with --tf-num");
+    if (a.tf_num.empty()) config::fail_value("zn", "--tf-num", "<missing>", "required with --tf-den");
+    if (a.tf_den.empty()) config::fail_value("zn", "--tf-den", "<missing>", "required with --tf-num");
     std::unique_ptr<control::tuning::TransferFunction> g;
     try {
       g = std::make_unique<control::tuning::TransferFunction>(a.tf_num, a.tf_den);
     } catch (const std::invalid_argument& e) {
-      bad_option("zn", "--tf-num/--tf-den", list_text(a.tf_num) + " / " + list_text(a.tf_den), e.what());
+      config::fail_value("zn", "--tf-num/--tf-den", list_text(a.tf_num) + " / " + list_text(a.tf_den),
+                         e.what());
     }
     control::tuning::TfExperimentOptions o;
-    if (!(a.tf_dt_s > 0.0)) bad_option("zn", "--tf-dt", std::to_string(a.tf_dt_s), "must be > 0");
+    if (!(a.tf_dt_s > 0.0)) config::fail_value("zn", "--tf-dt", std::to_string(a.tf_dt_s), "must be > 0");
     o.dt_s = a.tf_dt_s;
     if (a.duration_s > 0.0) o.duration_s = a.duration_s;
     if (a.amplitude > 0.0) o.amplitude = a.amplitude;
@@ -104,18 +103,20 @@ void run_zn(const ZnArgs& a) {
     source_text = "G(s) = (" + list_text(a.tf_num) + ") / (" + list_text(a.tf_den) + "), continuous P loop";
   } else {
     if (dof < 0)
-      bad_option("zn", "--dof", "<missing>",
-                 "required with --vehicle (surge, sway, heave, roll, pitch, yaw)");
+      config::fail_value("zn", "--dof", "<missing>",
+                         "required with --vehicle (surge, sway, heave, roll, pitch, yaw)");
     const control::VehicleParams vp = config::load_vehicle(a.vehicle);
     const config::PidConfig hold = config::load_pid_config(a.base);
     control::tuning::DofExperimentOptions o;
     o.dof = static_cast<control::Dof>(dof);
-    if (!(a.plant_dt_s > 0.0)) bad_option("zn", "--plant-dt", std::to_string(a.plant_dt_s), "must be > 0");
+    if (!(a.plant_dt_s > 0.0))
+      config::fail_value("zn", "--plant-dt", std::to_string(a.plant_dt_s), "must be > 0");
     if (!(a.loop_dt_s >= a.plant_dt_s))
-      bad_option("zn", "--loop-dt", std::to_string(a.loop_dt_s), "must be >= --plant-dt");
+      config::fail_value("zn", "--loop-dt", std::to_string(a.loop_dt_s), "must be >= --plant-dt");
     const double ratio = a.loop_dt_s / a.plant_dt_s;
     if (std::abs(ratio - std::round(ratio)) > 1e-9)
-      bad_option("zn", "--loop-dt", std::to_string(a.loop_dt_s), "must be a whole multiple of --plant-dt");
+      config::fail_value("zn", "--loop-dt", std::to_string(a.loop_dt_s),
+                         "must be a whole multiple of --plant-dt");
     o.loop_dt_s = a.loop_dt_s;
     o.plant_dt_s = a.plant_dt_s;
     o.thruster_lag_s = a.thruster_lag_s >= 0.0 ? a.thruster_lag_s : vp.thruster_time_constant_s;

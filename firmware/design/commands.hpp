@@ -16,8 +16,4 @@ void add_magcal_command(cli::App& app);
 void add_bound_command(cli::App& app);
 void add_identify_command(cli::App& app);
 
-/// A command's refusal of an option's value: "<command>: <option> = <value>: <rule>" (exit status 2).
-[[noreturn]] void bad_option(const std::string& command, const std::string& opt, const std::string& value,
-                             const std::string& rule);
-
 }  // namespace firmware::design
