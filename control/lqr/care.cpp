@@ -43,6 +43,24 @@ bool second_of_a_pair(const std::complex<double> l) {
   return l.imag() < 0.0;
 }
 
+// One determinant-scaled Newton step of the matrix sign function, Z ← ½(cZ + Z⁻¹/c) with c = |det Z|^(−1/k)
+// (k × k): the CARE's on its Hamiltonian, the Lyapunov solver's on the closed loop.
+struct SignStep {
+  MatrixXd next, inverse;
+  double scale = 1.0;   ///< c
+  double change = 0.0;  ///< ‖next − Z‖ / ‖next‖
+};
+SignStep sign_step(const MatrixXd& z) {
+  const Eigen::PartialPivLU<MatrixXd> lu(z);
+  SignStep s;
+  s.inverse = lu.inverse();
+  const double logdet = lu.matrixLU().diagonal().array().abs().log().sum();
+  s.scale = std::exp(-logdet / static_cast<double>(z.rows()));
+  s.next = 0.5 * (s.scale * z + s.inverse / s.scale);
+  s.change = (s.next - z).norm() / s.next.norm();
+  return s;
+}
+
 std::string fmt_lambda(std::complex<double> l) {
   std::ostringstream o;
   o.precision(6);
@@ -107,23 +125,18 @@ MatrixXd psd_sqrt(const MatrixXd& q) {
 }
 
 MatrixXd solve_lyapunov(const MatrixXd& a, const MatrixXd& c) {
-  // sign([Aᵀ C; 0 −A]) by Newton's iteration on its blocks: A_k → sign(A) = −I and C_k → 2X, with the same
-  // determinant scaling as the CARE's. The Kronecker form (an n² × n² LU: 324 × 324 for the LQI) cost 40 % of
-  // a design.
+  // sign([Aᵀ C; 0 −A]) by Newton's iteration on its blocks: A_k → sign(A) = −I and C_k → 2X (the CARE's
+  // scaled step on A_k, the same scale on C_k). The Kronecker form (an n² × n² LU: 324 × 324 for the LQI)
+  // cost 40 % of a design.
   const Eigen::Index n = a.rows();
   MatrixXd ak = a, ck = 0.5 * (c + c.transpose());
   int after_converged = -1;  // quadratic convergence: one step past a change of 1e-10 is at rounding level
   for (int it = 0; it < 100; ++it) {
-    const Eigen::PartialPivLU<MatrixXd> lu(ak);
-    const MatrixXd ai = lu.inverse();
-    const double logdet = lu.matrixLU().diagonal().array().abs().log().sum();
-    const double s = std::exp(-logdet / static_cast<double>(n));
-    const MatrixXd an = 0.5 * (s * ak + ai / s);
-    ck = 0.5 * (s * ck + ai.transpose() * ck * ai / s);
-    const double delta = (an - ak).norm() / an.norm();
-    ak = an;
+    const SignStep st = sign_step(ak);
+    ck = 0.5 * (st.scale * ck + st.inverse.transpose() * ck * st.inverse / st.scale);
+    ak = st.next;
     if (!ak.allFinite() || !ck.allFinite()) break;
-    if (after_converged < 0 && delta < 1e-10) after_converged = it;
+    if (after_converged < 0 && st.change < 1e-10) after_converged = it;
     if (after_converged >= 0 && it > after_converged) {
       // sign(A) = −I exactly when A is stable; otherwise C_k is not 2X.
       if ((ak + MatrixXd::Identity(n, n)).norm() > 1e-8 * std::sqrt(static_cast<double>(n))) break;
@@ -198,16 +211,11 @@ CareResult solve_care(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, c
   MatrixXd z = h;
   bool converged = false;
   for (int it = 0; it < 100; ++it) {
-    const Eigen::PartialPivLU<MatrixXd> lu(z);
-    const MatrixXd zi = lu.inverse();
-    const double logdet = lu.matrixLU().diagonal().array().abs().log().sum();
-    const double c = std::exp(-logdet / static_cast<double>(2 * n));
-    const MatrixXd zn = 0.5 * (c * z + zi / c);
-    const double delta = (zn - z).norm() / zn.norm();
-    z = zn;
+    const SignStep st = sign_step(z);
+    z = st.next;
     out.sign_iterations = it + 1;
     if (!z.allFinite()) break;
-    if (delta < 1e-13) {
+    if (st.change < 1e-13) {
       converged = true;
       break;
     }
