@@ -7,6 +7,8 @@
 namespace control {
 
 namespace {
+using Mat8 = Eigen::Matrix<double, kThrusters, kThrusters>;
+
 // Singular values below this fraction of the largest count as zero (T is O(1); its smallest healthy singular
 // value is ~0.2 for the BlueROV2 Heavy, a lost DoF gives ~1e-17).
 constexpr double kRankTol = 1e-9;
@@ -18,10 +20,15 @@ AllocationEntry make_entry(const Mat68& t, const Vec8& k, FailureMask mask) noex
   for (int i = 0; i < kThrusters; ++i)
     if (mask & (1u << i)) tm.col(i).setZero();
   // Moore–Penrose pseudo-inverse by SVD; a rank-deficient T_m keeps only its non-zero singular values
-  // (least-squares allocation of what is still reachable).
-  Eigen::JacobiSVD<Mat68> svd(tm, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Vec6 s = svd.singularValues();
-  Eigen::Matrix<double, 8, 6> sinv = Eigen::Matrix<double, 8, 6>::Zero();
+  // (least-squares allocation of what is still reachable). The SVD is of the square [T_m; 0]: it has T_m's
+  // singular values (and two zeros), its pseudo-inverse is [T_m⁺ 0], and a square matrix needs no QR
+  // preconditioner. The 6×8 SVD's QR of T_mᵀ tripled this unit's compile time (31.9 s against 13.1 s under
+  // clang ASan+UBSan) for the same T_m⁺ to rounding.
+  Mat8 a = Mat8::Zero();
+  a.topRows<kDof>() = tm;
+  Eigen::JacobiSVD<Mat8, Eigen::NoQRPreconditioner> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Vec8 s = svd.singularValues();
+  Mat8 sinv = Mat8::Zero();
   int rank = 0;
   for (int i = 0; i < kDof; ++i) {
     if (s(i) > kRankTol * s(0)) {
@@ -29,7 +36,7 @@ AllocationEntry make_entry(const Mat68& t, const Vec8& k, FailureMask mask) noex
       ++rank;
     }
   }
-  const Mat86 t_pinv = svd.matrixV() * sinv * svd.matrixU().transpose();
+  const Mat86 t_pinv = (svd.matrixV() * sinv * svd.matrixU().transpose()).leftCols<kDof>();
   e.rank = rank;
   e.controllable = rank == kDof;
   e.a_u = k.cwiseInverse().asDiagonal() * t_pinv;  // K⁻¹T⁺ (the report's u = K⁻¹T⁻¹τ)
