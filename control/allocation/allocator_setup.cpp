@@ -22,21 +22,22 @@ AllocationEntry make_entry(const Mat68& t, const Vec8& k, FailureMask mask) noex
   // Moore–Penrose pseudo-inverse by SVD; a rank-deficient T_m keeps only its non-zero singular values
   // (least-squares allocation of what is still reachable). The SVD is of the square [T_m; 0]: it has T_m's
   // singular values (and two zeros), its pseudo-inverse is [T_m⁺ 0], and a square matrix needs no QR
-  // preconditioner. The 6×8 SVD's QR of T_mᵀ tripled this unit's compile time (31.9 s against 13.1 s under
-  // clang ASan+UBSan) for the same T_m⁺ to rounding.
+  // preconditioner (for the 6×8 T_m itself, a QR of T_mᵀ: two thirds of this unit's compile time). The
+  // products are coefficient-based: Eigen's blocked product kernels are as much again to compile.
   Mat8 a = Mat8::Zero();
   a.topRows<kDof>() = tm;
   Eigen::JacobiSVD<Mat8, Eigen::NoQRPreconditioner> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Vec8 s = svd.singularValues();
-  Mat8 sinv = Mat8::Zero();
+  Vec8 sinv = Vec8::Zero();
   int rank = 0;
   for (int i = 0; i < kDof; ++i) {
     if (s(i) > kRankTol * s(0)) {
-      sinv(i, i) = 1.0 / s(i);
+      sinv(i) = 1.0 / s(i);
       ++rank;
     }
   }
-  const Mat86 t_pinv = (svd.matrixV() * sinv * svd.matrixU().transpose()).leftCols<kDof>();
+  const Mat8 v_sinv = svd.matrixV() * sinv.asDiagonal();
+  const Mat86 t_pinv = v_sinv.lazyProduct(svd.matrixU().topRows<kDof>().transpose());
   e.rank = rank;
   e.controllable = rank == kDof;
   e.a_u = k.cwiseInverse().asDiagonal() * t_pinv;  // K⁻¹T⁺ (the report's u = K⁻¹T⁻¹τ)
