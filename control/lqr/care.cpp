@@ -126,8 +126,8 @@ MatrixXd psd_sqrt(const MatrixXd& q) {
 
 MatrixXd solve_lyapunov(const MatrixXd& a, const MatrixXd& c) {
   // sign([Aᵀ C; 0 −A]) by Newton's iteration on its blocks: A_k → sign(A) = −I and C_k → 2X (the CARE's
-  // scaled step on A_k, the same scale on C_k). The Kronecker form (an n² × n² LU: 324 × 324 for the LQI)
-  // cost 40 % of a design.
+  // scaled step on A_k, the same scale on C_k). O(n³) per step, where the Kronecker form is an n² × n² solve
+  // (324 × 324 for the LQI).
   const Eigen::Index n = a.rows();
   MatrixXd ak = a, ck = 0.5 * (c + c.transpose());
   int after_converged = -1;  // quadratic convergence: one step past a change of 1e-10 is at rounding level

@@ -74,8 +74,8 @@ Response simulate_p_loop(const TransferFunction& g, double kp, const TfExperimen
   r.dt_s = o.dt_s;
   const auto steps = static_cast<std::size_t>(o.duration_s / o.dt_s);
   r.y.reserve(steps + 1);
-  // Both states allocated once: a heap temporary per step was most of an experiment's time (28 experiments of
-  // 200 000 steps for one K_U), under ASan and under qemu above all.
+  // Both states allocated once: `x = phi * x + ...` would allocate a temporary on the heap at every step
+  // (28 experiments of 200 000 steps for one K_U).
   Eigen::VectorXd x = Eigen::VectorXd::Zero(ss.a.rows()), x_next(ss.a.rows());
   const Eigen::VectorXd step_input = gamma.col(0) * o.amplitude;
   const double bound = o.divergence_bound * std::max(std::abs(o.amplitude), 1e-300);
